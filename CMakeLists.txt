@@ -1,0 +1,65 @@
+# kiln — offline baking pipeline for real-time renderers.
+# Layout and module boundaries: see docs/architecture.md (after ../shared/DESIGN.md).
+cmake_minimum_required(VERSION 3.20)
+project(kiln VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Offline lightmap and probe baker for real-time renderers")
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(KILN_TOP_LEVEL ON)
+else()
+  set(KILN_TOP_LEVEL OFF)
+endif()
+
+option(KILN_BUILD_TESTS "Build kiln's tests" ${KILN_TOP_LEVEL})
+option(KILN_INSTALL "Generate kiln's install rules" ${KILN_TOP_LEVEL})
+option(KILN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(KilnDependencies)   # what the libraries need; shared with the installed KilnConfig.cmake
+find_package(CLI11 CONFIG REQUIRED)   # the command line only
+
+# Warnings apply to our targets only (kiln_target_defaults), never to the dependencies' headers.
+function(kiln_target_defaults target)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    return()
+  endif()
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+endfunction()
+
+if(KILN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(bake)
+
+if(KILN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(KILN_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(KILN_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/Kiln")
+  install(EXPORT KilnTargets NAMESPACE kiln:: DESTINATION "${KILN_CMAKE_DIR}")
+  configure_package_config_file(cmake/KilnConfig.cmake.in
+    "${PROJECT_BINARY_DIR}/KilnConfig.cmake" INSTALL_DESTINATION "${KILN_CMAKE_DIR}")
+  write_basic_package_version_file("${PROJECT_BINARY_DIR}/KilnConfigVersion.cmake"
+    COMPATIBILITY SameMinorVersion)
+  install(FILES "${PROJECT_BINARY_DIR}/KilnConfig.cmake" "${PROJECT_BINARY_DIR}/KilnConfigVersion.cmake"
+                cmake/KilnDependencies.cmake
+          DESTINATION "${KILN_CMAKE_DIR}")
+endif()

@@ -1,0 +1,34 @@
+# The README's two commands. `make demo`: install what is missing, build, run the main job on the example
+# scene. `make test`: the same set-up, then the whole test suite. SANITIZE=1 builds and tests under
+# AddressSanitizer + UndefinedBehaviorSanitizer in a separate build folder.
+BUILD_DIR ?= build
+ifeq ($(SANITIZE),1)
+  BUILD_DIR := build-sanitize
+  CMAKE_FLAGS += -DKILN_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+endif
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+DEMO_SCENE := examples/cornell-box/cornell-box.gltf
+
+.PHONY: all deps configure build demo test clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+$(BUILD_DIR)/build.ninja: | deps
+	cmake -S . -B $(BUILD_DIR) -G Ninja $(CMAKE_FLAGS)
+
+configure: deps $(BUILD_DIR)/build.ninja
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+demo: build
+	$(BUILD_DIR)/bake/kiln info $(DEMO_SCENE)
+
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+clean:
+	rm -rf build build-sanitize

@@ -1,0 +1,39 @@
+# ctest: unit, analytic and bad-input tests, mirroring the modules (tests/<module>/).
+# Tests that read ../shared/scenes skip with a message where that folder is absent.
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+get_filename_component(KILN_SHARED_SCENES "${PROJECT_SOURCE_DIR}/../shared/scenes" ABSOLUTE)
+
+# kiln_add_test(NAME SOURCES... [LIBS ...]): one GoogleTest executable, its tests discovered one by one.
+function(kiln_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    KILN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KILN_SHARED_SCENES="${KILN_SHARED_SCENES}"
+    KILN_EXE="$<TARGET_FILE:kiln>")
+  kiln_target_defaults(${name})
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 120
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp LIBS kiln::core)
+kiln_add_test(scene_test
+  SOURCES scene/accessor_suite_test.cpp scene/features_test.cpp scene/corpus_test.cpp
+          scene/save_test.cpp scene/shared_scenes_test.cpp scene/obj_test.cpp
+  LIBS kiln::scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+kiln_add_test(cli_test SOURCES cli/cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_test kiln)
+
+# The installed package works for a consumer: install into the build tree, then configure, build and run
+# examples/consumer against it (incremental: a second run only rebuilds what changed).
+add_test(NAME package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DSANITIZE=${KILN_SANITIZE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_consumer.cmake)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,0 +1,100 @@
+// The `kiln` executable: help, exit codes, the one-line error contract, `kiln info` text and JSON.
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace kiln {
+namespace {
+
+using test::run_kiln;
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+TEST(Cli, HelpOnEveryCommand) {
+  auto top = run_kiln("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.out.find("info"), std::string::npos);
+  auto info = run_kiln("info --help");
+  EXPECT_EQ(info.exit_code, 0);
+  EXPECT_NE(info.out.find("--json"), std::string::npos);
+  EXPECT_NE(info.out.find("--quiet"), std::string::npos);
+}
+
+TEST(Cli, BadCommandLineIsExitCode2WithOneLine) {
+  for (const char* args : {"", "frobnicate", "info", "info a.gltf b.gltf", "info --no-such-flag x.gltf"}) {
+    auto r = run_kiln(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("kiln: error: ", 0), 0u) << r.err;
+  }
+}
+
+TEST(Cli, InfoOnTheExampleCornellBox) {
+  auto r = run_kiln("info " + q(test::source_dir() / "examples/cornell-box/cornell-box.gltf"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("triangles   32"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("emissive    2 triangles"), std::string::npos) << r.out;
+}
+
+TEST(Cli, InfoJson) {
+  auto r = run_kiln("info --json -q " + q(test::source_dir() / "tests/data/accessors/features.gltf"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["totals"]["lights"], 3);
+  EXPECT_EQ(j["lights"][1]["type"], "spot");
+  EXPECT_EQ(j["totals"]["emissive_triangles"], 2);
+  EXPECT_NEAR(j["totals"]["emitted_power"][0].get<double>(), M_PI * 5.0 * 1.0, 1e-4);  // π L A, A = 1 m²
+  EXPECT_EQ(j["totals"]["lightmapped_instances"].get<int>(), j["totals"]["instances"].get<int>() - 1);
+  EXPECT_TRUE(j["bounds"]["min"].is_array());
+  EXPECT_TRUE(j["warnings"].is_array());
+}
+
+TEST(Cli, BrokenCorpusGivesExitCode3AndOneLine) {
+  const auto corpus = test::source_dir() / "tests/corpus";
+  int checked = 0;
+  for (const auto& e : std::filesystem::directory_iterator(corpus)) {
+    const std::string name = e.path().filename().string();
+    if (name == "README.md" || name == "make_corpus.py" || name == "bad_image_external.png") continue;
+    if (name == "gltf_named_glb.glb" || name == "glb_named_gltf.gltf" || name == "obj_missing_mtl.obj") continue;
+    auto r = run_kiln("info -q " + q(e.path()));
+    EXPECT_EQ(r.exit_code, 3) << name << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << name << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("kiln: error: " + e.path().string() + ": ", 0), 0u) << r.err;
+    EXPECT_TRUE(r.out.empty()) << name << " printed a report: " << r.out;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+  test::TempDir dir;
+  std::filesystem::create_directory(dir.path() / "dir.glb");
+  auto r = run_kiln("info " + q(dir.path() / "dir.glb"));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos);
+}
+
+TEST(Cli, InfoSucceedsOnEverySharedScene) {
+  KILN_REQUIRE_SHARED_SCENES();
+  int checked = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(test::shared_scenes())) {
+    std::string ext = e.path().extension().string();
+    if (ext != ".gltf" && ext != ".glb" && ext != ".obj") continue;
+    auto r = run_kiln("info -q " + q(e.path()));
+    EXPECT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
+    EXPECT_NE(r.out.find("triangles"), std::string::npos);
+    ++checked;
+  }
+  EXPECT_GE(checked, 11);
+}
+
+TEST(Cli, NvproWarningsAreReported) {
+  KILN_REQUIRE_SHARED_SCENES();
+  auto r = run_kiln("info -q " + q(test::shared_scenes() / "cornell-box-nvpro/cornellBox.gltf"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("kiln: warning: "), std::string::npos);
+  EXPECT_NE(r.err.find("image 0, which does not exist"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("emissiveFactor (10, 10, 10)"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace kiln
