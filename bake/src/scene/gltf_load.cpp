@@ -70,19 +70,9 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
   return true;
 }
 
-// tinygltf reports several lines, often ending in '\n'; keep the first meaningful one.
-std::string first_line(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (!line.empty()) return line;
-  }
-  return "unknown error";
-}
-
 std::string describe_tinygltf_error(const std::string& err) {
   std::string line = first_line(err);
+  if (line.empty()) return "unknown error";
   // "File not found : x.bin" → a sentence that says which kind of file.
   if (line.rfind("File not found", 0) == 0) {
     auto name = line.substr(line.find(':') + 1);
@@ -258,13 +248,8 @@ Result<void> Builder::build_materials() {
 
 int Builder::default_material() {
   if (default_material_ < 0) {
-    // glTF's default material is a white metal, which bakes black; lightmappers use a light grey dielectric.
-    Material mat;
-    mat.name = "kiln_default";
-    mat.base_color = glm::vec4(0.8f, 0.8f, 0.8f, 1.0f);
-    mat.metallic = 0.0f;
     default_material_ = int(scene_.materials.size());
-    scene_.materials.push_back(std::move(mat));
+    scene_.materials.push_back(detail::default_material());
   }
   return default_material_;
 }

@@ -23,6 +23,13 @@ Result<Scene> load_obj(const std::filesystem::path& path, const LoadOptions& opt
 Result<Image> decode_image(const unsigned char* data, std::size_t size, bool srgb, const std::string& file,
                            const std::string& what);
 
+// The material of primitives that have none. glTF's default material is a white metal, which bakes
+// black; lightmappers use a light grey dielectric instead.
+Material default_material();
+
+// The first non-empty line of a (multi-line) parser message, trailing blanks removed.
+std::string first_line(const std::string& text);
+
 // "(x, y, z)" with %g, for messages.
 std::string format_vec3(double x, double y, double z);
 

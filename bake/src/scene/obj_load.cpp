@@ -18,16 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string first_line(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (!line.empty()) return line;
-  }
-  return {};
-}
-
 // tinyobjloader reads "nan" or "inf" as 0, silently: check the vertex lines ourselves first.
 Result<void> check_vertex_lines(const fs::path& path) {
   std::ifstream in(path);
@@ -170,12 +160,8 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
       int material = mat_id;
       if (material < 0) {
         if (default_material < 0) {
-          Material mat;
-          mat.name = "kiln_default";
-          mat.base_color = glm::vec4(0.8f, 0.8f, 0.8f, 1.0f);
-          mat.metallic = 0.0f;
           default_material = int(scene.materials.size());
-          scene.materials.push_back(mat);
+          scene.materials.push_back(detail::default_material());
         }
         material = default_material;
       }

@@ -2,6 +2,7 @@
 #include "kiln/scene/scene.h"
 
 #include <cstdio>
+#include <sstream>
 
 #include "loaders.h"
 
@@ -48,6 +49,25 @@ std::string_view to_string(SourceFormat format) {
 }
 
 namespace detail {
+
+Material default_material() {
+  Material mat;
+  mat.name = "kiln_default";
+  mat.base_color = glm::vec4(0.8f, 0.8f, 0.8f, 1.0f);
+  mat.metallic = 0.0f;
+  return mat;
+}
+
+std::string first_line(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (!line.empty()) return line;
+  }
+  return {};
+}
+
 std::string format_vec3(double x, double y, double z) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%g, %g, %g)", x, y, z);
