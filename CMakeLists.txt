@@ -44,6 +44,7 @@ if(KILN_SANITIZE)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(atlas)
 add_subdirectory(bake)
 
 if(KILN_BUILD_TESTS)

@@ -24,8 +24,13 @@ configure: deps $(BUILD_DIR)/build.ninja
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
+DEMO_OUT := $(BUILD_DIR)/demo
+
 demo: build
 	$(BUILD_DIR)/bake/kiln info $(DEMO_SCENE)
+	$(BUILD_DIR)/bake/kiln atlas $(DEMO_SCENE) -o $(DEMO_OUT)/cornell-box.glb --resolution 256 \
+	  --report $(DEMO_OUT)/atlas.json --debug-image $(DEMO_OUT)/atlas.png
+	@echo "demo: wrote $(DEMO_OUT)/cornell-box.glb (lightmap UVs), atlas.json and atlas.png"
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)

@@ -24,8 +24,10 @@ kiln_target_defaults(kiln_scene)
 # --- the kiln command line --------------------------------------------------------------------------
 add_executable(kiln
   src/cli/main.cpp
+  src/cli/atlas_command.cpp
   src/cli/info_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas CLI11::CLI11 nlohmann_json::nlohmann_json
+                                   OpenImageIO::OpenImageIO)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)
 

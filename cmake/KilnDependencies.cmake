@@ -7,6 +7,8 @@ find_dependency(nlohmann_json 3 CONFIG)
 find_dependency(TinyGLTF CONFIG)
 find_dependency(tinyobjloader CONFIG)
 find_dependency(OpenImageIO CONFIG)
+find_dependency(TBB CONFIG COMPONENTS tbb)
+find_dependency(OpenMesh CONFIG)
 
 # Debian bug: OpenImageIO's target lists /usr/include/opencv4, which does not exist, and CMake refuses to
 # generate. Keep only the include directories that exist.

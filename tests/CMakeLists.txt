@@ -25,6 +25,8 @@ kiln_add_test(scene_test
   SOURCES scene/accessor_suite_test.cpp scene/features_test.cpp scene/corpus_test.cpp
           scene/save_test.cpp scene/shared_scenes_test.cpp scene/obj_test.cpp
   LIBS kiln::scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+kiln_add_test(atlas_test SOURCES atlas/atlas_test.cpp atlas/shared_atlas_test.cpp
+  LIBS kiln::atlas kiln::scene TBB::tbb)
 kiln_add_test(cli_test SOURCES cli/cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_test kiln)
 

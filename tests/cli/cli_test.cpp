@@ -1,5 +1,6 @@
 // The `kiln` executable: help, exit codes, the one-line error contract, `kiln info` text and JSON.
 #include <algorithm>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -94,6 +95,59 @@ TEST(Cli, NvproWarningsAreReported) {
   EXPECT_NE(r.err.find("kiln: warning: "), std::string::npos);
   EXPECT_NE(r.err.find("image 0, which does not exist"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("emissiveFactor (10, 10, 10)"), std::string::npos) << r.err;
+}
+
+// The JSON chunk of a .glb.
+nlohmann::json glb_json(const std::filesystem::path& p) {
+  std::string bytes = test::read_text(p);
+  EXPECT_GE(bytes.size(), 20u);
+  std::uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);
+  return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+TEST(CliAtlas, WritesSceneReportAndPicture) {
+  test::TempDir dir;
+  auto out = dir.path() / "box.glb", report = dir.path() / "atlas.json", png = dir.path() / "atlas.png";
+  auto r = run_kiln("atlas " + q(test::source_dir() / "examples/cornell-box/cornell-box.gltf") + " -o " + q(out) +
+                    " --resolution 256 --packer horizon --report " + q(report) + " --debug-image " + q(png));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(report));
+  EXPECT_EQ(j["pages"], 1);
+  EXPECT_EQ(j["width"], 256);
+  EXPECT_EQ(j["packer"], "horizon");
+  EXPECT_EQ(j["overlaps"], 0);
+  EXPECT_EQ(j["padding_violations"], 0);
+  EXPECT_GT(j["utilization"].get<double>(), 0.3);
+  EXPECT_EQ(j["charts"].get<int>(), j["planar_charts"].get<int>());  // the box is all planar
+  EXPECT_TRUE(std::filesystem::file_size(png) > 100);
+  auto doc = glb_json(out);
+  EXPECT_EQ(doc["extras"]["kiln"]["atlas"]["width"], 256);
+  for (const auto& mesh : doc["meshes"])
+    for (const auto& prim : mesh["primitives"]) {
+      EXPECT_TRUE(prim["attributes"].contains("TEXCOORD_1"));
+      EXPECT_TRUE(prim["attributes"].contains("TEXCOORD_0"));  // the box has none: the lightmap UVs
+      EXPECT_EQ(prim["extras"]["kiln"]["page"], 0);
+    }
+  EXPECT_EQ(run_kiln("info -q " + q(out)).exit_code, 0);
+}
+
+TEST(CliAtlas, BadArgumentsAndInputs) {
+  test::TempDir dir;
+  const std::string box = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
+  const std::string out = q(dir.path() / "x.glb");
+  EXPECT_EQ(run_kiln("atlas " + box).exit_code, 2);  // no -o
+  EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --packer skyline").exit_code, 2);
+  EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --resolution 256 --texel-density 10").exit_code, 2);
+  EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --padding -1").exit_code, 2);
+  auto bad = run_kiln("atlas " + q(test::source_dir() / "tests/corpus/nan_positions.gltf") + " -o " + out);
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.glb"));
+  auto big = run_kiln("atlas " + box + " -o " + out + " --texel-density 100000 --max-size 64");
+  EXPECT_EQ(big.exit_code, 3) << big.err;
+  EXPECT_NE(big.err.find("lower --texel-density"), std::string::npos) << big.err;
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "a failed run left files behind";
 }
 
 }  // namespace

@@ -52,6 +52,42 @@ int main(int argc, char** argv) {
   info->add_flag("--json", info_args.json, "Print the summary as JSON on stdout");
   info->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
+  kiln::cli::AtlasArgs atlas_args;
+  CLI::App* atlas = app.add_subcommand(
+      "atlas", "Cut the lightmapped meshes into charts and pack them into lightmap pages: writes the scene "
+               "as .glb with TEXCOORD_1 and the page of each primitive");
+  atlas->add_option("scene", atlas_args.scene, "Scene file: .gltf, .glb or .obj")->required();
+  atlas->add_option("-o,--output", atlas_args.output, "Output scene (.glb)")->required();
+  auto* density = atlas->add_option("--texel-density", atlas_args.texel_density,
+                                    "Texels per metre (times each node's extras.kiln.scale)")
+                      ->capture_default_str()
+                      ->check(CLI::PositiveNumber);
+  atlas->add_option("--resolution", atlas_args.resolution,
+                    "Fit everything on one N x N page at the largest texel density that fits")
+      ->check(CLI::Range(16, 16384))
+      ->excludes(density);
+  atlas->add_option("--padding", atlas_args.padding, "Empty texels between any two charts")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  atlas->add_option("--packer", atlas_args.packer, "kdtree (rectangles, fast) or horizon (chart profiles)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"kdtree", "horizon"}));
+  atlas->add_option("--max-size", atlas_args.max_size, "Largest page side in texels; more pages open beyond it")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 16384));
+  atlas->add_option("--hard-angle", atlas_args.hard_angle, "Dihedral angle (degrees) above which an edge cuts charts")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 180.0));
+  atlas->add_option("--max-chart-area", atlas_args.max_chart_area, "Largest chart surface in m² (0: unlimited)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  atlas->add_option("--max-chart-size", atlas_args.max_chart_size, "Largest chart extent in metres (0: unlimited)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  atlas->add_option("--report", atlas_args.report, "Write the quality figures as JSON (atlas.json)");
+  atlas->add_option("--debug-image", atlas_args.debug_image, "Write a PNG of the pages, each chart in its own colour");
+  atlas->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -74,6 +110,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*info) return kiln::cli::run_info(common, info_args, progress);
+    if (*atlas) return kiln::cli::run_atlas(common, atlas_args, progress);
   } catch (const std::exception& e) {
     return kiln::cli::fail({kiln::ErrorCode::internal, std::string("unexpected failure: ") + e.what()});
   }

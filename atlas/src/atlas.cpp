@@ -1,0 +1,412 @@
+// build_atlas(): the stages in order — weld, segment, unfold (in parallel over meshes and charts with
+// TBB; results are collected in a fixed order so the output does not depend on the thread count), then
+// packing at the requested density or, with `resolution`, at the largest density that fits one page.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include <tbb/parallel_for.h>
+
+#include "internal.h"
+
+namespace kiln::atlas {
+
+std::string_view to_string(Packer packer) { return packer == Packer::kdtree ? "kdtree" : "horizon"; }
+
+namespace detail {
+void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
+                   const std::vector<UnfoldedChart>& charts, const std::vector<Footprint>& footprints);
+}
+
+namespace {
+
+using namespace detail;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct PackResult {
+  bool ok = false;
+  int width = 0, height = 0, pages = 0;
+  std::vector<Placement> placement;   // per chart
+  std::vector<Footprint> footprints;  // per chart, at this density
+};
+
+// Charts in packing order: tallest first (the horizon packer's order), wider first, then by index.
+std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps) {
+  std::vector<std::size_t> order(fps.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (fps[a].height != fps[b].height) return fps[a].height > fps[b].height;
+    return fps[a].width > fps[b].width;
+  });
+  return order;
+}
+
+std::unique_ptr<PagePacker> make_packer(Packer kind, int w, int h) {
+  return kind == Packer::kdtree ? make_kdtree_packer(w, h) : make_horizon_packer(w, h);
+}
+
+// Packs every chart into one w × h page.
+bool pack_one_page(const std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
+                   int w, int h, std::vector<Placement>& placement) {
+  auto packer = make_packer(o.packer, w, h);
+  placement.assign(fps.size(), Placement{});
+  for (std::size_t c : order) {
+    if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) return false;
+    placement[c].page = 0;
+  }
+  return true;
+}
+
+class AtlasBuilder {
+ public:
+  AtlasBuilder(std::span<const MeshInput> meshes, const AtlasOptions& o) : meshes_(meshes), o_(o) {}
+
+  Result<Atlas> run();
+
+ private:
+  // Whether every chart fits a w × h page at this density, from the rotated extents, before rasterizing
+  // (a bad density must not allocate gigatexel masks).
+  bool charts_fit(double density, int w, int h) const {
+    for (std::size_t c = 0; c < charts_.size(); ++c) {
+      double scale = density * double(meshes_[charts_[c].mesh].texel_scale);
+      if (extent_[c].x * scale + 1.0 > double(w) || extent_[c].y * scale + 1.0 > double(h)) return false;
+    }
+    return true;
+  }
+  std::vector<Footprint> footprints(double density) const {
+    std::vector<Footprint> fps(charts_.size());
+    tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
+      double scale = density * double(meshes_[charts_[c].mesh].texel_scale);
+      fps[c] = rasterize(charts_[c], welded_[charts_[c].mesh], angle_[c], scale);
+    });
+    return fps;
+  }
+  Result<PackResult> pack_fixed_page(double density) const;
+  Result<PackResult> pack_at_density(double density) const;
+  Result<void> check_progress(const char* stage, double f) const {
+    if (!report(o_.progress, stage, f)) return Error{ErrorCode::cancelled, "atlas: cancelled"};
+    return {};
+  }
+
+  std::span<const MeshInput> meshes_;
+  const AtlasOptions& o_;
+  std::vector<WeldedMesh> welded_;
+  std::vector<UnfoldedChart> charts_;
+  std::vector<double> angle_;
+  std::vector<glm::dvec2> extent_;  // per chart: size in metres after the rotation
+};
+
+Result<PackResult> AtlasBuilder::pack_fixed_page(double density) const {
+  PackResult r;
+  if (!charts_fit(density, o_.resolution, o_.resolution)) return r;
+  r.footprints = footprints(density);
+  r.width = r.height = o_.resolution;
+  r.pages = 1;
+  r.ok = pack_one_page(r.footprints, packing_order(r.footprints), o_, r.width, r.height, r.placement);
+  return r;
+}
+
+// Density mode: the smallest square page (multiple of 4) that holds everything, else several
+// max_size pages with every mesh's charts kept together on one page.
+Result<PackResult> AtlasBuilder::pack_at_density(double density) const {
+  PackResult r;
+  if (!charts_fit(density, o_.max_size, o_.max_size)) {
+    return Error{ErrorCode::bad_input, "a chart is larger than one " + std::to_string(o_.max_size) + "² page at " +
+                                           std::to_string(density) +
+                                           " texels per metre; lower --texel-density or raise --max-size"};
+  }
+  r.footprints = footprints(density);
+  const auto order = packing_order(r.footprints);
+  double area = 0.0;
+  int widest = 1, tallest = 1;
+  for (const auto& fp : r.footprints) {
+    area += double(fp.width + o_.padding) * double(fp.height + o_.padding);
+    widest = std::max(widest, fp.width);
+    tallest = std::max(tallest, fp.height);
+  }
+  auto round4 = [](double v) { return int(std::ceil(v / 4.0)) * 4; };
+  int side = std::max({round4(std::sqrt(area)), round4(widest), round4(tallest)});
+  while (side <= o_.max_size) {
+    if (pack_one_page(r.footprints, order, o_, side, side, r.placement)) {
+      int used_w = 0, used_h = 0;
+      for (std::size_t c = 0; c < r.placement.size(); ++c) {
+        used_w = std::max(used_w, r.placement[c].x + r.footprints[c].width);
+        used_h = std::max(used_h, r.placement[c].y + r.footprints[c].height);
+      }
+      r.width = std::max(4, round4(used_w));
+      r.height = std::max(4, round4(used_h));
+      r.pages = 1;
+      r.ok = true;
+      return r;
+    }
+    if (side == o_.max_size) break;
+    side = std::min(o_.max_size, round4(side * 1.05));
+  }
+  // Several pages of max_size: meshes largest first, each into the first page that takes all its charts.
+  r.width = r.height = o_.max_size;
+  std::vector<double> mesh_area(meshes_.size(), 0.0);
+  std::vector<std::vector<std::size_t>> of_mesh(meshes_.size());
+  for (std::size_t c : order) {
+    of_mesh[charts_[c].mesh].push_back(c);
+    mesh_area[charts_[c].mesh] += double(r.footprints[c].width) * r.footprints[c].height;
+  }
+  std::vector<std::size_t> mesh_order(meshes_.size());
+  std::iota(mesh_order.begin(), mesh_order.end(), 0);
+  std::stable_sort(mesh_order.begin(), mesh_order.end(), [&](std::size_t a, std::size_t b) { return mesh_area[a] > mesh_area[b]; });
+  std::vector<std::unique_ptr<PagePacker>> pages;
+  r.placement.assign(charts_.size(), Placement{});
+  for (std::size_t m : mesh_order) {
+    if (of_mesh[m].empty()) continue;
+    bool placed = false;
+    for (std::size_t p = 0; p <= pages.size() && !placed; ++p) {
+      const bool fresh = p == pages.size();
+      if (fresh) pages.push_back(make_packer(o_.packer, r.width, r.height));
+      pages[p]->snapshot();
+      bool all = true;
+      for (std::size_t c : of_mesh[m]) {
+        all = pages[p]->try_place(r.footprints[c], o_.padding, r.placement[c].x, r.placement[c].y);
+        if (!all) break;
+        r.placement[c].page = int(p);
+      }
+      if (all) {
+        placed = true;
+      } else {
+        pages[p]->restore();
+        if (fresh) {
+          return Error{ErrorCode::bad_input, "mesh " + std::to_string(m) + " does not fit one " + std::to_string(o_.max_size) +
+                                        "² page at " + std::to_string(density) +
+                                        " texels per metre; lower --texel-density or raise --max-size"};
+        }
+      }
+    }
+  }
+  r.pages = int(pages.size());
+  r.ok = true;
+  return r;
+}
+
+Result<Atlas> AtlasBuilder::run() {
+  Atlas atlas;
+  atlas.padding = o_.padding;
+  auto t0 = Clock::now();
+
+  // --- weld ------------------------------------------------------------------------------------------------
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const auto& m : meshes_)
+    for (const auto& p : m.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+  const double diag = lo.x <= hi.x ? glm::length(hi - lo) : 1.0;
+  welded_.resize(meshes_.size());
+  const double hard = double(o_.hard_angle_degrees) * M_PI / 180.0;
+  tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
+    welded_[m] = weld(meshes_[m], double(o_.weld_tolerance) * diag, hard);
+  });
+  atlas.stats.seconds_weld = seconds_since(t0);
+  if (auto r = check_progress("atlas: segment", 0.0); !r) return r.error();
+
+  // --- segment -----------------------------------------------------------------------------------------------
+  t0 = Clock::now();
+  std::vector<std::vector<std::uint32_t>> chart_of(meshes_.size());
+  std::vector<std::uint32_t> chart_count(meshes_.size());
+  tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
+    chart_count[m] = segment(welded_[m], o_, chart_of[m]);
+  });
+  struct Task {
+    int mesh;
+    std::vector<std::uint32_t> faces;
+  };
+  std::vector<Task> tasks;
+  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+    std::vector<std::vector<std::uint32_t>> faces(chart_count[m]);
+    for (std::uint32_t t = 0; t < chart_of[m].size(); ++t)
+      if (chart_of[m][t] != kNone) faces[chart_of[m][t]].push_back(t);
+    for (auto& f : faces) tasks.push_back({int(m), std::move(f)});
+  }
+  atlas.stats.seconds_segment = seconds_since(t0);
+  if (auto r = check_progress("atlas: unfold", 0.0); !r) return r.error();
+
+  // --- unfold -------------------------------------------------------------------------------------------------
+  t0 = Clock::now();
+  std::vector<std::vector<UnfoldedChart>> unfolded(tasks.size());
+  std::vector<std::size_t> splits(tasks.size(), 0);
+  tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t i) {
+    unfold_chart(welded_[tasks[i].mesh], tasks[i].mesh, std::move(tasks[i].faces), o_, unfolded[i], splits[i]);
+  });
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    atlas.stats.splits += splits[i];
+    for (auto& c : unfolded[i]) charts_.push_back(std::move(c));
+  }
+  angle_.resize(charts_.size());
+  extent_.resize(charts_.size());
+  tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
+    angle_[c] = min_area_rect_angle(charts_[c].uv);
+    const double co = std::cos(angle_[c]), si = std::sin(angle_[c]);
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const auto& p : charts_[c].uv) {
+      glm::dvec2 q(co * p.x - si * p.y, si * p.x + co * p.y);
+      lo = glm::min(lo, q), hi = glm::max(hi, q);
+    }
+    extent_[c] = hi - lo;
+  });
+  atlas.stats.seconds_unfold = seconds_since(t0);
+  if (auto r = check_progress("atlas: pack", 0.0); !r) return r.error();
+
+  // --- pack ---------------------------------------------------------------------------------------------------
+  t0 = Clock::now();
+  double area = 0.0;
+  for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
+  PackResult best;
+  double density = o_.texel_density;
+  if (charts_.empty()) {
+    best.ok = true;
+    best.width = best.height = 4;
+    best.pages = 1;
+  } else if (o_.resolution > 0) {
+    // Bisection in log space between a density that surely fits and the one that fills the page with no
+    // padding at all (an upper bound).
+    double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
+    double lo_d = hi_d * 1e-3;
+    auto first = pack_fixed_page(lo_d);
+    if (!first) return first.error();
+    if (!first->ok) {
+      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " + std::to_string(o_.resolution) +
+                                    "² page with padding " + std::to_string(o_.padding) + " even at a tiny texel density"};
+    }
+    best = std::move(*first);
+    density = lo_d;
+    const int steps = 14;
+    for (int i = 0; i < steps; ++i) {
+      double mid = std::sqrt(lo_d * hi_d);
+      auto r = pack_fixed_page(mid);
+      if (!r) return r.error();
+      if (r->ok) {
+        lo_d = mid;
+        best = std::move(*r);
+        density = mid;
+      } else {
+        hi_d = mid;
+      }
+      if (auto c = check_progress("atlas: pack", double(i + 1) / steps); !c) return c.error();
+    }
+  } else {
+    auto r = pack_at_density(density);
+    if (!r) return r.error();
+    best = std::move(*r);
+  }
+  atlas.stats.seconds_pack = seconds_since(t0);
+  report(o_.progress, "atlas: pack", 1.0);
+
+  atlas.width = best.width;
+  atlas.height = best.height;
+  atlas.pages = best.pages;
+  atlas.texel_density = density;
+
+  // --- outputs --------------------------------------------------------------------------------------------------
+  atlas.meshes.resize(meshes_.size());
+  atlas.charts.resize(charts_.size());
+  // Per mesh: the chart and local vertex of each welded vertex of each chart.
+  std::vector<std::vector<std::size_t>> charts_of_mesh(meshes_.size());
+  for (std::size_t c = 0; c < charts_.size(); ++c) {
+    const auto& uc = charts_[c];
+    Chart& ch = atlas.charts[c];
+    ch.mesh = uc.mesh;
+    ch.page = best.placement.empty() ? 0 : best.placement[c].page;
+    ch.x = best.placement[c].x;
+    ch.y = best.placement[c].y;
+    ch.width = best.footprints[c].width;
+    ch.height = best.footprints[c].height;
+    ch.triangles = uc.faces.size();
+    ch.area = uc.area;
+    ch.projected = uc.projected;
+    charts_of_mesh[uc.mesh].push_back(c);
+    (uc.projected ? atlas.stats.planar_charts : atlas.stats.lscm_charts) += 1;
+  }
+  atlas.stats.charts = charts_.size();
+  const glm::dvec2 page_size(atlas.width, atlas.height);
+  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+    const WeldedMesh& w = welded_[m];
+    MeshAtlas& out = atlas.meshes[m];
+    const std::size_t nt = w.tris.size();
+    out.indices.resize(nt * 3);
+    out.chart.assign(nt, kNone);
+    out.page = charts_of_mesh[m].empty() ? 0 : atlas.charts[charts_of_mesh[m][0]].page;
+    // (chart, local vertex) of each face corner, and a UV for every welded vertex that is in a chart.
+    std::vector<std::uint32_t> face_chart(nt, kNone);
+    std::vector<glm::dvec2> welded_uv(w.positions.size(), glm::dvec2(-1.0));
+    std::map<std::pair<std::uint32_t, std::uint32_t>, glm::dvec2> local_uv;  // (chart, welded) → page uv
+    for (std::size_t c : charts_of_mesh[m]) {
+      const auto& uc = charts_[c];
+      const Footprint& fp = best.footprints[c];
+      const glm::dvec2 origin(best.placement[c].x, best.placement[c].y);
+      for (std::size_t v = 0; v < uc.vertices.size(); ++v) {
+        glm::dvec2 uv = (origin + fp.uv[v]) / page_size;
+        local_uv[{std::uint32_t(c), uc.vertices[v]}] = uv;
+        if (welded_uv[uc.vertices[v]].x < 0.0) welded_uv[uc.vertices[v]] = uv;
+      }
+      for (std::uint32_t f : uc.faces) face_chart[f] = std::uint32_t(c);
+    }
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> vertex_of;  // (chart, input vertex) → output
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::uint32_t c = face_chart[t];
+      out.chart[t] = c;
+      glm::dvec2 point(0.0);  // a degenerate triangle collapses onto one UV that a chart already uses
+      if (c == kNone) {
+        for (int k = 0; k < 3; ++k)
+          if (welded_uv[w.tris[t][k]].x >= 0.0) {
+            point = welded_uv[w.tris[t][k]];
+            break;
+          }
+      }
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t input = meshes_[m].indices[3 * t + k];
+        glm::dvec2 uv = c == kNone ? point : local_uv.at({c, w.tris[t][k]});
+        auto key = std::make_pair(c, input);
+        auto it = vertex_of.find(key);
+        if (it == vertex_of.end() || c == kNone) {
+          std::uint32_t id = std::uint32_t(out.vertex_ref.size());
+          out.vertex_ref.push_back(input);
+          out.uv.emplace_back(glm::vec2(uv));
+          if (c != kNone) vertex_of.emplace(key, id);
+          out.indices[3 * t + k] = id;
+        } else {
+          out.indices[3 * t + k] = it->second;
+        }
+      }
+    }
+  }
+  compute_stats(atlas, meshes_, welded_, charts_, best.footprints);
+  return atlas;
+}
+
+}  // namespace
+
+Result<Atlas> build_atlas(std::span<const MeshInput> meshes, const AtlasOptions& options) {
+  if (options.padding < 0 || options.padding > 64) return Error{ErrorCode::usage, "--padding must be between 0 and 64"};
+  if (options.max_size < 16 || options.max_size > 16384) {
+    return Error{ErrorCode::usage, "--max-size must be between 16 and 16384"};
+  }
+  if (options.resolution < 0 || options.resolution > 16384) {
+    return Error{ErrorCode::usage, "--resolution must be between 16 and 16384"};
+  }
+  if (options.resolution == 0 && !(options.texel_density > 0.0f && std::isfinite(options.texel_density))) {
+    return Error{ErrorCode::usage, "--texel-density must be a positive number"};
+  }
+  if (!(options.hard_angle_degrees > 0.0f && options.hard_angle_degrees <= 180.0f) ||
+      !(options.max_cone_degrees > 0.0f && options.max_cone_degrees < 90.0f)) {
+    return Error{ErrorCode::usage, "angles must be in (0, 180] (hard edges) and (0, 90) (chart cone)"};
+  }
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    if (!(meshes[m].texel_scale > 0.0f && std::isfinite(meshes[m].texel_scale))) {
+      return Error{ErrorCode::usage, "mesh " + std::to_string(m) + ": texel scale must be positive"};
+    }
+    for (std::uint32_t i : meshes[m].indices)
+      if (i >= meshes[m].positions.size()) return Error{ErrorCode::internal, "atlas: index out of range"};
+  }
+  AtlasBuilder builder(meshes, options);
+  return builder.run();
+}
+
+}  // namespace kiln::atlas

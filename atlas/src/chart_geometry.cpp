@@ -1,0 +1,139 @@
+// Chart geometry for packing: the minimal-area bounding rectangle (rotating calipers over the convex
+// hull: the optimal rectangle has a side on a hull edge, Freeman & Shapira 1975) and the conservative
+// texel footprint (every texel a triangle touches, by the separating-axis test).
+#include <algorithm>
+#include <cmath>
+
+#include "internal.h"
+
+namespace kiln::atlas::detail {
+
+namespace {
+
+constexpr double kFootprintMargin = 1e-3;  // texels
+
+double cross(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+
+// Andrew's monotone chain, counter-clockwise, without collinear points.
+std::vector<glm::dvec2> convex_hull(std::vector<glm::dvec2> p) {
+  std::sort(p.begin(), p.end(), [](const glm::dvec2& a, const glm::dvec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<glm::dvec2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+}  // namespace
+
+double min_area_rect_angle(const std::vector<glm::dvec2>& points) {
+  std::vector<glm::dvec2> hull = convex_hull(points);
+  double best_area = std::numeric_limits<double>::infinity(), best_angle = 0.0;
+  bool best_wide = false;
+  const std::size_t n = hull.size();
+  for (std::size_t i = 0; i < std::max<std::size_t>(n, 1); ++i) {
+    double angle = 0.0;
+    if (n >= 2) {
+      glm::dvec2 e = hull[(i + 1) % n] - hull[i];
+      angle = -std::atan2(e.y, e.x);  // turns this hull edge onto the x axis
+    }
+    double c = std::cos(angle), s = std::sin(angle);
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const auto& p : hull) {
+      glm::dvec2 r(c * p.x - s * p.y, s * p.x + c * p.y);
+      lo = glm::min(lo, r), hi = glm::max(hi, r);
+    }
+    double area = (hi.x - lo.x) * (hi.y - lo.y);
+    if (area < best_area * (1.0 - 1e-9)) {
+      best_area = area;
+      best_angle = angle;
+      best_wide = (hi.x - lo.x) > (hi.y - lo.y);
+    }
+  }
+  return best_wide ? best_angle + M_PI / 2.0 : best_angle;  // longer side vertical
+}
+
+bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int x, int y) {
+  // The square grown by kFootprintMargin: UVs are stored as floats, which can move a vertex by ~1e-4
+  // texel on a 4096² page, so the footprint must hold every texel a rounded triangle can reach.
+  const double x0 = x - kFootprintMargin, x1 = x + 1 + kFootprintMargin;
+  const double y0 = y - kFootprintMargin, y1 = y + 1 + kFootprintMargin;
+  if (std::max({a.x, b.x, c.x}) < x0 || std::min({a.x, b.x, c.x}) > x1) return false;
+  if (std::max({a.y, b.y, c.y}) < y0 || std::min({a.y, b.y, c.y}) > y1) return false;
+  const glm::dvec2 v[3] = {a, b, c};
+  const glm::dvec2 corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  for (int e = 0; e < 3; ++e) {
+    glm::dvec2 d = v[(e + 1) % 3] - v[e];
+    glm::dvec2 axis(-d.y, d.x);
+    if (axis.x == 0.0 && axis.y == 0.0) continue;
+    double t0 = glm::dot(axis, v[0]), tmin = t0, tmax = t0;
+    for (int k = 1; k < 3; ++k) {
+      double t = glm::dot(axis, v[k]);
+      tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+    }
+    double bmin = std::numeric_limits<double>::infinity(), bmax = -bmin;
+    for (const auto& q : corners) {
+      double t = glm::dot(axis, q);
+      bmin = std::min(bmin, t), bmax = std::max(bmax, t);
+    }
+    if (bmax < tmin || bmin > tmax) return false;
+  }
+  return true;
+}
+
+Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale) {
+  Footprint fp;
+  const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
+  fp.uv.resize(chart.uv.size());
+  glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < chart.uv.size(); ++i) {
+    const auto& p = chart.uv[i];
+    fp.uv[i] = glm::dvec2(c * p.x - s * p.y, s * p.x + c * p.y);
+    lo = glm::min(lo, fp.uv[i]), hi = glm::max(hi, fp.uv[i]);
+  }
+  const glm::dvec2 size = hi - lo;
+  // Whole texels with at least the margin free on each side, so no rounded vertex leaves the box.
+  fp.width = std::max(1, int(std::ceil(size.x + 4.0 * kFootprintMargin)));
+  fp.height = std::max(1, int(std::ceil(size.y + 4.0 * kFootprintMargin)));
+  // Centre the chart in its whole-texel box.
+  const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
+  for (auto& p : fp.uv) p += offset;
+  fp.mask.assign(std::size_t(fp.width) * fp.height, 0);
+
+  // Local index of each welded vertex of the chart (the chart's vertex list is small and unique).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> local;
+  local.reserve(chart.vertices.size());
+  for (std::uint32_t i = 0; i < chart.vertices.size(); ++i) local.emplace_back(chart.vertices[i], i);
+  std::sort(local.begin(), local.end());
+  auto find = [&](std::uint32_t w) {
+    return std::lower_bound(local.begin(), local.end(), std::make_pair(w, 0u))->second;
+  };
+  for (std::uint32_t f : chart.faces) {
+    const auto& t = mesh.tris[f];
+    const glm::dvec2 a = fp.uv[find(t[0])], b = fp.uv[find(t[1])], cc = fp.uv[find(t[2])];
+    const double m = kFootprintMargin;
+    int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, cc.x}) - m)));
+    int x1 = std::min(fp.width - 1, int(std::floor(std::max({a.x, b.x, cc.x}) + m)));
+    int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, cc.y}) - m)));
+    int y1 = std::min(fp.height - 1, int(std::floor(std::max({a.y, b.y, cc.y}) + m)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (!fp.mask[std::size_t(y) * fp.width + x] && triangle_touches_texel(a, b, cc, x, y)) {
+          fp.mask[std::size_t(y) * fp.width + x] = 1;
+        }
+  }
+  return fp;
+}
+
+}  // namespace kiln::atlas::detail

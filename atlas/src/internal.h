@@ -1,0 +1,92 @@
+// Private to kiln::atlas: the data passed between the stages.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "kiln/atlas/atlas.h"
+
+namespace kiln::atlas::detail {
+
+constexpr std::uint32_t kNone = 0xffffffffu;
+
+// --- weld.cpp ----------------------------------------------------------------------------------------
+// One input mesh with positions welded and triangle adjacency found through an OpenMesh halfedge mesh.
+struct WeldedMesh {
+  std::vector<glm::dvec3> positions;                 // welded vertices
+  std::vector<std::array<std::uint32_t, 3>> tris;    // per input triangle: welded vertex ids
+  std::vector<std::array<std::uint32_t, 3>> neighbour;  // per triangle and edge (corner e → e+1): the
+                                                        // triangle across it, kNone on borders, at
+                                                        // non-manifold edges and at hard edges
+  std::vector<glm::dvec3> normal;                    // unit face normals (zero for degenerate faces)
+  std::vector<double> area;                          // m²
+  std::vector<char> degenerate;                      // zero area or repeated vertex: no chart, no texels
+};
+
+// `tolerance` is absolute (metres). Edges whose dihedral angle exceeds `hard_angle` (radians) are cut.
+WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle);
+
+// --- segment.cpp ---------------------------------------------------------------------------------------
+// Per triangle: its chart (0 … n−1), or kNone for degenerate triangles. Returns the number of charts.
+std::uint32_t segment(const WeldedMesh& mesh, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of);
+
+// --- unfold.cpp / lscm.cpp -----------------------------------------------------------------------------
+struct UnfoldedChart {
+  int mesh = 0;
+  std::vector<std::uint32_t> faces;     // triangles of the mesh
+  std::vector<std::uint32_t> vertices;  // welded vertex ids; local index = position in this list
+  std::vector<glm::dvec2> uv;           // per local vertex, metres of surface (area-preserving scale)
+  bool projected = false;
+  double area = 0.0;                    // m²
+};
+
+// Unfolds one segmented chart, splitting it (recursively) until every piece passes verification.
+void unfold_chart(const WeldedMesh& mesh, int mesh_index, std::vector<std::uint32_t> faces,
+                  const AtlasOptions& options, std::vector<UnfoldedChart>& out, std::size_t& splits);
+
+// CGAL's LSCM on a triangle soup with consistent winding; false when CGAL refuses it (not a manifold
+// with a border, or the solver fails).
+bool lscm(const std::vector<glm::dvec3>& positions, const std::vector<std::array<int, 3>>& tris,
+          std::vector<glm::dvec2>& uv);
+
+// --- chart_geometry.cpp ----------------------------------------------------------------------------------
+// Rotation angle (radians) that turns the points' convex hull to its minimal-area bounding rectangle,
+// with the rectangle's longer side vertical (rotating calipers).
+double min_area_rect_angle(const std::vector<glm::dvec2>& points);
+
+// A chart rasterized at one density: the texels its triangles touch (conservatively), in a w × h box.
+struct Footprint {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> mask;   // width * height, row-major
+  std::vector<glm::dvec2> uv;       // per local vertex, texel units inside the box
+  bool at(int x, int y) const { return mask[std::size_t(y) * width + x] != 0; }
+};
+Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+
+// True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
+// [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
+bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int x, int y);
+
+// --- pack_kdtree.cpp / pack_horizon.cpp --------------------------------------------------------------------
+struct Placement {
+  int page = -1;
+  int x = 0, y = 0;
+};
+
+// A page being filled; `try_place` puts a footprint (with `padding` empty texels to its right and below
+// it) somewhere free and returns false when it does not fit. snapshot/restore undo a failed group.
+class PagePacker {
+ public:
+  virtual ~PagePacker() = default;
+  virtual bool try_place(const Footprint& fp, int padding, int& x, int& y) = 0;
+  virtual void snapshot() = 0;
+  virtual void restore() = 0;
+};
+std::unique_ptr<PagePacker> make_kdtree_packer(int width, int height);
+std::unique_ptr<PagePacker> make_horizon_packer(int width, int height);
+
+}  // namespace kiln::atlas::detail

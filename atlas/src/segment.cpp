@@ -1,0 +1,236 @@
+// Stage 2: segmentation into charts.
+//
+// 1. Planar regions first (as xatlas does): faces connected across soft edges whose normals lie within
+//    0.5° of the region's first face become one chart when every soft edge around them bends by 45° or
+//    more — a wall is one chart with no distortion.
+// 2. The rest grows from seeds by a priority queue over the chart border (D-Charts, Sander et al. 2003;
+//    xatlas's cost): cost = 1 − n_f·N_chart (normal deviation from the chart's area-weighted normal),
+//    minus a bonus for each further edge the face shares with the chart (compact charts, straight
+//    borders). A face beyond `max_cone_degrees` of the chart normal, across a hard edge, or past the
+//    area/size caps is refused. Then seeds move to the face nearest each chart's centroid and all charts
+//    regrow at once, `relocation_iterations` times (Lloyd-style relocation).
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <queue>
+
+#include "internal.h"
+
+namespace kiln::atlas::detail {
+
+namespace {
+
+constexpr double kPlanarCos = 0.99996192306;   // cos(0.5°)
+constexpr double kCreaseCos = 0.70710678118;   // cos(45°): a planar region must end at creases this sharp
+constexpr double kSharedEdgeBonus = 0.05;
+
+struct ChartState {
+  glm::dvec3 normal_sum{0.0};
+  double area = 0.0;
+  glm::dvec3 lo{std::numeric_limits<double>::infinity()}, hi{-std::numeric_limits<double>::infinity()};
+  glm::dvec3 normal() const {
+    double len = glm::length(normal_sum);
+    return len > 0.0 ? normal_sum / len : glm::dvec3(0.0);
+  }
+};
+
+struct Candidate {
+  double cost;
+  std::uint32_t face;
+  std::uint32_t chart;
+  bool operator>(const Candidate& o) const {
+    return std::tie(cost, face, chart) > std::tie(o.cost, o.face, o.chart);
+  }
+};
+
+class Grower {
+ public:
+  Grower(const WeldedMesh& mesh, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of)
+      : m_(mesh), chart_of_(chart_of),
+        cos_cone_(std::cos(double(options.max_cone_degrees) * M_PI / 180.0)),
+        max_area_(options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity()),
+        max_size_(options.max_chart_size > 0 ? double(options.max_chart_size) : std::numeric_limits<double>::infinity()) {}
+
+  std::uint32_t new_chart() {
+    charts_.emplace_back();
+    return std::uint32_t(charts_.size() - 1);
+  }
+
+  bool fits_limits(std::uint32_t c, std::uint32_t f) const {
+    const ChartState& s = charts_[c];
+    if (s.area + m_.area[f] > max_area_) return false;
+    glm::dvec3 lo = s.lo, hi = s.hi;
+    for (int k = 0; k < 3; ++k) lo = glm::min(lo, m_.positions[m_.tris[f][k]]), hi = glm::max(hi, m_.positions[m_.tris[f][k]]);
+    glm::dvec3 ext = hi - lo;
+    return std::max({ext.x, ext.y, ext.z}) <= max_size_;
+  }
+
+  void add(std::uint32_t c, std::uint32_t f) {
+    chart_of_[f] = c;
+    ChartState& s = charts_[c];
+    s.normal_sum += m_.normal[f] * m_.area[f];
+    s.area += m_.area[f];
+    for (int k = 0; k < 3; ++k) {
+      s.lo = glm::min(s.lo, m_.positions[m_.tris[f][k]]);
+      s.hi = glm::max(s.hi, m_.positions[m_.tris[f][k]]);
+    }
+  }
+
+  // Cost of adding f to chart c, or +inf when refused.
+  double cost(std::uint32_t c, std::uint32_t f) const {
+    glm::dvec3 n = charts_[c].normal();
+    double d = glm::dot(m_.normal[f], n);
+    if (d < cos_cone_ || !fits_limits(c, f)) return std::numeric_limits<double>::infinity();
+    int shared = 0;
+    for (int e = 0; e < 3; ++e) {
+      std::uint32_t g = m_.neighbour[f][e];
+      shared += (g != kNone && chart_of_[g] == c) ? 1 : 0;
+    }
+    return (1.0 - d) - kSharedEdgeBonus * double(std::max(0, shared - 1));
+  }
+
+  void push_neighbours(std::uint32_t c, std::uint32_t f) {
+    for (int e = 0; e < 3; ++e) {
+      std::uint32_t g = m_.neighbour[f][e];
+      if (g == kNone || chart_of_[g] != kNone || m_.degenerate[g]) continue;
+      double k = cost(c, g);
+      if (std::isfinite(k)) queue_.push({k, g, c});
+    }
+  }
+
+  // Grows the charts whose seeds were added until no candidate is left.
+  void run() {
+    while (!queue_.empty()) {
+      Candidate top = queue_.top();
+      queue_.pop();
+      if (chart_of_[top.face] != kNone) continue;
+      double now = cost(top.chart, top.face);
+      if (!std::isfinite(now)) continue;
+      if (now > top.cost + 1e-12) {  // the chart normal moved since this entry was queued
+        queue_.push({now, top.face, top.chart});
+        continue;
+      }
+      add(top.chart, top.face);
+      push_neighbours(top.chart, top.face);
+    }
+  }
+
+  void seed(std::uint32_t c, std::uint32_t f) {
+    add(c, f);
+    push_neighbours(c, f);
+  }
+
+  const ChartState& state(std::uint32_t c) const { return charts_[c]; }
+  std::size_t chart_count() const { return charts_.size(); }
+
+ private:
+  const WeldedMesh& m_;
+  std::vector<std::uint32_t>& chart_of_;
+  std::vector<ChartState> charts_;
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<>> queue_;
+  double cos_cone_, max_area_, max_size_;
+};
+
+}  // namespace
+
+std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of) {
+  const std::size_t nt = m.tris.size();
+  chart_of.assign(nt, kNone);
+  std::vector<std::uint32_t> final_chart(nt, kNone);
+  std::uint32_t charts = 0;
+
+  // 1. Planar regions.
+  {
+    Grower planar(m, options, chart_of);
+    std::vector<std::uint32_t> region, stack;
+    for (std::uint32_t t = 0; t < nt; ++t) {
+      if (chart_of[t] != kNone || m.degenerate[t]) continue;
+      std::uint32_t c = planar.new_chart();
+      region.clear();
+      stack.assign(1, t);
+      planar.add(c, t);
+      while (!stack.empty()) {
+        std::uint32_t f = stack.back();
+        stack.pop_back();
+        region.push_back(f);
+        for (int e = 0; e < 3; ++e) {
+          std::uint32_t g = m.neighbour[f][e];
+          if (g == kNone || chart_of[g] != kNone || m.degenerate[g]) continue;
+          if (glm::dot(m.normal[g], m.normal[t]) < kPlanarCos || !planar.fits_limits(c, g)) continue;
+          planar.add(c, g);
+          stack.push_back(g);
+        }
+      }
+      // Keep the region as a chart of its own only where it ends at a crease (as xatlas does): a wall
+      // meeting a floor, not a flat quad on a curved surface, which region growing handles better.
+      bool creased = region.size() >= 2;
+      for (std::size_t i = 0; i < region.size() && creased; ++i) {
+        const std::uint32_t f = region[i];
+        for (int e = 0; e < 3 && creased; ++e) {
+          std::uint32_t g = m.neighbour[f][e];
+          if (g != kNone && chart_of[g] != c && glm::dot(m.normal[g], m.normal[t]) > kCreaseCos) creased = false;
+        }
+      }
+      if (creased) {
+        for (std::uint32_t f : region) final_chart[f] = charts;
+        ++charts;
+      } else {
+        for (std::uint32_t f : region) chart_of[f] = kNone;
+      }
+    }
+    // Only planar charts stay assigned for the growth below.
+    for (std::uint32_t t = 0; t < nt; ++t) chart_of[t] = final_chart[t] != kNone ? kNone - 1 : kNone;
+  }
+
+  // 2. Region growing over what is left, then seed relocation.
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t t = 0; t < nt; ++t)
+    if (chart_of[t] == kNone && !m.degenerate[t]) order.push_back(t);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return m.area[a] > m.area[b]; });
+
+  std::vector<std::uint32_t> seeds;
+  for (int iteration = 0; iteration <= options.relocation_iterations; ++iteration) {
+    for (std::uint32_t t : order) chart_of[t] = kNone;
+    Grower grower(m, options, chart_of);
+    for (std::uint32_t s : seeds) grower.seed(grower.new_chart(), s);
+    grower.run();
+    for (std::uint32_t t : order) {  // faces no seed reached start charts of their own
+      if (chart_of[t] != kNone) continue;
+      grower.seed(grower.new_chart(), t);
+      grower.run();
+    }
+    if (iteration == options.relocation_iterations) break;
+    // Relocate: each chart's new seed is its face nearest the chart's area-weighted centroid.
+    std::vector<glm::dvec3> centroid(grower.chart_count(), glm::dvec3(0.0));
+    std::vector<double> weight(grower.chart_count(), 0.0);
+    for (std::uint32_t t : order) {
+      glm::dvec3 c = (m.positions[m.tris[t][0]] + m.positions[m.tris[t][1]] + m.positions[m.tris[t][2]]) / 3.0;
+      centroid[chart_of[t]] += c * m.area[t];
+      weight[chart_of[t]] += m.area[t];
+    }
+    std::vector<double> best(grower.chart_count(), std::numeric_limits<double>::infinity());
+    std::vector<std::uint32_t> best_face(grower.chart_count(), kNone);
+    for (std::uint32_t t : order) {
+      std::uint32_t c = chart_of[t];
+      glm::dvec3 p = (m.positions[m.tris[t][0]] + m.positions[m.tris[t][1]] + m.positions[m.tris[t][2]]) / 3.0;
+      double d = glm::length(p - centroid[c] / std::max(weight[c], 1e-300));
+      if (d < best[c] || (d == best[c] && t < best_face[c])) best[c] = d, best_face[c] = t;
+    }
+    seeds.clear();
+    for (std::uint32_t f : best_face)
+      if (f != kNone) seeds.push_back(f);
+  }
+  // Number the grown charts after the planar ones, in order of first face.
+  std::vector<std::uint32_t> renumber;
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    if (final_chart[t] != kNone || m.degenerate[t]) continue;
+    std::uint32_t c = chart_of[t];
+    if (c >= renumber.size()) renumber.resize(c + 1, kNone);
+    if (renumber[c] == kNone) renumber[c] = charts++;
+    final_chart[t] = renumber[c];
+  }
+  chart_of = std::move(final_chart);
+  return charts;
+}
+
+}  // namespace kiln::atlas::detail

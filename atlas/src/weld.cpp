@@ -1,0 +1,138 @@
+// Stage 1: weld positions and find triangle adjacency with an OpenMesh halfedge mesh.
+//
+// Positions closer than the tolerance merge (a grid of cell size = tolerance, searching the 27 cells
+// around each point, so no pair is missed at a cell border). Faces OpenMesh refuses — complex edges where
+// three or more triangles meet, duplicate faces, inconsistent winding — are added on their own copies of
+// their vertices, so they become charts of their own borders instead of breaking the mesh.
+#include <cmath>
+#include <unordered_map>
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include "internal.h"
+
+namespace kiln::atlas::detail {
+
+namespace {
+
+struct Traits : OpenMesh::DefaultTraits {};
+using TriMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+
+struct CellHash {
+  std::size_t operator()(const glm::i64vec3& c) const {
+    return std::size_t(c.x * 73856093LL ^ c.y * 19349663LL ^ c.z * 83492791LL);
+  }
+};
+
+}  // namespace
+
+WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
+  // OpenMesh reports refused faces on its error stream; kiln handles them, so keep stderr clean.
+  omerr().disable();
+  omlog().disable();
+
+  WeldedMesh out;
+  const std::size_t nt = input.indices.size() / 3;
+  std::vector<std::uint32_t> weld_of(input.positions.size(), kNone);
+  {
+    const double cell = tolerance > 0.0 ? tolerance : 1e-12;
+    std::unordered_map<glm::i64vec3, std::vector<std::uint32_t>, CellHash> grid;
+    grid.reserve(input.positions.size());
+    for (std::uint32_t i = 0; i < input.positions.size(); ++i) {
+      glm::dvec3 p(input.positions[i]);
+      glm::i64vec3 c(std::llround(p.x / cell), std::llround(p.y / cell), std::llround(p.z / cell));
+      std::uint32_t found = kNone;
+      for (int dz = -1; dz <= 1 && found == kNone; ++dz)
+        for (int dy = -1; dy <= 1 && found == kNone; ++dy)
+          for (int dx = -1; dx <= 1 && found == kNone; ++dx) {
+            auto it = grid.find(c + glm::i64vec3(dx, dy, dz));
+            if (it == grid.end()) continue;
+            for (std::uint32_t w : it->second) {
+              if (glm::length(out.positions[w] - p) <= tolerance) {
+                found = w;
+                break;
+              }
+            }
+          }
+      if (found == kNone) {
+        found = std::uint32_t(out.positions.size());
+        out.positions.push_back(p);
+        grid[c].push_back(found);
+      }
+      weld_of[i] = found;
+    }
+  }
+
+  out.tris.resize(nt);
+  out.normal.assign(nt, glm::dvec3(0.0));
+  out.area.assign(nt, 0.0);
+  out.degenerate.assign(nt, 0);
+  out.neighbour.assign(nt, {kNone, kNone, kNone});
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const auto& p : out.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const double diag = out.positions.empty() ? 0.0 : glm::length(hi - lo);
+  const double min_area = 1e-14 * diag * diag;
+  for (std::size_t t = 0; t < nt; ++t) {
+    auto& tri = out.tris[t];
+    for (int c = 0; c < 3; ++c) tri[c] = weld_of[input.indices[3 * t + c]];
+    glm::dvec3 n = glm::cross(out.positions[tri[1]] - out.positions[tri[0]], out.positions[tri[2]] - out.positions[tri[0]]);
+    double len = glm::length(n);
+    out.area[t] = 0.5 * len;
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || !(out.area[t] > min_area)) {
+      out.degenerate[t] = 1;
+      out.area[t] = 0.0;
+    } else {
+      out.normal[t] = n / len;
+    }
+  }
+
+  // Adjacency from OpenMesh's halfedges.
+  TriMesh mesh;
+  std::vector<TriMesh::VertexHandle> vh(out.positions.size());
+  for (std::size_t v = 0; v < out.positions.size(); ++v) {
+    const auto& p = out.positions[v];
+    vh[v] = mesh.add_vertex(TriMesh::Point(float(p.x), float(p.y), float(p.z)));
+  }
+  std::vector<std::uint32_t> tri_of_face;
+  tri_of_face.reserve(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (out.degenerate[t]) continue;
+    const auto& tri = out.tris[t];
+    auto f = mesh.add_face(vh[tri[0]], vh[tri[1]], vh[tri[2]]);
+    if (!f.is_valid()) {
+      // Refused: give the face its own vertices; it has no neighbours.
+      auto a = mesh.add_vertex(mesh.point(vh[tri[0]]));
+      auto b = mesh.add_vertex(mesh.point(vh[tri[1]]));
+      auto c = mesh.add_vertex(mesh.point(vh[tri[2]]));
+      f = mesh.add_face(a, b, c);
+    }
+    if (f.is_valid()) {
+      if (std::size_t(f.idx()) >= tri_of_face.size()) tri_of_face.resize(f.idx() + 1, kNone);
+      tri_of_face[f.idx()] = std::uint32_t(t);
+    }
+  }
+  const double cos_hard = std::cos(hard_angle);
+  for (auto f : mesh.faces()) {
+    std::uint32_t t = tri_of_face[f.idx()];
+    if (t == kNone) continue;
+    for (auto h : mesh.fh_range(f)) {
+      auto opp = mesh.opposite_halfedge_handle(h);
+      if (mesh.is_boundary(opp)) continue;
+      std::uint32_t u = tri_of_face[mesh.face_handle(opp).idx()];
+      if (u == kNone) continue;
+      // Which edge of t is this halfedge? It runs from corner e to corner e+1 of the welded triangle.
+      std::uint32_t from = std::uint32_t(mesh.from_vertex_handle(h).idx());
+      std::uint32_t to = std::uint32_t(mesh.to_vertex_handle(h).idx());
+      const auto& tri = out.tris[t];
+      for (int e = 0; e < 3; ++e) {
+        if (tri[e] == from && tri[(e + 1) % 3] == to) {
+          if (glm::dot(out.normal[t], out.normal[u]) >= cos_hard) out.neighbour[t][e] = u;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace kiln::atlas::detail

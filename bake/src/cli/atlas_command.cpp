@@ -1,0 +1,165 @@
+// `kiln atlas SCENE -o OUT.glb`: lightmap UVs for every lightmapped instance, the atlas report and a
+// debug picture of the pages.
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "kiln/atlas/atlas.h"
+#include "kiln/core/log.h"
+#include "kiln/scene/load.h"
+#include "kiln/scene/save.h"
+
+namespace kiln::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temporary_name(const fs::path& p) {
+  fs::path tmp = p;
+  tmp += ".tmp-" + std::to_string(::getpid());
+  return tmp;
+}
+
+Result<void> write_text(const fs::path& path, const std::string& text) {
+  std::error_code ec;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  fs::path tmp = temporary_name(path);
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out || !(out << text) || !out.flush()) {
+      fs::remove(tmp, ec);
+      return Error{ErrorCode::io, path.string() + ": cannot write the file"};
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) return Error{ErrorCode::io, path.string() + ": cannot write the file: " + ec.message()};
+  return {};
+}
+
+Result<void> write_png(const fs::path& path, const atlas::DebugImage& img) {
+  std::error_code ec;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  // OpenImageIO picks the format from the extension: give the temporary file the same one.
+  fs::path tmp = path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + path.filename().string());
+  auto out = OIIO::ImageOutput::create(tmp.string());
+  OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::UINT8);
+  if (!out || !out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()) ||
+      !out->close()) {
+    fs::remove(tmp, ec);
+    return Error{ErrorCode::io, path.string() + ": cannot write the image"};
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) return Error{ErrorCode::io, path.string() + ": cannot write the image: " + ec.message()};
+  return {};
+}
+
+nlohmann::json report_json(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
+                           const std::vector<std::size_t>& instance_of_mesh, double total_seconds) {
+  const auto& st = a.stats;
+  nlohmann::json j;
+  j["scene"] = s.path.string();
+  j["packer"] = args.packer;
+  j["padding"] = a.padding;
+  j["charts"] = st.charts;
+  j["planar_charts"] = st.planar_charts;
+  j["lscm_charts"] = st.lscm_charts;
+  j["splits"] = st.splits;
+  j["pages"] = a.pages;
+  j["width"] = a.width;
+  j["height"] = a.height;
+  j["texel_density"] = a.texel_density;
+  j["utilization"] = st.utilization;
+  j["stretch"] = {{"l2", st.stretch_l2}, {"linf", st.stretch_linf}};
+  j["overlaps"] = st.overlaps;
+  j["padding_violations"] = st.padding_violations;
+  j["flipped_triangles"] = st.flipped_triangles;
+  j["seconds"] = {{"weld", st.seconds_weld},     {"segment", st.seconds_segment}, {"parameterize", st.seconds_unfold},
+                  {"pack", st.seconds_pack},     {"total", total_seconds}};
+  std::vector<std::size_t> charts_per_mesh(a.meshes.size(), 0);
+  for (const auto& c : a.charts) ++charts_per_mesh[c.mesh];
+  j["instances"] = nlohmann::json::array();
+  for (std::size_t m = 0; m < a.meshes.size(); ++m) {
+    j["instances"].push_back({{"name", s.instances[instance_of_mesh[m]].name},
+                              {"charts", charts_per_mesh[m]},
+                              {"page", a.meshes[m].page}});
+  }
+  return j;
+}
+
+}  // namespace
+
+int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  scene::LoadOptions load_options;
+  load_options.decode_images = false;  // the atlas needs geometry only
+  load_options.progress = progress.callback();
+  auto loaded = scene::load_scene(args.scene, load_options);
+  if (!loaded) return fail(loaded.error());
+  const scene::Scene& s = *loaded;
+  for (const auto& w : s.warnings) log::warn(s.path.string() + ": " + w.message);
+
+  std::vector<atlas::MeshInput> meshes;
+  std::vector<std::size_t> instance_of_mesh;
+  for (std::size_t i = 0; i < s.instances.size(); ++i) {
+    const auto& inst = s.instances[i];
+    if (!inst.lightmapped) continue;
+    meshes.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+    instance_of_mesh.push_back(i);
+  }
+  atlas::AtlasOptions options;
+  options.texel_density = args.texel_density;
+  options.resolution = args.resolution;
+  options.padding = args.padding;
+  options.max_size = args.max_size;
+  options.packer = args.packer == "horizon" ? atlas::Packer::horizon : atlas::Packer::kdtree;
+  options.hard_angle_degrees = args.hard_angle;
+  options.max_chart_area = args.max_chart_area;
+  options.max_chart_size = args.max_chart_size;
+  options.progress = progress.callback();
+  auto built = atlas::build_atlas(meshes, options);
+  progress.finish();
+  if (!built) {
+    Error e = built.error();
+    if (e.code == ErrorCode::bad_input) e.message = s.path.string() + ": " + e.message;
+    return fail(e);
+  }
+  const atlas::Atlas& a = *built;
+
+  std::vector<scene::InstanceUpdate> updates;
+  for (std::size_t m = 0; m < meshes.size(); ++m) {
+    scene::InstanceUpdate u;
+    u.instance = instance_of_mesh[m];
+    u.vertex_ref = a.meshes[m].vertex_ref;
+    u.uv1 = a.meshes[m].uv;
+    u.indices = a.meshes[m].indices;
+    u.page = a.meshes[m].page;
+    updates.push_back(std::move(u));
+  }
+  scene::SaveOptions save;
+  save.atlas = scene::AtlasInfo{a.width, a.height, a.pages, a.texel_density, a.padding};
+  if (auto r = scene::save_glb(s, updates, args.output, save); !r) return fail(r.error());
+
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!args.report.empty()) {
+    if (auto r = write_text(args.report, report_json(a, args, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
+      return fail(r.error());
+    }
+  }
+  if (!args.debug_image.empty()) {
+    int scale = a.width <= 256 ? 4 : a.width <= 512 ? 2 : 1;
+    if (auto r = write_png(args.debug_image, atlas::render_debug_image(a, scale)); !r) return fail(r.error());
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "atlas: %zu charts on %d page(s) of %dx%d at %.4g texels/m, utilization %.1f%%, stretch L2 %.3f",
+                a.stats.charts, a.pages, a.width, a.height, a.texel_density, 100.0 * a.stats.utilization, a.stats.stretch_l2);
+  log::info(line);
+  return 0;
+}
+
+}  // namespace kiln::cli
