@@ -9,7 +9,9 @@
 //    borders). A face beyond `max_cone_degrees` of the chart normal, across a hard edge, or past the
 //    area/size caps is refused. Then seeds move to the face nearest each chart's centroid and all charts
 //    regrow at once, `relocation_iterations` times (Lloyd-style relocation).
+// 3. Small charts merge into the neighbour they share most of their border with (merge_charts).
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <numeric>
 #include <queue>
@@ -131,6 +133,114 @@ class Grower {
   double cos_cone_, max_area_, max_size_;
 };
 
+
+// A cone of normals: every normal of the chart lies within `angle` of `axis`.
+struct Cone {
+  glm::dvec3 axis{0.0};
+  double angle = 0.0;
+};
+
+// The smallest cone holding both (conservative), as in bounding-cone hierarchies.
+Cone merge_cones(const Cone& a, const Cone& b) {
+  double phi = std::acos(std::clamp(glm::dot(a.axis, b.axis), -1.0, 1.0));
+  if (phi + b.angle <= a.angle) return a;
+  if (phi + a.angle <= b.angle) return b;
+  double angle = 0.5 * (phi + a.angle + b.angle);
+  if (angle >= M_PI || phi < 1e-12) return {a.axis, std::max(a.angle, b.angle) + phi};
+  // Rotate a's axis towards b's by (angle − a.angle) in their common plane.
+  double t = angle - a.angle;
+  glm::dvec3 ortho = glm::normalize(b.axis - a.axis * glm::dot(a.axis, b.axis));
+  return {glm::normalize(a.axis * std::cos(t) + ortho * std::sin(t)), angle};
+}
+
+// Stage 2c: merge charts into the neighbour they share most of their border with, when at least
+// kMergeBorderShare of their perimeter touches it and the merged normals stay within the cone: bevels
+// and slivers between large charts stop being charts of their own (xatlas's merge step), which saves the
+// padding around each.
+constexpr double kMergeBorderShare = 0.4;
+
+void merge_charts(const WeldedMesh& m, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of,
+                  std::uint32_t& charts) {
+  const double max_cone = double(options.max_cone_degrees) * M_PI / 180.0;
+  const double max_area = options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity();
+  std::vector<std::uint32_t> parent(charts);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  std::vector<Cone> cone(charts);
+  std::vector<double> area(charts, 0.0), perimeter(charts, 0.0);
+  std::vector<char> first(charts, 1);
+  auto edge_length = [&](std::uint32_t f, int e) {
+    return glm::length(m.positions[m.tris[f][(e + 1) % 3]] - m.positions[m.tris[f][e]]);
+  };
+  for (std::uint32_t t = 0; t < m.tris.size(); ++t) {
+    std::uint32_t c = chart_of[t];
+    if (c == kNone) continue;
+    area[c] += m.area[t];
+    if (first[c]) {
+      cone[c] = {m.normal[t], 0.0};
+      first[c] = 0;
+    } else {
+      cone[c] = merge_cones(cone[c], {m.normal[t], 0.0});
+    }
+    for (int e = 0; e < 3; ++e) {
+      std::uint32_t g = m.neighbour[t][e];
+      if (g == kNone || chart_of[g] != c) perimeter[c] += edge_length(t, e);
+    }
+  }
+  if (options.max_chart_size > 0) return;  // merging would need extents; keep the caps exact
+  for (int pass = 0; pass < 3; ++pass) {
+    // Shared border length between each pair of current charts.
+    std::map<std::pair<std::uint32_t, std::uint32_t>, double> shared;
+    for (std::uint32_t t = 0; t < m.tris.size(); ++t) {
+      if (chart_of[t] == kNone) continue;
+      std::uint32_t c = find(chart_of[t]);
+      for (int e = 0; e < 3; ++e) {
+        std::uint32_t g = m.neighbour[t][e];
+        if (g == kNone || chart_of[g] == kNone) continue;
+        std::uint32_t d = find(chart_of[g]);
+        if (d != c) shared[{c, d}] += edge_length(t, e);
+      }
+    }
+    std::vector<std::uint32_t> order;
+    for (std::uint32_t c = 0; c < charts; ++c)
+      if (find(c) == c) order.push_back(c);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return area[a] < area[b]; });
+    bool merged_any = false;
+    for (std::uint32_t c : order) {
+      if (find(c) != c) continue;
+      std::uint32_t best = kNone;
+      double best_len = 0.0;
+      for (auto it = shared.lower_bound({c, 0}); it != shared.end() && it->first.first == c; ++it) {
+        std::uint32_t d = find(it->first.second);
+        if (d == c) continue;
+        if (it->second > best_len || (it->second == best_len && d < best)) best_len = it->second, best = d;
+      }
+      if (best == kNone || best_len < kMergeBorderShare * perimeter[c]) continue;
+      Cone merged = merge_cones(cone[best], cone[c]);
+      if (merged.angle > max_cone || area[best] + area[c] > max_area) continue;
+      parent[c] = best;
+      cone[best] = merged;
+      area[best] += area[c];
+      perimeter[best] += perimeter[c] - 2.0 * best_len;
+      merged_any = true;
+    }
+    if (!merged_any) break;
+  }
+  // Renumber in order of first face.
+  std::vector<std::uint32_t> number(charts, kNone);
+  std::uint32_t n = 0;
+  for (std::uint32_t t = 0; t < m.tris.size(); ++t) {
+    if (chart_of[t] == kNone) continue;
+    std::uint32_t r = find(chart_of[t]);
+    if (number[r] == kNone) number[r] = n++;
+    chart_of[t] = number[r];
+  }
+  charts = n;
+}
+
 }  // namespace
 
 std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of) {
@@ -230,6 +340,7 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vec
     final_chart[t] = renumber[c];
   }
   chart_of = std::move(final_chart);
+  merge_charts(m, options, chart_of, charts);
   return charts;
 }
 

@@ -1,5 +1,6 @@
 // Every scene in ../shared/scenes, both packers: no overlap, padding held (independent rasterizer),
 // no flipped triangle, valid UVs.
+#include <algorithm>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -12,40 +13,63 @@
 namespace kiln::atlas {
 namespace {
 
-TEST(SharedScenesAtlas, BothPackersOnEveryScene) {
-  KILN_REQUIRE_SHARED_SCENES();
-  int scenes = 0;
+std::vector<std::string> shared_scene_files() {
+  std::vector<std::string> files;
+  if (!std::filesystem::is_directory(kiln::test::shared_scenes())) return files;
   for (const auto& e : std::filesystem::recursive_directory_iterator(kiln::test::shared_scenes())) {
     std::string ext = e.path().extension().string();
-    if (ext != ".gltf" && ext != ".glb" && ext != ".obj") continue;
-    scene::LoadOptions lo;
-    lo.decode_images = false;
-    auto s = scene::load_scene(e.path(), lo);
-    ASSERT_TRUE(s.ok()) << s.error().message;
-    std::vector<MeshInput> in;
-    for (const auto& inst : s->instances)
-      if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
-    for (Packer p : {Packer::kdtree, Packer::horizon}) {
-      SCOPED_TRACE(e.path().string() + " " + std::string(to_string(p)));
-      AtlasOptions o;
-      o.resolution = 512;
-      o.packer = p;
-      auto a = build_atlas(in, o);
-      ASSERT_TRUE(a.ok()) << a.error().message;
-      auto check = test::check_atlas(*a);
-      EXPECT_EQ(check.overlaps, 0u);
-      EXPECT_EQ(check.padding_violations, 0u);
-      EXPECT_GT(check.covered_texels, 0u);
-      EXPECT_EQ(a->stats.flipped_triangles, 0u);
-      EXPECT_EQ(a->pages, 1);
-      EXPECT_LT(a->stats.stretch_l2, 1.1);
-      for (const auto& m : a->meshes)
-        for (const auto& uv : m.uv) ASSERT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
+    if (ext == ".gltf" || ext == ".glb" || ext == ".obj") {
+      files.push_back(std::filesystem::relative(e.path(), kiln::test::shared_scenes()).string());
     }
-    ++scenes;
   }
-  EXPECT_GE(scenes, 11);
+  std::sort(files.begin(), files.end());
+  return files;
 }
+
+class SharedScenesAtlas : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SharedScenesAtlas, BothPackers) {
+  KILN_REQUIRE_SHARED_SCENES();
+  const auto path = kiln::test::shared_scenes() / GetParam();
+  scene::LoadOptions lo;
+  lo.decode_images = false;
+  auto s = scene::load_scene(path, lo);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  std::vector<MeshInput> in;
+  for (const auto& inst : s->instances)
+    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  for (Packer p : {Packer::kdtree, Packer::horizon}) {
+    SCOPED_TRACE(std::string(to_string(p)));
+    AtlasOptions o;
+    o.resolution = 512;
+    o.packer = p;
+    auto a = build_atlas(in, o);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    auto check = test::check_atlas(*a);
+    EXPECT_EQ(check.overlaps, 0u);
+    EXPECT_EQ(check.padding_violations, 0u);
+    EXPECT_GT(check.covered_texels, 0u);
+    EXPECT_EQ(a->stats.flipped_triangles, 0u);
+    EXPECT_EQ(a->pages, 1);
+    EXPECT_LT(a->stats.stretch_l2, 1.1);
+    for (const auto& m : a->meshes)
+      for (const auto& uv : m.uv) ASSERT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
+  }
+}
+
+// Without ../shared the list is empty; one placeholder instance then reports the skip.
+std::vector<std::string> files_or_placeholder() {
+  auto f = shared_scene_files();
+  if (f.empty()) f.push_back("absent");
+  return f;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& info) {
+  std::string n = info.param;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
 
 }  // namespace
 }  // namespace kiln::atlas

@@ -52,21 +52,39 @@ TEST(Cli, InfoJson) {
   EXPECT_TRUE(j["warnings"].is_array());
 }
 
-TEST(Cli, BrokenCorpusGivesExitCode3AndOneLine) {
-  const auto corpus = test::source_dir() / "tests/corpus";
-  int checked = 0;
-  for (const auto& e : std::filesystem::directory_iterator(corpus)) {
+std::vector<std::string> broken_corpus() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(test::source_dir() / "tests/corpus")) {
     const std::string name = e.path().filename().string();
     if (name == "README.md" || name == "make_corpus.py" || name == "bad_image_external.png") continue;
     if (name == "gltf_named_glb.glb" || name == "glb_named_gltf.gltf" || name == "obj_missing_mtl.obj") continue;
-    auto r = run_kiln("info -q " + q(e.path()));
-    EXPECT_EQ(r.exit_code, 3) << name << ": " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << name << ": " << r.err;
-    EXPECT_EQ(r.err.rfind("kiln: error: " + e.path().string() + ": ", 0), 0u) << r.err;
-    EXPECT_TRUE(r.out.empty()) << name << " printed a report: " << r.out;
-    ++checked;
+    files.push_back(name);
   }
-  EXPECT_GE(checked, 20);
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+class CliCorpus : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CliCorpus, ExitCode3AndOneLine) {
+  const auto path = test::source_dir() / "tests/corpus" / GetParam();
+  auto r = run_kiln("info -q " + q(path));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("kiln: error: " + path.string() + ": ", 0), 0u) << r.err;
+  EXPECT_TRUE(r.out.empty()) << "printed a report: " << r.out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& info) {
+  std::string n = info.param;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
+
+TEST(Cli, CorpusIsComplete) { EXPECT_GE(broken_corpus().size(), 20u); }
+
+TEST(Cli, DirectoryInsteadOfAFile) {
   test::TempDir dir;
   std::filesystem::create_directory(dir.path() / "dir.glb");
   auto r = run_kiln("info " + q(dir.path() / "dir.glb"));
