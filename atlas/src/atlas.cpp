@@ -1,6 +1,7 @@
 // build_atlas(): the stages in order — weld, segment, unfold (in parallel over meshes and charts with
 // TBB; results are collected in a fixed order so the output does not depend on the thread count), then
-// packing at the requested density or, with `resolution`, at the largest density that fits one page.
+// packing at the requested density or, with `resolution`, at the largest density that fits one page
+// (found to 0.3% by bisection).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -50,7 +51,7 @@ std::unique_ptr<PagePacker> make_packer(Packer kind, int w, int h) {
 }
 
 // Packs every chart into one w × h page.
-bool pack_one_page(const std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
+bool pack_one_page(std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
                    int w, int h, std::vector<Placement>& placement) {
   auto packer = make_packer(o.packer, w, h);
   placement.assign(fps.size(), Placement{});
@@ -265,19 +266,27 @@ Result<Atlas> AtlasBuilder::run() {
     best.width = best.height = 4;
     best.pages = 1;
   } else if (o_.resolution > 0) {
-    // Bisection in log space between a density that surely fits and the one that fills the page with no
-    // padding at all (an upper bound).
+    // The density that fills the page with no padding and no waste is an upper bound. Step down by
+    // halves from half of it until everything fits, then bisect in log space (8 steps: 0.3%).
     double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
-    double lo_d = hi_d * 1e-3;
-    auto first = pack_fixed_page(lo_d);
-    if (!first) return first.error();
-    if (!first->ok) {
-      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " + std::to_string(o_.resolution) +
-                                    "² page with padding " + std::to_string(o_.padding) + " even at a tiny texel density"};
+    double lo_d = 0.5 * hi_d;
+    for (int i = 0;; ++i) {
+      auto r = pack_fixed_page(lo_d);
+      if (!r) return r.error();
+      if (r->ok) {
+        best = std::move(*r);
+        break;
+      }
+      hi_d = lo_d;
+      lo_d *= 0.5;
+      if (i == 20) {
+        return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
+                                               std::to_string(o_.resolution) + "² page with padding " +
+                                               std::to_string(o_.padding) + " even at a tiny texel density"};
+      }
     }
-    best = std::move(*first);
     density = lo_d;
-    const int steps = 14;
+    const int steps = 8;
     for (int i = 0; i < steps; ++i) {
       double mid = std::sqrt(lo_d * hi_d);
       auto r = pack_fixed_page(mid);

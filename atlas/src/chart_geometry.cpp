@@ -136,4 +136,9 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
   return fp;
 }
 
+void rotate_half_turn(Footprint& fp) {
+  std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
+  for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
+}
+
 }  // namespace kiln::atlas::detail

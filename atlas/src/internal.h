@@ -66,6 +66,7 @@ struct Footprint {
   bool at(int x, int y) const { return mask[std::size_t(y) * width + x] != 0; }
 };
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+void rotate_half_turn(Footprint& fp);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
 // [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
@@ -78,11 +79,12 @@ struct Placement {
 };
 
 // A page being filled; `try_place` puts a footprint (with `padding` empty texels to its right and below
-// it) somewhere free and returns false when it does not fit. snapshot/restore undo a failed group.
+// it) somewhere free and returns false when it does not fit; it may turn the footprint by 180° (mask and
+// UVs together) when that fits better. snapshot/restore undo a failed group.
 class PagePacker {
  public:
   virtual ~PagePacker() = default;
-  virtual bool try_place(const Footprint& fp, int padding, int& x, int& y) = 0;
+  virtual bool try_place(Footprint& fp, int padding, int& x, int& y) = 0;
   virtual void snapshot() = 0;
   virtual void restore() = 0;
 };

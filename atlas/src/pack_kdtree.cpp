@@ -14,7 +14,7 @@ class KdTreePacker final : public PagePacker {
  public:
   KdTreePacker(int width, int height) : width_(width), height_(height) { reset(); }
 
-  bool try_place(const Footprint& fp, int padding, int& x, int& y) override {
+  bool try_place(Footprint& fp, int padding, int& x, int& y) override {
     if (nodes_.empty()) reset(padding);
     const int rw = fp.width + padding, rh = fp.height + padding;
     std::vector<int> stack{0};

@@ -50,7 +50,7 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import make_cases  # noqa: E402  (beside this file)
 
-BENCH_VERSION = 1  # bump when a figure's definition changes: invalidates the xatlas cache
+BENCH_VERSION = 2  # bump when a figure's definition changes: invalidates the xatlas cache
 
 # name -> path relative to the scenes folder (../shared/scenes from the repository root).
 REAL_CASES = {
@@ -408,16 +408,23 @@ def compute_figures(pos, uv_texels, uv_raw, page, inst_id, width, height, pages,
     t1, t2 = uv_texels[:, 1] - uv_texels[:, 0], uv_texels[:, 2] - uv_texels[:, 0]
     det = t1[:, 0] * t2[:, 1] - t1[:, 1] * t2[:, 0]  # 2 x signed UV area, texels^2
     area_uv = 0.5 * np.abs(det)
-    scene_size = float(np.ptp(pos.reshape(-1, 3), axis=0).max()) if len(pos) else 1.0
-    ok3 = area3 > 1e-14 * max(scene_size, 1e-6) ** 2
-    okuv = area_uv > 1e-9
+    # Degenerate in 3D as `kiln info` counts them: two equal corners, or area <= (1e-7 x bounds diagonal)^2.
+    diag = float(np.linalg.norm(np.ptp(pos.reshape(-1, 3), axis=0))) if len(pos) else 1.0
+    same = ((pos[:, 0] == pos[:, 1]).all(1) | (pos[:, 1] == pos[:, 2]).all(1) | (pos[:, 0] == pos[:, 2]).all(1))
+    ok3 = ~same & (area3 > (1e-7 * diag) ** 2)
+    # Collapsed in UV: height below 1e-3 texel (float32 UVs resolve ~6e-5 texel on a 1024 page), i.e. a
+    # segment or a point. Such triangles cover no texel area and their stretch is not defined.
+    longest = np.sqrt(np.max([(t1 ** 2).sum(1), (t2 ** 2).sum(1), ((t2 - t1) ** 2).sum(1)], axis=0))
+    okuv = 2.0 * area_uv > 1e-3 * longest
     f["triangles"] = int(len(pos))
-    f["zero_area_3d_triangles"] = int((~ok3).sum())
-    f["zero_area_uv_triangles"] = int((ok3 & ~okuv).sum())
+    f["degenerate_3d_triangles"] = int((~ok3).sum())
+    f["collapsed_uv_triangles"] = int((ok3 & ~okuv).sum())
+    sum3 = float(area3.sum())
+    f["collapsed_uv_area_fraction"] = float(area3[ok3 & ~okuv].sum() / sum3) if sum3 > 0 else 0.0
     out_of_page = ((uv_texels[..., 0] < -1e-3) | (uv_texels[..., 0] > width + 1e-3) |
                    (uv_texels[..., 1] < -1e-3) | (uv_texels[..., 1] > height + 1e-3)).any(axis=1)
     f["out_of_page_triangles"] = int(out_of_page.sum())
-    sum3, sumuv = float(area3.sum()), float(area_uv.sum())
+    sumuv = float(area_uv.sum())
     f["area_3d_m2"] = sum3
     f["area_uv_texels2"] = sumuv
     density = math.sqrt(sumuv / sum3) if sum3 > 0 else 0.0
@@ -446,7 +453,7 @@ def compute_figures(pos, uv_texels, uv_raw, page, inst_id, width, height, pages,
 
     # Charts from UV connectivity; flipped = triangles whose UV winding is against their chart's majority.
     labels, n_comp = uv_components(inst_id, pos, uv_raw)
-    f["uv_components"] = n_comp
+    f["uv_components"] = int(len(np.unique(labels[okuv]))) if n_comp else 0  # those with some UV area
     if n_comp:
         pos_w = np.bincount(labels, weights=(okuv & (det > 0)).astype(np.float64), minlength=n_comp)
         neg_w = np.bincount(labels, weights=(okuv & (det < 0)).astype(np.float64), minlength=n_comp)
@@ -458,7 +465,9 @@ def compute_figures(pos, uv_texels, uv_raw, page, inst_id, width, height, pages,
         f["flipped_triangles"] = f["negative_area_triangles"] = f["mirrored_charts"] = 0
 
     # Overlaps and padding violations from the conservative footprints.
-    keys, n_lab = rasterize_footprints(uv_texels, page, labels, width, height)
+    # Collapsed triangles are left out: a segment or point covers no texel area (xatlas, for one, puts the
+    # faces it ignores at UV (0, 0), which would otherwise "overlap" in texel (0, 0)).
+    keys, n_lab = rasterize_footprints(uv_texels[okuv], page[okuv], labels[okuv], width, height)
     overlap, violating, covered, img, counts, uniq = overlap_and_padding(keys, n_lab, pages, width, height,
                                                                          padding)
     f["overlap_texels"] = overlap
@@ -576,7 +585,7 @@ def xatlas_figures(atlas, instances, t_gen, t_add, resolution, padding, layout_p
     return f
 
 
-def run_xatlas(instances, resolution, padding, steps, out_dir, name):
+def run_xatlas(instances, resolution, padding, steps, tolerance, out_dir, name):
     """xatlas-default and xatlas-fit for one case. Returns {"xatlas-default": figures, "xatlas-fit": ...}."""
     res = {}
     os.makedirs(os.path.join(out_dir, "layouts"), exist_ok=True)
@@ -588,10 +597,12 @@ def run_xatlas(instances, resolution, padding, steps, out_dir, name):
     res["xatlas-default"] = xatlas_figures(atlas, instances, t_gen, t_add, resolution, padding,
                                            lay("xatlas-default"), f"{name} xatlas-default")
     res["xatlas-default"]["options"] = {"resolution": resolution, "padding": 0, "texels_per_unit": 0.0}
-    t_start = float(atlas.texels_per_unit) or 1.0
+    # Start from xatlas's own estimate scaled to fill R x R (the default run's page is only near R).
+    t_start = (float(atlas.texels_per_unit) or 1.0) * math.sqrt(resolution ** 2 / max(1, atlas.width * atlas.height))
     del atlas
 
-    # Fit one R x R page: bracket by factors of 1.25 from xatlas's own estimate, then bisect (geometric).
+    # Fit one R x R page: bracket from t_start (x 1.25 up; / 1.25, or / sqrt(pages) when that is more,
+    # down), then bisect geometrically until hi / lo < 1 + tolerance or `steps` runs are spent.
     search = []
     best = None  # (t, atlas, t_gen, t_add)
     lo = hi = None
@@ -612,6 +623,8 @@ def run_xatlas(instances, resolution, padding, steps, out_dir, name):
     t = t_start
     for _ in range(steps):
         if lo is not None and hi is not None:
+            if hi / lo < 1.0 + tolerance:
+                break
             t = math.sqrt(lo * hi)
         fits, atlas, t_gen, t_add = attempt(t)
         if fits:
@@ -622,9 +635,10 @@ def run_xatlas(instances, resolution, padding, steps, out_dir, name):
                 t = t * 1.25
         else:
             hi = t
+            pages = int(atlas.atlas_count)
             del atlas
             if lo is None:
-                t = t / 1.25
+                t = t / max(1.25, math.sqrt(pages))
     search_seconds = time.perf_counter() - search_t0
     if best is None:
         res["xatlas-fit"] = {"status": "failed", "error": f"no texels_per_unit in {steps} tries fits one "
@@ -857,6 +871,8 @@ def main(argv=None):
     ap.add_argument("--no-kiln", action="store_true", help="benchmark xatlas only")
     ap.add_argument("--no-xatlas", action="store_true", help="benchmark kiln only (cached xatlas kept)")
     ap.add_argument("--xatlas-steps", type=int, default=12, help="generate() calls in the texels_per_unit search")
+    ap.add_argument("--xatlas-tolerance", type=float, default=0.002,
+                    help="stop the search when the bracket's ratio is below 1 + this")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds before a kiln run counts as failed")
     args = ap.parse_args(argv)
     if args.resolution < 8 or args.padding < 0:
@@ -939,7 +955,8 @@ def main(argv=None):
 
         if True:  # xatlas (cached results are used even with --no-xatlas)
             key = "|".join([name, str(args.resolution), str(args.padding), file_digest(scene),
-                            f"xatlas {xatlas_version}", f"steps {args.xatlas_steps}", f"v{BENCH_VERSION}"])
+                            f"xatlas {xatlas_version}", f"steps {args.xatlas_steps}",
+                            f"tol {args.xatlas_tolerance}", f"v{BENCH_VERSION}"])
             cached = cache.get(key) if not args.no_cache else None
             if cached is not None:
                 log("  xatlas: cached")
@@ -949,7 +966,8 @@ def main(argv=None):
             elif not args.no_xatlas:
                 t0 = time.perf_counter()
                 try:
-                    xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, out_dir, name)
+                    xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, args.xatlas_tolerance,
+                                    out_dir, name)
                 except Exception as exc:
                     xr = {"xatlas-fit": {"status": "failed", "error": f"{type(exc).__name__}: {exc}"},
                           "xatlas-default": {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}}

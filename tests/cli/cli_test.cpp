@@ -150,6 +150,18 @@ TEST(CliAtlas, WritesSceneReportAndPicture) {
   EXPECT_EQ(run_kiln("info -q " + q(out)).exit_code, 0);
 }
 
+TEST(CliAtlas, SameInputGivesByteIdenticalOutput) {
+  test::TempDir dir;
+  const std::string box = q(test::source_dir() / "tests/data/accessors/features.gltf");
+  for (const char* packer : {"kdtree", "horizon"}) {
+    auto a = run_kiln("atlas -q " + box + " -o " + q(dir.path() / "a.glb") + " --packer " + packer);
+    auto b = run_kiln("atlas -q " + box + " -o " + q(dir.path() / "b.glb") + " --packer " + packer);
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_EQ(test::read_text(dir.path() / "a.glb"), test::read_text(dir.path() / "b.glb")) << packer;
+  }
+}
+
 TEST(CliAtlas, BadArgumentsAndInputs) {
   test::TempDir dir;
   const std::string box = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
