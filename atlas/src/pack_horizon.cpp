@@ -1,9 +1,10 @@
-// The horizon packer (Lévy, Petitjean, Ray, Maillot 2002, §5), in discrete texel space. The page keeps
-// its horizon: per column, the first row still free. A chart (tallest first, longer side vertical) is
-// described by its bottom profile (first occupied row per column) and top profile (last occupied row + 1)
-// after growing its footprint by the padding to the right and below; it is placed at the column where it
-// rests on the horizon wasting the least area between the horizon and its bottom profile, and the horizon
-// is raised by its top profile there.
+// The horizon packer (Lévy, Petitjean, Ray, Maillot 2002, §5), in discrete texel space. Each chart
+// (tallest first, longer side vertical) is described per column by the rows its footprint occupies,
+// after growing it by the padding to the right and below. Lévy's page keeps one horizon per column, so
+// the space under an overhang is lost for good; here each column keeps its list of occupied intervals,
+// the horizon being the top of the last one, and a chart may settle into a gap under the horizon as well
+// as rest on it. For every column the lowest place where all of the chart's columns fit is found, and the
+// place whose top edge is lowest wins (ties: the leftmost). Both upright orientations are tried.
 #include <algorithm>
 #include <climits>
 
@@ -13,44 +14,115 @@ namespace kiln::atlas::detail {
 
 namespace {
 
+struct Interval {
+  int lo, hi;  // rows [lo, hi)
+};
+
 class HorizonPacker final : public PagePacker {
  public:
-  HorizonPacker(int width, int height) : width_(width), height_(height), horizon_(std::size_t(width), 0) {}
+  HorizonPacker(int width, int height)
+      : width_(width), height_(height), columns_(std::size_t(width)),
+        first_gap_(std::size_t(width) * kCachedLengths, 0) {}
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
-    // Both orientations that keep the longer side vertical: as is, and turned by 180°.
     Best as_is = search(fp, padding, profile_[0]);
+    // Turning a footprint of a texel or two changes little: try the second orientation on larger ones.
+    Best turned;
     rotate_half_turn(fp);
-    Best turned = search(fp, padding, profile_[1]);
-    const bool use_turned = turned.x >= 0 && (as_is.x < 0 || std::tie(turned.waste, turned.y) < std::tie(as_is.waste, as_is.y));
+    if (fp.width > 2 || fp.height > 2) turned = search(fp, padding, profile_[1]);
+    const bool use_turned =
+        turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
     if (!use_turned) rotate_half_turn(fp);  // back
     const Best& best = use_turned ? turned : as_is;
-    const Profile& prof = profile_[use_turned ? 1 : 0];
     if (best.x < 0) return false;
-    const int span = std::min(int(prof.top.size()), width_ - best.x);
-    for (int i = 0; i < span; ++i)
-      if (prof.top[i] != INT_MIN) horizon_[best.x + i] = best.y + prof.top[i];
+    const Profile& prof = profile_[use_turned ? 1 : 0];
+    const int span = std::min(int(prof.bottom.size()), width_ - best.x);
+    for (int i = 0; i < span; ++i) {
+      if (prof.bottom[i] == INT_MAX) continue;
+      insert(columns_[best.x + i], {best.y + prof.bottom[i], std::min(height_, best.y + prof.top[i])});
+      update_first_gaps(best.x + i);
+    }
     out_x = best.x;
     out_y = best.y;
     return true;
   }
 
-  void snapshot() override { saved_ = horizon_; }
-  void restore() override { horizon_ = saved_; }
+  void snapshot() override {
+    saved_ = columns_;
+    saved_gaps_ = first_gap_;
+  }
+  void restore() override {
+    columns_ = saved_;
+    first_gap_ = saved_gaps_;
+  }
 
  private:
   struct Profile {
     std::vector<int> bottom, top;  // per column of the padded footprint; INT_MAX / INT_MIN when empty
   };
   struct Best {
-    long waste = LONG_MAX;
+    int top = INT_MAX;  // y + height
     int x = -1, y = 0;
   };
 
-  // The resting place with the least wasted area under the chart, for one orientation.
+  // Per column, the first row where a gap of at least 1 … kCachedLengths rows starts: the answer of
+  // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
+  // shorter still below it).
+  static constexpr int kCachedLengths = 16;
+
+  void update_first_gaps(int x) {
+    int* gaps = &first_gap_[std::size_t(x) * kCachedLengths];
+    std::fill(gaps, gaps + kCachedLengths, -1);
+    int start = 0, found = 0;
+    auto gap = [&](int lo, int hi) {
+      for (int len = 1; len <= kCachedLengths && found < kCachedLengths; ++len) {
+        if (gaps[len - 1] < 0 && hi - lo >= len) {
+          gaps[len - 1] = lo;
+          ++found;
+        }
+      }
+    };
+    for (const Interval& iv : columns_[x]) {
+      gap(start, iv.lo);
+      start = iv.hi;
+    }
+    gap(start, INT_MAX / 2);
+  }
+
+  int lowest_free_cached(int x, int y, int length) const {
+    if (length >= 1 && length <= kCachedLengths) {
+      int g = first_gap_[std::size_t(x) * kCachedLengths + length - 1];
+      if (g >= y) return g;
+    }
+    return lowest_free(columns_[x], y, length);
+  }
+
+  // The lowest row ≥ y where [row, row + length) is free in column c.
+  static int lowest_free(const std::vector<Interval>& c, int y, int length) {
+    auto it = std::upper_bound(c.begin(), c.end(), y, [](int v, const Interval& iv) { return v < iv.hi; });
+    for (; it != c.end(); ++it) {
+      if (y + length <= it->lo) return y;
+      y = std::max(y, it->hi);
+    }
+    return y;
+  }
+
+  static void insert(std::vector<Interval>& c, Interval iv) {
+    auto it = std::lower_bound(c.begin(), c.end(), iv.lo, [](const Interval& a, int v) { return a.lo < v; });
+    it = c.insert(it, iv);
+    // Merge with touching neighbours so the lists stay short.
+    if (it != c.begin() && std::prev(it)->hi >= it->lo) {
+      std::prev(it)->hi = std::max(std::prev(it)->hi, it->hi);
+      it = std::prev(c.erase(it));
+    }
+    while (std::next(it) != c.end() && std::next(it)->lo <= it->hi) {
+      it->hi = std::max(it->hi, std::next(it)->hi);
+      c.erase(std::next(it));
+    }
+  }
+
   Best search(const Footprint& fp, int padding, Profile& prof) const {
-    // Profiles of the footprint grown by `padding` columns to the right and rows below.
     const int w = fp.width + padding;
     prof.bottom.assign(std::size_t(w), INT_MAX);
     prof.top.assign(std::size_t(w), INT_MIN);
@@ -64,23 +136,45 @@ class HorizonPacker final : public PagePacker {
         prof.top[i] = std::max(prof.top[i], hi + 1 + padding);
       }
     }
+    // The chart's longest column: one lookup there bounds y from below and rejects most columns fast.
+    int probe = -1;
+    for (int i = 0; i < w; ++i)
+      if (prof.bottom[i] != INT_MAX && (probe < 0 || prof.top[i] - prof.bottom[i] > prof.top[probe] - prof.bottom[probe])) probe = i;
     Best best;
     for (int x = 0; x + fp.width <= width_; ++x) {
       const int span = std::min(w, width_ - x);
+      if (probe >= 0 && probe < span) {
+        const int length = std::min(prof.top[probe], height_) - prof.bottom[probe];
+        const int lower = lowest_free_cached(x + probe, prof.bottom[probe], std::max(1, length)) - prof.bottom[probe];
+        if (lower + fp.height >= best.top) continue;
+      }
+      // Raise y until every column of the chart lies in a gap (a fixed point: each raise re-checks all).
       int y = 0;
-      for (int i = 0; i < span; ++i)
-        if (prof.bottom[i] != INT_MAX) y = std::max(y, horizon_[x + i] - prof.bottom[i]);
+      for (bool moved = true; moved && y + fp.height <= height_;) {
+        moved = false;
+        for (int i = 0; i < span; ++i) {
+          if (prof.bottom[i] == INT_MAX) continue;
+          // Padding rows above the page edge need no room.
+          const int length = std::min(prof.top[i], height_ - y) - prof.bottom[i];
+          if (length <= 0) continue;
+          const int at = lowest_free_cached(x + i, y + prof.bottom[i], length) - prof.bottom[i];
+          if (at > y) {
+            y = at;
+            moved = true;
+            if (y + fp.height > height_ || y + fp.height >= best.top) break;
+          }
+        }
+      }
       if (y + fp.height > height_) continue;
-      long waste = 0;
-      for (int i = 0; i < span && waste < best.waste; ++i)
-        if (prof.bottom[i] != INT_MAX) waste += y + prof.bottom[i] - horizon_[x + i];
-      if (waste < best.waste || (waste == best.waste && y < best.y)) best = {waste, x, y};
+      if (y + fp.height < best.top) best = {y + fp.height, x, y};
+      if (best.top == fp.height) break;  // on the top edge of the page: nothing can be lower
     }
     return best;
   }
 
   int width_, height_;
-  std::vector<int> horizon_, saved_;
+  std::vector<std::vector<Interval>> columns_, saved_;
+  std::vector<int> first_gap_, saved_gaps_;  // width × kCachedLengths
   Profile profile_[2];
 };
 

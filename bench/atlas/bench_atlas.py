@@ -745,8 +745,9 @@ def write_table(path, results, meta):
     lines = [f"# Atlas benchmark: {meta['resolution']}² pages, padding {meta['padding']} texels", ""]
     lines.append(f"{meta['date']}, {meta['machine']}, xatlas {meta['xatlas_version']}. {meta['kiln_note']}")
     lines.append("")
-    lines.append("Time: kiln = wall clock of the whole `kiln atlas` process (load + atlas + write); xatlas = "
-                 "`generate()` alone (fit: the run at the texels_per_unit found; the whole search in brackets). "
+    lines.append("Time: kiln = wall clock of the whole `kiln atlas` process (load + atlas + write) [kiln's own "
+                 "`seconds.total` from its report]; xatlas = `generate()` alone (fit: the run at the "
+                 "texels_per_unit found (the whole search in parentheses)). "
                  "Density in texels/m; util = UV area / page area; stretch normalized so an isometry is 1; "
                  "overlap and pad = texels (conservative footprints). xatlas-default has xatlas's padding 0 "
                  "and its own page size, so its pad column is not comparable.")
@@ -768,6 +769,8 @@ def write_table(path, results, meta):
             t = fmt(r["wall_seconds"], ".3f")
             if tool == "xatlas-fit" and "search_seconds" in r:
                 t += f" ({r['search_seconds']:.1f})"
+            if tool.startswith("kiln") and isinstance((r.get("kiln_seconds") or {}).get("total"), (int, float)):
+                t += f" [{r['kiln_seconds']['total']:.3f}]"
             target = ""
             if tool.startswith("kiln") and xd.get("status") == "ok":
                 target = "yes" if r["wall_seconds"] <= xd["wall_seconds"] else "no"
@@ -797,7 +800,7 @@ def plot_utilization(path, results, meta):
             x, y = max(r["wall_seconds"], 1e-4), r["utilization"]
             ax.scatter([x], [y], marker=markers[tool], color=cmap(ci % 20), s=46, edgecolors="black",
                        linewidths=0.5, zorder=3)
-            ax.annotate(f"{name} ({tool})", (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6)
+            ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6)
     ax.set_xscale("log")
     ax.set_xlabel("wall time, s (kiln: whole process; xatlas: generate())")
     ax.set_ylabel("utilization (UV area / page area)")
@@ -835,6 +838,9 @@ def plot_layouts(path, results, out_dir):
                 ax.imshow(plt.imread(p), interpolation="nearest")
                 ax.set_xlabel(f"{100 * r['utilization']:.0f}%  {r['width']}×{r['height']}"
                               + (f" ×{r['pages']}" if r['pages'] > 1 else ""), fontsize=7)
+            else:
+                ax.text(0.5, 0.5, "failed" if r.get("status") == "failed" else "–", ha="center", va="center",
+                        transform=ax.transAxes, fontsize=9)
             if i == 0:
                 ax.set_title(t, fontsize=9)
             if j == 0:
@@ -953,34 +959,36 @@ def main(argv=None):
         if any(i["scale"] != 1.0 for i in lm):
             case["warning"] = "extras.kiln.scale is set on some nodes; xatlas ignores it"
 
-        if True:  # xatlas (cached results are used even with --no-xatlas)
-            key = "|".join([name, str(args.resolution), str(args.padding), file_digest(scene),
-                            f"xatlas {xatlas_version}", f"steps {args.xatlas_steps}",
-                            f"tol {args.xatlas_tolerance}", f"v{BENCH_VERSION}"])
-            cached = cache.get(key) if not args.no_cache else None
-            if cached is not None:
-                log("  xatlas: cached")
-                case["tools"].update(cached)
-                for v in cached.values():
-                    v["cached"] = True
-            elif not args.no_xatlas:
-                t0 = time.perf_counter()
-                try:
-                    xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, args.xatlas_tolerance,
-                                    out_dir, name)
-                except Exception as exc:
-                    xr = {"xatlas-fit": {"status": "failed", "error": f"{type(exc).__name__}: {exc}"},
-                          "xatlas-default": {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}}
-                dt = time.perf_counter() - t0
-                xatlas_seconds += dt
-                for v in xr.values():
-                    v["bench_seconds"] = dt
-                case["tools"].update(xr)
-                if all(v.get("status") == "ok" for v in xr.values()):
-                    cache[key] = xr
-                    with open(cache_path + ".tmp", "w") as f:
-                        json.dump(cache, f)
-                    os.replace(cache_path + ".tmp", cache_path)
+        # xatlas: from the cache when this case, page size, padding, scene content and search match.
+        key = "|".join([name, str(args.resolution), str(args.padding), file_digest(scene),
+                        f"xatlas {xatlas_version}", f"steps {args.xatlas_steps}",
+                        f"tol {args.xatlas_tolerance}", f"v{BENCH_VERSION}"])
+        cached = None if args.no_cache else cache.get(key)
+        if cached is not None:
+            log("  xatlas: cached (--no-cache recomputes)")
+            for tool, v in json.loads(json.dumps(cached)).items():
+                v["cached"] = True
+                case["tools"][tool] = v
+        elif not args.no_xatlas:
+            load_before = os.getloadavg()[0]
+            t0 = time.perf_counter()
+            try:
+                xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, args.xatlas_tolerance,
+                                out_dir, name)
+            except Exception as exc:
+                xr = {t: {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+                      for t in ("xatlas-fit", "xatlas-default")}
+            dt = time.perf_counter() - t0
+            xatlas_seconds += dt
+            for v in xr.values():
+                v.update(bench_seconds=dt, measured_at=datetime.datetime.now().isoformat(timespec="seconds"),
+                         load_average_before=load_before)
+            case["tools"].update(xr)
+            if all(v.get("status") == "ok" for v in xr.values()):
+                cache[key] = xr
+                with open(cache_path + ".tmp", "w") as f:
+                    json.dump(cache, f)
+                os.replace(cache_path + ".tmp", cache_path)
 
         if has_kiln:
             for packer in PACKERS:
