@@ -683,20 +683,29 @@ def run_kiln(kiln, scene, name, packer, resolution, padding, out_dir, timeout, s
     res = {"command": " ".join(cmd)}
     t0 = time.perf_counter()
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        res.update(status="failed", error=f"timed out after {timeout} s")
-        return res
+        # Its own process group, so that a timeout ends everything it started.
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
     except OSError as exc:
         res.update(status="failed", error=str(exc))
+        return res
+    try:
+        _, stderr = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(p.pid, 9)
+        except OSError:
+            pass
+        p.communicate()
+        res.update(status="failed", error=f"timed out after {timeout} s")
         return res
     wall = time.perf_counter() - t0
     res["wall_seconds"] = wall
     res["exit_code"] = p.returncode
-    if p.stderr.strip():
-        res["stderr"] = p.stderr.strip().splitlines()[-20:]
+    if stderr.strip():
+        res["stderr"] = stderr.strip().splitlines()[-20:]
     if p.returncode != 0:
-        lines = p.stderr.strip().splitlines()
+        lines = stderr.strip().splitlines()
         res.update(status="failed", error=(lines[-1] if lines else f"exit code {p.returncode}"))
         return res
     try:
