@@ -266,8 +266,10 @@ Result<Atlas> AtlasBuilder::run() {
     best.width = best.height = 4;
     best.pages = 1;
   } else if (o_.resolution > 0) {
-    // The density that fills the page with no padding and no waste is an upper bound. Step down by
-    // halves from half of it until everything fits, then bisect in log space (8 steps: 0.3%).
+    // The density that fills the page with no padding and no waste is an upper bound; step down by
+    // halves until everything fits. Then search between the last fit (lo) and the last failure (hi): a
+    // fit that leaves rows free at the bottom suggests the next density (area grows with its square),
+    // otherwise a 1% step or the geometric mean. Stops when lo and hi are within 0.3%.
     double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
     double lo_d = 0.5 * hi_d;
     for (int i = 0;; ++i) {
@@ -286,11 +288,22 @@ Result<Atlas> AtlasBuilder::run() {
       }
     }
     density = lo_d;
-    const int steps = 8;
-    for (int i = 0; i < steps; ++i) {
-      double mid = std::sqrt(lo_d * hi_d);
+    auto used_rows = [&](const PackResult& r) {
+      int rows = 1;
+      for (std::size_t c = 0; c < r.placement.size(); ++c) rows = std::max(rows, r.placement[c].y + r.footprints[c].height);
+      return rows;
+    };
+    const int max_trials = 12;
+    bool guessed = false;  // the last fit came from a guess
+    for (int i = 0; i < max_trials && hi_d > lo_d * 1.003; ++i) {
+      double guess = lo_d * std::sqrt(double(o_.resolution) / double(used_rows(best))) * 0.995;
+      const bool use_guess = guess > lo_d * 1.003 && guess < hi_d;
+      // After guesses have filled the page to the bottom, the next fit is likely within a few percent:
+      // step up by 1% rather than bisect the whole bracket.
+      double mid = use_guess ? guess : guessed ? std::min(std::sqrt(lo_d * hi_d), lo_d * 1.01) : std::sqrt(lo_d * hi_d);
       auto r = pack_fixed_page(mid);
       if (!r) return r.error();
+      guessed = use_guess && r->ok;
       if (r->ok) {
         lo_d = mid;
         best = std::move(*r);
@@ -298,7 +311,7 @@ Result<Atlas> AtlasBuilder::run() {
       } else {
         hi_d = mid;
       }
-      if (auto c = check_progress("atlas: pack", double(i + 1) / steps); !c) return c.error();
+      if (auto c = check_progress("atlas: pack", double(i + 1) / max_trials); !c) return c.error();
     }
   } else {
     auto r = pack_at_density(density);

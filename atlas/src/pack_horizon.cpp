@@ -69,19 +69,16 @@ class HorizonPacker final : public PagePacker {
   // Per column, the first row where a gap of at least 1 … kCachedLengths rows starts: the answer of
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
   // shorter still below it).
-  static constexpr int kCachedLengths = 16;
+  static constexpr int kCachedLengths = 64;
 
   void update_first_gaps(int x) {
     int* gaps = &first_gap_[std::size_t(x) * kCachedLengths];
     std::fill(gaps, gaps + kCachedLengths, -1);
-    int start = 0, found = 0;
+    // Gaps top to bottom: each one is the first for every still-unset length up to its own.
+    int start = 0, filled = 0;  // lengths 1 … filled are set
     auto gap = [&](int lo, int hi) {
-      for (int len = 1; len <= kCachedLengths && found < kCachedLengths; ++len) {
-        if (gaps[len - 1] < 0 && hi - lo >= len) {
-          gaps[len - 1] = lo;
-          ++found;
-        }
-      }
+      for (int len = filled + 1; len <= std::min(kCachedLengths, hi - lo); ++len) gaps[len - 1] = lo;
+      filled = std::max(filled, std::min(kCachedLengths, hi - lo));
     };
     for (const Interval& iv : columns_[x]) {
       gap(start, iv.lo);
@@ -140,21 +137,32 @@ class HorizonPacker final : public PagePacker {
     int probe = -1;
     for (int i = 0; i < w; ++i)
       if (prof.bottom[i] != INT_MAX && (probe < 0 || prof.top[i] - prof.bottom[i] > prof.top[probe] - prof.bottom[probe])) probe = i;
-    Best best;
-    for (int x = 0; x + fp.width <= width_; ++x) {
-      const int span = std::min(w, width_ - x);
-      if (probe >= 0 && probe < span) {
-        const int length = std::min(prof.top[probe], height_) - prof.bottom[probe];
-        const int lower = lowest_free_cached(x + probe, prof.bottom[probe], std::max(1, length)) - prof.bottom[probe];
-        if (lower + fp.height >= best.top) continue;
+    // A lower bound on the resting row at every column from one cached lookup in the probe column. The
+    // column with the lowest bound is tried first, which gives a tight best place at once; the others
+    // are tried only where their bound can beat it.
+    const int positions = width_ - fp.width + 1;
+    lower_.resize(std::size_t(std::max(positions, 0)));
+    int first = -1;
+    for (int x = 0; x < positions; ++x) {
+      int lower = 0;
+      if (probe >= 0 && probe < std::min(w, width_ - x)) {
+        const int length = std::max(1, std::min(prof.top[probe], height_) - prof.bottom[probe]);
+        lower = lowest_free_cached(x + probe, prof.bottom[probe], length) - prof.bottom[probe];
       }
+      lower_[x] = lower;
+      if (first < 0 || lower < lower_[first]) first = x;
+    }
+    Best best;
+    auto try_column = [&](int x) {
+      if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= best.top) return;
+      const int span = std::min(w, width_ - x);
       // Raise y until every column of the chart lies in a gap (a fixed point: each raise re-checks all).
-      int y = 0;
+      int y = lower_[x];
       for (bool moved = true; moved && y + fp.height <= height_;) {
         moved = false;
         for (int i = 0; i < span; ++i) {
           if (prof.bottom[i] == INT_MAX) continue;
-          // Padding rows above the page edge need no room.
+          // Padding rows below the page edge need no room.
           const int length = std::min(prof.top[i], height_ - y) - prof.bottom[i];
           if (length <= 0) continue;
           const int at = lowest_free_cached(x + i, y + prof.bottom[i], length) - prof.bottom[i];
@@ -165,9 +173,12 @@ class HorizonPacker final : public PagePacker {
           }
         }
       }
-      if (y + fp.height > height_) continue;
-      if (y + fp.height < best.top) best = {y + fp.height, x, y};
-      if (best.top == fp.height) break;  // on the top edge of the page: nothing can be lower
+      if (y + fp.height > height_) return;
+      if (y + fp.height < best.top || (y + fp.height == best.top && x < best.x)) best = {y + fp.height, x, y};
+    };
+    if (first >= 0) try_column(first);
+    for (int x = 0; x < positions; ++x) {
+      if (x != first) try_column(x);
     }
     return best;
   }
@@ -176,6 +187,7 @@ class HorizonPacker final : public PagePacker {
   std::vector<std::vector<Interval>> columns_, saved_;
   std::vector<int> first_gap_, saved_gaps_;  // width × kCachedLengths
   Profile profile_[2];
+  mutable std::vector<int> lower_;  // scratch of search()
 };
 
 }  // namespace
