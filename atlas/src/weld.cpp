@@ -102,9 +102,11 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
     auto f = mesh.add_face(vh[tri[0]], vh[tri[1]], vh[tri[2]]);
     if (!f.is_valid()) {
       // Refused: give the face its own vertices; it has no neighbours.
-      auto a = mesh.add_vertex(mesh.point(vh[tri[0]]));
-      auto b = mesh.add_vertex(mesh.point(vh[tri[1]]));
-      auto c = mesh.add_vertex(mesh.point(vh[tri[2]]));
+      // Copies: add_vertex may reallocate the point array that mesh.point() refers into.
+      const TriMesh::Point pa = mesh.point(vh[tri[0]]), pb = mesh.point(vh[tri[1]]), pc = mesh.point(vh[tri[2]]);
+      auto a = mesh.add_vertex(pa);
+      auto b = mesh.add_vertex(pb);
+      auto c = mesh.add_vertex(pc);
       f = mesh.add_face(a, b, c);
     }
     if (f.is_valid()) {
