@@ -1,9 +1,9 @@
 // The horizon packer (Lévy, Petitjean, Ray, Maillot 2002, §5), in discrete texel space. Each chart
-// (tallest first, longer side vertical) is described per column by the rows its footprint occupies,
-// after growing it by the padding to the right and below. Lévy's page keeps one horizon per column, so
-// the space under an overhang is lost for good; here each column keeps its list of occupied intervals,
-// the horizon being the top of the last one, and a chart may settle into a gap under the horizon as well
-// as rest on it. For every column the lowest place where all of the chart's columns fit is found, and the
+// (tallest first, longer side vertical) is described per column by the runs of rows its footprint
+// occupies, after growing it by the padding to the right and below. Lévy's page keeps one horizon per
+// column, so the space under an overhang is lost for good; here each column keeps its list of occupied
+// intervals, the horizon being the top of the last one, and a chart may settle into a gap under the
+// horizon — inside a ring-shaped chart, beside a tall one — as well as rest on it. For every column the lowest place where all of the chart's columns fit is found, and the
 // place whose top edge is lowest wins (ties: the leftmost). Both upright orientations are tried.
 #include <algorithm>
 #include <climits>
@@ -37,10 +37,12 @@ class HorizonPacker final : public PagePacker {
     const Best& best = use_turned ? turned : as_is;
     if (best.x < 0) return false;
     const Profile& prof = profile_[use_turned ? 1 : 0];
-    const int span = std::min(int(prof.bottom.size()), width_ - best.x);
+    const int span = std::min(int(prof.runs.size()), width_ - best.x);
     for (int i = 0; i < span; ++i) {
-      if (prof.bottom[i] == INT_MAX) continue;
-      insert(columns_[best.x + i], {best.y + prof.bottom[i], std::min(height_, best.y + prof.top[i])});
+      if (prof.runs[i].empty()) continue;
+      for (const Interval& r : prof.runs[i]) {
+        if (best.y + r.lo < height_) insert(columns_[best.x + i], {best.y + r.lo, std::min(height_, best.y + r.hi)});
+      }
       update_first_gaps(best.x + i);
     }
     out_x = best.x;
@@ -59,7 +61,7 @@ class HorizonPacker final : public PagePacker {
 
  private:
   struct Profile {
-    std::vector<int> bottom, top;  // per column of the padded footprint; INT_MAX / INT_MIN when empty
+    std::vector<std::vector<Interval>> runs;  // per column of the padded footprint: occupied rows
   };
   struct Best {
     int top = INT_MAX;  // y + height
@@ -120,34 +122,48 @@ class HorizonPacker final : public PagePacker {
   }
 
   Best search(const Footprint& fp, int padding, Profile& prof) const {
+    // Runs of the footprint grown by `padding` columns to the right and rows below: column i gathers
+    // the runs of columns i − padding … i, each extended by `padding` rows.
     const int w = fp.width + padding;
-    prof.bottom.assign(std::size_t(w), INT_MAX);
-    prof.top.assign(std::size_t(w), INT_MIN);
+    prof.runs.assign(std::size_t(w), {});
     for (int cx = 0; cx < fp.width; ++cx) {
-      int lo = INT_MAX, hi = INT_MIN;
-      for (int cy = 0; cy < fp.height; ++cy)
-        if (fp.at(cx, cy)) lo = std::min(lo, cy), hi = std::max(hi, cy);
-      if (lo == INT_MAX) continue;
-      for (int i = cx; i <= cx + padding; ++i) {
-        prof.bottom[i] = std::min(prof.bottom[i], lo);
-        prof.top[i] = std::max(prof.top[i], hi + 1 + padding);
+      for (int cy = 0; cy < fp.height;) {
+        if (!fp.at(cx, cy)) {
+          ++cy;
+          continue;
+        }
+        int end = cy;
+        while (end < fp.height && fp.at(cx, end)) ++end;
+        for (int i = cx; i <= cx + padding; ++i) prof.runs[i].push_back({cy, end + padding});
+        cy = end;
       }
     }
-    // The chart's longest column: one lookup there bounds y from below and rejects most columns fast.
+    for (auto& col : prof.runs) {
+      std::sort(col.begin(), col.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
+      std::vector<Interval> merged;
+      for (const Interval& r : col) {
+        if (!merged.empty() && r.lo <= merged.back().hi) {
+          merged.back().hi = std::max(merged.back().hi, r.hi);
+        } else {
+          merged.push_back(r);
+        }
+      }
+      col = std::move(merged);
+    }
+    // The chart's longest run: one lookup there bounds y from below and rejects most columns fast.
     int probe = -1;
+    Interval probe_run{0, 0};
     for (int i = 0; i < w; ++i)
-      if (prof.bottom[i] != INT_MAX && (probe < 0 || prof.top[i] - prof.bottom[i] > prof.top[probe] - prof.bottom[probe])) probe = i;
-    // A lower bound on the resting row at every column from one cached lookup in the probe column. The
-    // column with the lowest bound is tried first, which gives a tight best place at once; the others
-    // are tried only where their bound can beat it.
+      for (const Interval& r : prof.runs[i])
+        if (probe < 0 || r.hi - r.lo > probe_run.hi - probe_run.lo) probe = i, probe_run = r;
     const int positions = width_ - fp.width + 1;
     lower_.resize(std::size_t(std::max(positions, 0)));
     int first = -1;
     for (int x = 0; x < positions; ++x) {
       int lower = 0;
       if (probe >= 0 && probe < std::min(w, width_ - x)) {
-        const int length = std::max(1, std::min(prof.top[probe], height_) - prof.bottom[probe]);
-        lower = lowest_free_cached(x + probe, prof.bottom[probe], length) - prof.bottom[probe];
+        const int length = std::max(1, std::min(probe_run.hi, height_) - probe_run.lo);
+        lower = lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo;
       }
       lower_[x] = lower;
       if (first < 0 || lower < lower_[first]) first = x;
@@ -160,21 +176,24 @@ class HorizonPacker final : public PagePacker {
       int y = lower_[x];
       for (bool moved = true; moved && y + fp.height <= height_;) {
         moved = false;
-        for (int i = 0; i < span; ++i) {
-          if (prof.bottom[i] == INT_MAX) continue;
-          // Padding rows below the page edge need no room.
-          const int length = std::min(prof.top[i], height_ - y) - prof.bottom[i];
-          if (length <= 0) continue;
-          const int at = lowest_free_cached(x + i, y + prof.bottom[i], length) - prof.bottom[i];
-          if (at > y) {
-            y = at;
-            moved = true;
-            if (y + fp.height > height_ || y + fp.height >= best.top) break;
+        for (int i = 0; i < span && !moved; ++i) {
+          for (const Interval& r : prof.runs[i]) {
+            // Padding rows below the page edge need no room.
+            const int length = std::min(r.hi, height_ - y) - r.lo;
+            if (length <= 0) continue;
+            const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
+            if (at > y) {
+              y = at;
+              moved = true;  // start the check over at the new height
+              break;
+            }
           }
+          if (y + fp.height > height_ || y + fp.height >= best.top) break;
         }
       }
       if (y + fp.height > height_) return;
-      if (y + fp.height < best.top || (y + fp.height == best.top && x < best.x)) best = {y + fp.height, x, y};
+      // Only a strictly lower place counts: the check above stops early once it cannot be.
+      if (y + fp.height < best.top) best = {y + fp.height, x, y};
     };
     if (first >= 0) try_column(first);
     for (int x = 0; x < positions; ++x) {
