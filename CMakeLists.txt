@@ -38,6 +38,24 @@ function(kiln_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
 endfunction()
 
+# kiln_add_module(<name> SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): the static library kiln_<name>,
+# alias and export name kiln::<name>, headers in ./include, installed with the KilnTargets export set.
+function(kiln_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(kiln_${name} STATIC ${ARG_SOURCES})
+  add_library(kiln::${name} ALIAS kiln_${name})
+  set_target_properties(kiln_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME kiln_${name})
+  target_include_directories(kiln_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(kiln_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  kiln_target_defaults(kiln_${name})
+  if(KILN_INSTALL)
+    install(TARGETS kiln_${name} EXPORT KilnTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+endfunction()
+
 if(KILN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -64,12 +64,7 @@ std::vector<std::string> files_or_placeholder() {
   return f;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& info) {
-  std::string n = info.param;
-  for (char& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& info) { return kiln::test::param_name(info.param); });
 
 }  // namespace
 }  // namespace kiln::atlas

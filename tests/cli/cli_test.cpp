@@ -75,12 +75,7 @@ TEST_P(CliCorpus, ExitCode3AndOneLine) {
   EXPECT_TRUE(r.out.empty()) << "printed a report: " << r.out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& info) {
-  std::string n = info.param;
-  for (char& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& info) { return test::param_name(info.param); });
 
 TEST(Cli, CorpusIsComplete) { EXPECT_GE(broken_corpus().size(), 20u); }
 

@@ -75,12 +75,7 @@ std::vector<std::string> suite_files() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, AccessorSuite, ::testing::ValuesIn(suite_files()),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (char& c : n)
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+                         [](const auto& info) { return test::param_name(info.param); });
 
 TEST(AccessorSuiteFiles, CoverEveryAccessorFeature) {
   // A guard against the suite silently shrinking: these encodings must all be in it.

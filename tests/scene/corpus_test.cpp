@@ -50,12 +50,7 @@ TEST_P(Corpus, RefusedWithOneLineNamingFileAndProblem) {
   EXPECT_NE(e.message.find(GetParam().problem), std::string::npos) << e.message;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(kBroken), [](const auto& info) {
-  std::string n = info.param.file;
-  for (char& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(kBroken), [](const auto& info) { return test::param_name(info.param.file); });
 
 TEST(Corpus, DirectoryInsteadOfAFile) {
   test::TempDir dir;
