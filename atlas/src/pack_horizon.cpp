@@ -26,6 +26,7 @@ class HorizonPacker final : public PagePacker {
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
+    if (fp.width <= 2 && fp.height <= 2) return place_tiny(fp, padding, out_x, out_y);
     Best as_is = search(fp, padding, profile_[0]);
     // Turning a footprint of a texel or two changes little: try the second orientation on larger ones.
     Best turned;
@@ -44,9 +45,51 @@ class HorizonPacker final : public PagePacker {
         if (best.y + r.lo < height_) insert(columns_[best.x + i], {best.y + r.lo, std::min(height_, best.y + r.hi)});
       }
       update_first_gaps(best.x + i);
+      dirty_.push_back(best.x + i);
     }
     out_x = best.x;
     out_y = best.y;
+    return true;
+  }
+
+  // Charts of a texel or two come last and in bulk, most of them alike. For them the resting row of every
+  // column is kept between calls (per footprint shape) and recomputed only where placements since the
+  // last call changed the page; the lowest one wins (ties: the leftmost).
+  bool place_tiny(const Footprint& fp, int padding, int& out_x, int& out_y) {
+    const int positions = width_ - fp.width + 1;
+    const bool same = memo_.valid && memo_.width == fp.width && memo_.height == fp.height && memo_.padding == padding &&
+                      memo_.mask == fp.mask;
+    if (!same) {
+      memo_.valid = true;
+      memo_.width = fp.width;
+      memo_.height = fp.height;
+      memo_.padding = padding;
+      memo_.mask = fp.mask;
+      build_profile(fp, padding, memo_.profile);
+      memo_.row.assign(std::size_t(positions), INT_MAX);
+      for (int x = 0; x < positions; ++x) memo_.row[x] = resting_row(memo_.profile, fp.height, x);
+    } else {
+      const int reach = int(memo_.profile.runs.size());
+      for (int c : dirty_)
+        for (int x = std::max(0, c - reach + 1); x <= std::min(positions - 1, c); ++x)
+          memo_.row[x] = resting_row(memo_.profile, fp.height, x);
+    }
+    dirty_.clear();
+    int best_x = -1;
+    for (int x = 0; x < positions; ++x)
+      if (memo_.row[x] != INT_MAX && (best_x < 0 || memo_.row[x] < memo_.row[best_x])) best_x = x;
+    if (best_x < 0) return false;
+    const int y = memo_.row[best_x];
+    const int span = std::min(int(memo_.profile.runs.size()), width_ - best_x);
+    for (int i = 0; i < span; ++i) {
+      if (memo_.profile.runs[i].empty()) continue;
+      for (const Interval& r : memo_.profile.runs[i])
+        if (y + r.lo < height_) insert(columns_[best_x + i], {y + r.lo, std::min(height_, y + r.hi)});
+      update_first_gaps(best_x + i);
+      dirty_.push_back(best_x + i);
+    }
+    out_x = best_x;
+    out_y = y;
     return true;
   }
 
@@ -57,6 +100,8 @@ class HorizonPacker final : public PagePacker {
   void restore() override {
     columns_ = saved_;
     first_gap_ = saved_gaps_;
+    memo_.valid = false;
+    dirty_.clear();
   }
 
  private:
@@ -121,9 +166,9 @@ class HorizonPacker final : public PagePacker {
     }
   }
 
-  Best search(const Footprint& fp, int padding, Profile& prof) const {
-    // Runs of the footprint grown by `padding` columns to the right and rows below: column i gathers
-    // the runs of columns i − padding … i, each extended by `padding` rows.
+  // Runs of the footprint grown by `padding` columns to the right and rows below: column i gathers
+  // the runs of columns i − padding … i, each extended by `padding` rows.
+  static void build_profile(const Footprint& fp, int padding, Profile& prof) {
     const int w = fp.width + padding;
     prof.runs.assign(std::size_t(w), {});
     for (int cx = 0; cx < fp.width; ++cx) {
@@ -150,6 +195,32 @@ class HorizonPacker final : public PagePacker {
       }
       col = std::move(merged);
     }
+  }
+
+  // The lowest row at which the profile rests at column x, or INT_MAX when it does not fit there.
+  int resting_row(const Profile& prof, int fp_height, int x) const {
+    const int span = std::min(int(prof.runs.size()), width_ - x);
+    int y = 0;
+    for (bool moved = true; moved && y + fp_height <= height_;) {
+      moved = false;
+      for (int i = 0; i < span && !moved; ++i)
+        for (const Interval& r : prof.runs[i]) {
+          const int length = std::min(r.hi, height_ - y) - r.lo;
+          if (length <= 0) continue;
+          const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
+          if (at > y) {
+            y = at;
+            moved = true;
+            break;
+          }
+        }
+    }
+    return y + fp_height <= height_ ? y : INT_MAX;
+  }
+
+  Best search(const Footprint& fp, int padding, Profile& prof) const {
+    const int w = fp.width + padding;
+    build_profile(fp, padding, prof);
     // The chart's longest run: one lookup there bounds y from below and rejects most columns fast.
     int probe = -1;
     Interval probe_run{0, 0};
@@ -206,6 +277,14 @@ class HorizonPacker final : public PagePacker {
   std::vector<std::vector<Interval>> columns_, saved_;
   std::vector<int> first_gap_, saved_gaps_;  // width × kCachedLengths
   Profile profile_[2];
+  struct Memo {
+    bool valid = false;
+    int width = 0, height = 0, padding = 0;
+    std::vector<std::uint8_t> mask;
+    Profile profile;
+    std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
+  } memo_;
+  std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
   mutable std::vector<int> lower_;  // scratch of search()
 };
 
