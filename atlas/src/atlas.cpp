@@ -33,6 +33,7 @@ struct PackResult {
   int width = 0, height = 0, pages = 0;
   std::vector<Placement> placement;   // per chart
   std::vector<Footprint> footprints;  // per chart, at this density
+  int failed_mesh = -1;               // density mode: a mesh no empty page could hold
 };
 
 // Charts in packing order: tallest first (the horizon packer's order), wider first, then by index.
@@ -73,7 +74,7 @@ class AtlasBuilder {
   // (a bad density must not allocate gigatexel masks).
   bool charts_fit(double density, int w, int h) const {
     for (std::size_t c = 0; c < charts_.size(); ++c) {
-      double scale = density * double(meshes_[charts_[c].mesh].texel_scale);
+      double scale = density * mesh_scale(charts_[c].mesh);
       if (extent_[c].x * scale + 1.0 > double(w) || extent_[c].y * scale + 1.0 > double(h)) return false;
     }
     return true;
@@ -81,11 +82,15 @@ class AtlasBuilder {
   std::vector<Footprint> footprints(double density) const {
     std::vector<Footprint> fps(charts_.size());
     tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
-      double scale = density * double(meshes_[charts_[c].mesh].texel_scale);
+      double scale = density * mesh_scale(charts_[c].mesh);
       fps[c] = rasterize(charts_[c], welded_[charts_[c].mesh], angle_[c], scale);
     });
     return fps;
   }
+  // The texel-density multiplier of mesh m: its texel_scale, times the fit factor that keeps it on one page.
+  double mesh_scale(int m) const { return double(meshes_[m].texel_scale) * fit_scale_[m]; }
+  bool mesh_fits_a_page(int m, double density) const;
+  void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Result<PackResult> pack_fixed_page(double density) const;
   Result<PackResult> pack_at_density(double density) const;
   Result<void> check_progress(const char* stage, double f) const {
@@ -99,7 +104,55 @@ class AtlasBuilder {
   std::vector<UnfoldedChart> charts_;
   std::vector<double> angle_;
   std::vector<glm::dvec2> extent_;  // per chart: size in metres after the rotation
+  std::vector<double> fit_scale_;   // per mesh: 1, or less when the mesh alone would overflow a page
 };
+
+// Whether mesh m's charts fit one empty max_size page at `density` (the kd-tree packer: fast, and no
+// better than the horizon packer on a whole page of one mesh's charts in practice; the final packing
+// checks again).
+bool AtlasBuilder::mesh_fits_a_page(int m, double density) const {
+  std::vector<std::size_t> mine;
+  for (std::size_t c = 0; c < charts_.size(); ++c) {
+    if (charts_[c].mesh != m) continue;
+    const double scale = density * mesh_scale(m);
+    if (extent_[c].x * scale + 1.0 > o_.max_size || extent_[c].y * scale + 1.0 > o_.max_size) return false;
+    mine.push_back(c);
+  }
+  std::vector<Footprint> fps(mine.size());
+  tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t i) {
+    fps[i] = rasterize(charts_[mine[i]], welded_[m], angle_[mine[i]], density * mesh_scale(m));
+  });
+  auto packer = make_kdtree_packer(o_.max_size, o_.max_size);
+  int x = 0, y = 0;
+  for (std::size_t i : packing_order(fps))
+    if (!packer->try_place(fps[i], o_.padding, x, y)) return false;
+  return true;
+}
+
+void AtlasBuilder::fit_meshes_to_pages(double density, std::vector<std::string>& warnings) {
+  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+    if (mesh_fits_a_page(int(m), density)) continue;
+    double lo = 0.5, hi = 1.0;  // fit factors: lo fits, hi does not
+    while (lo > 1e-6) {
+      fit_scale_[m] = lo;
+      if (mesh_fits_a_page(int(m), density)) break;
+      hi = lo;
+      lo *= 0.5;
+    }
+    for (int i = 0; i < 8; ++i) {
+      double mid = std::sqrt(lo * hi);
+      fit_scale_[m] = mid;
+      (mesh_fits_a_page(int(m), density) ? lo : hi) = mid;
+    }
+    fit_scale_[m] = lo;
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "mesh %zu does not fit one %d² page at %.4g texels per metre: it gets %.4g (raise --max-size to keep "
+                  "the density)",
+                  m, o_.max_size, density * double(meshes_[m].texel_scale), density * mesh_scale(int(m)));
+    warnings.push_back(line);
+  }
+}
 
 Result<PackResult> AtlasBuilder::pack_fixed_page(double density) const {
   PackResult r;
@@ -177,10 +230,10 @@ Result<PackResult> AtlasBuilder::pack_at_density(double density) const {
         placed = true;
       } else {
         pages[p]->restore();
-        if (fresh) {
-          return Error{ErrorCode::bad_input, "mesh " + std::to_string(m) + " does not fit one " + std::to_string(o_.max_size) +
-                                        "² page at " + std::to_string(density) +
-                                        " texels per metre; lower --texel-density or raise --max-size"};
+        if (fresh) {  // not even an empty page holds it: the caller lowers this mesh's density
+          r.ok = false;
+          r.failed_mesh = int(m);
+          return r;
         }
       }
     }
@@ -201,6 +254,7 @@ Result<Atlas> AtlasBuilder::run() {
     for (const auto& p : m.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
   const double diag = lo.x <= hi.x ? glm::length(hi - lo) : 1.0;
   welded_.resize(meshes_.size());
+  fit_scale_.assign(meshes_.size(), 1.0);
   const double hard = double(o_.hard_angle_degrees) * M_PI / 180.0;
   tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
     welded_[m] = weld(meshes_[m], double(o_.weld_tolerance) * diag, hard);
@@ -314,9 +368,18 @@ Result<Atlas> AtlasBuilder::run() {
       if (auto c = check_progress("atlas: pack", double(i + 1) / max_trials); !c) return c.error();
     }
   } else {
-    auto r = pack_at_density(density);
-    if (!r) return r.error();
-    best = std::move(*r);
+    fit_meshes_to_pages(density, atlas.warnings);
+    for (int attempt = 0;; ++attempt) {
+      auto r = pack_at_density(density);
+      if (!r) return r.error();
+      if (r->ok) {
+        best = std::move(*r);
+        break;
+      }
+      // The chosen packer did not fit what the kd-tree fitted: 5% less for that mesh, and again.
+      fit_scale_[r->failed_mesh] *= 0.95;
+      if (attempt == 40) return Error{ErrorCode::internal, "atlas: could not fit a mesh on one page"};
+    }
   }
   atlas.stats.seconds_pack = seconds_since(t0);
   report(o_.progress, "atlas: pack", 1.0);
@@ -355,6 +418,7 @@ Result<Atlas> AtlasBuilder::run() {
     out.indices.resize(nt * 3);
     out.chart.assign(nt, kNone);
     out.page = charts_of_mesh[m].empty() ? 0 : atlas.charts[charts_of_mesh[m][0]].page;
+    out.texel_density = density * mesh_scale(int(m));
     // (chart, local vertex) of each face corner, and a UV for every welded vertex that is in a chart.
     std::vector<std::uint32_t> face_chart(nt, kNone);
     std::vector<glm::dvec2> welded_uv(w.positions.size(), glm::dvec2(-1.0));

@@ -21,7 +21,7 @@ void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::v
   std::size_t flipped = 0;
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const MeshAtlas& out = atlas.meshes[m];
-    const double density = atlas.texel_density * double(meshes[m].texel_scale);
+    const double density = out.texel_density > 0.0 ? out.texel_density : atlas.texel_density * double(meshes[m].texel_scale);
     for (std::size_t t = 0; t < out.chart.size(); ++t) {
       if (out.chart[t] == kNone) continue;
       glm::dvec2 p[3];

@@ -162,16 +162,21 @@ TEST(Atlas, BadOptionsAreUsageErrors) {
   EXPECT_EQ(build_atlas(in, o).error().code, ErrorCode::usage);
 }
 
-TEST(Atlas, AMeshTooLargeForAPageIsABadInputError) {
-  Mesh m = test::plane(2, 100.0f);
-  std::vector<MeshInput> in{{m.positions, m.indices, 1.0f}};
+TEST(Atlas, AMeshTooLargeForAPageGetsTheDensityThatFits) {
+  Mesh big = test::plane(2, 100.0f), small = test::plane(2, 1.0f);
+  std::vector<Mesh> meshes{big, small};
   AtlasOptions o;
-  o.texel_density = 100.0f;  // 10,000 texels across
+  o.texel_density = 100.0f;  // 10,000 texels across the big plane
   o.max_size = 1024;
-  auto r = build_atlas(in, o);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::bad_input);
-  EXPECT_NE(r.error().message.find("lower --texel-density"), std::string::npos);
+  Atlas a = build(meshes, o);
+  expect_valid(a, meshes);
+  ASSERT_EQ(a.warnings.size(), 1u);
+  EXPECT_NE(a.warnings[0].find("mesh 0"), std::string::npos) << a.warnings[0];
+  EXPECT_LT(a.meshes[0].texel_density, 10.24);  // at most 1024 texels across 100 m
+  EXPECT_GT(a.meshes[0].texel_density, 9.0);    // and not much less
+  EXPECT_DOUBLE_EQ(a.meshes[1].texel_density, 100.0);
+  EXPECT_LE(a.width, 1024);
+  EXPECT_NEAR(a.stats.stretch_l2, 1.0, 1e-3);  // measured against each mesh's delivered density
 }
 
 // --- broken meshes ---------------------------------------------------------------------------------------

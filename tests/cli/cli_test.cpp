@@ -169,10 +169,12 @@ TEST(CliAtlas, BadArgumentsAndInputs) {
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.glb"));
-  auto big = run_kiln("atlas " + box + " -o " + out + " --texel-density 100000 --max-size 64");
-  EXPECT_EQ(big.exit_code, 3) << big.err;
-  EXPECT_NE(big.err.find("lower --texel-density"), std::string::npos) << big.err;
   EXPECT_TRUE(std::filesystem::is_empty(dir.path())) << "a failed run left files behind";
+  // Too dense for the page: kiln lowers the density of what does not fit, and says so.
+  auto big = run_kiln("atlas " + box + " -o " + out + " --texel-density 100000 --max-size 64");
+  EXPECT_EQ(big.exit_code, 0) << big.err;
+  EXPECT_NE(big.err.find("kiln: warning: "), std::string::npos) << big.err;
+  EXPECT_NE(big.err.find("raise --max-size"), std::string::npos) << big.err;
 }
 
 }  // namespace

@@ -79,6 +79,7 @@ nlohmann::json report_json(const atlas::Atlas& a, const AtlasArgs& args, const s
   j["overlaps"] = st.overlaps;
   j["padding_violations"] = st.padding_violations;
   j["flipped_triangles"] = st.flipped_triangles;
+  j["warnings"] = a.warnings;
   j["seconds"] = {{"weld", st.seconds_weld},     {"segment", st.seconds_segment}, {"parameterize", st.seconds_unfold},
                   {"pack", st.seconds_pack},     {"total", total_seconds}};
   std::vector<std::size_t> charts_per_mesh(a.meshes.size(), 0);
@@ -87,7 +88,8 @@ nlohmann::json report_json(const atlas::Atlas& a, const AtlasArgs& args, const s
   for (std::size_t m = 0; m < a.meshes.size(); ++m) {
     j["instances"].push_back({{"name", s.instances[instance_of_mesh[m]].name},
                               {"charts", charts_per_mesh[m]},
-                              {"page", a.meshes[m].page}});
+                              {"page", a.meshes[m].page},
+                              {"texel_density", a.meshes[m].texel_density}});
   }
   return j;
 }
@@ -130,6 +132,7 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
     return fail(e);
   }
   const atlas::Atlas& a = *built;
+  for (const auto& w : a.warnings) log::warn(s.path.string() + ": " + w);
 
   std::vector<scene::InstanceUpdate> updates;
   for (std::size_t m = 0; m < meshes.size(); ++m) {

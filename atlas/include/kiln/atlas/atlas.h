@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -59,6 +60,8 @@ struct MeshAtlas {
   std::vector<std::uint32_t> indices;     // the input triangles, in order, over the output vertices
   std::vector<std::uint32_t> chart;       // per triangle: index into Atlas::charts
   int page = 0;                           // every chart of a mesh lies on one page
+  double texel_density = 0.0;             // texels per metre delivered to this mesh (× its texel_scale,
+                                          // lowered when the mesh alone would not fit one page)
 };
 
 struct Chart {
@@ -93,10 +96,12 @@ struct Atlas {
   double texel_density = 0.0;      // texels per metre delivered (before each mesh's texel_scale)
   int padding = 0;
   AtlasStats stats;
+  std::vector<std::string> warnings;  // e.g. a mesh whose density was lowered to fit one page
 };
 
-// Fails with ErrorCode::usage for bad options, ErrorCode::bad_input when a mesh cannot fit a page at the
-// requested density (the message says which), ErrorCode::cancelled when `progress` returns false.
+// Fails with ErrorCode::usage for bad options, ErrorCode::cancelled when `progress` returns false. With a
+// texel density, a mesh too large for one max_size page gets the largest density at which it fits, and a
+// warning says so (all of a mesh's charts share one page, as its primitive has one lightmap).
 Result<Atlas> build_atlas(std::span<const MeshInput> meshes, const AtlasOptions& options);
 
 // An RGB8 picture of every page stacked top to bottom (a grey line between pages): each chart in its own
