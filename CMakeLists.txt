@@ -63,6 +63,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(atlas)
+add_subdirectory(probes)
 add_subdirectory(bake)
 
 if(KILN_BUILD_TESTS)

@@ -1,0 +1,7 @@
+# kiln::probes — spherical maths on images (SH, irradiance, ...); no ray tracing.
+kiln_add_module(probes
+  SOURCES
+    src/environment.cpp
+    src/sh.cpp
+  PUBLIC kiln::core glm::glm
+  PRIVATE OpenImageIO::OpenImageIO)
