@@ -1,7 +1,8 @@
 # kiln::probes — spherical maths on images (SH, irradiance, ...); no ray tracing.
 kiln_add_module(probes
   SOURCES
+    src/dfg.cpp
     src/environment.cpp
     src/sh.cpp
   PUBLIC kiln::core glm::glm
-  PRIVATE OpenImageIO::OpenImageIO)
+  PRIVATE OpenImageIO::OpenImageIO TBB::tbb)
