@@ -1,6 +1,7 @@
 # kiln::probes — spherical maths on images (SH, irradiance, ...); no ray tracing.
 kiln_add_module(probes
   SOURCES
+    src/cubemap.cpp
     src/dfg.cpp
     src/environment.cpp
     src/sh.cpp
