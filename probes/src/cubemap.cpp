@@ -18,7 +18,6 @@ double corner_area(double a, double b) { return std::atan2(a * b, std::sqrt(a * 
 glm::vec3 sample_cube_nearest(const CubeMap& cube, const glm::vec3& d) {
   glm::vec2 st;
   int face = cube_face(d, st);
-  // Nearest texel: cube_to_equirect averages many sub-samples, which smooths the seams enough here.
   int x = std::clamp(int(st.x * cube.size), 0, cube.size - 1), y = std::clamp(int(st.y * cube.size), 0, cube.size - 1);
   return cube.at(face, x, y);
 }
