@@ -197,14 +197,18 @@ class HorizonPacker final : public PagePacker {
     }
   }
 
-  // The lowest row at which the profile rests at column x, or INT_MAX when it does not fit there.
-  int resting_row(const Profile& prof, int fp_height, int x) const {
+  // The lowest row ≥ start at which the profile rests at column x: y is raised until every run of every
+  // column lies in a gap (a fixed point: each raise re-checks all). INT_MAX when it does not fit there,
+  // or when its top edge could not come lower than `beat`.
+  int resting_row(const Profile& prof, int fp_height, int x, int start = 0, int beat = INT_MAX) const {
     const int span = std::min(int(prof.runs.size()), width_ - x);
-    int y = 0;
-    for (bool moved = true; moved && y + fp_height <= height_;) {
+    int y = start;
+    for (bool moved = true; moved;) {
+      if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
       moved = false;
       for (int i = 0; i < span && !moved; ++i)
         for (const Interval& r : prof.runs[i]) {
+          // Padding rows below the page edge need no room.
           const int length = std::min(r.hi, height_ - y) - r.lo;
           if (length <= 0) continue;
           const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
@@ -215,7 +219,7 @@ class HorizonPacker final : public PagePacker {
           }
         }
     }
-    return y + fp_height <= height_ ? y : INT_MAX;
+    return y;
   }
 
   Best search(const Footprint& fp, int padding, Profile& prof) const {
@@ -242,29 +246,9 @@ class HorizonPacker final : public PagePacker {
     Best best;
     auto try_column = [&](int x) {
       if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= best.top) return;
-      const int span = std::min(w, width_ - x);
-      // Raise y until every column of the chart lies in a gap (a fixed point: each raise re-checks all).
-      int y = lower_[x];
-      for (bool moved = true; moved && y + fp.height <= height_;) {
-        moved = false;
-        for (int i = 0; i < span && !moved; ++i) {
-          for (const Interval& r : prof.runs[i]) {
-            // Padding rows below the page edge need no room.
-            const int length = std::min(r.hi, height_ - y) - r.lo;
-            if (length <= 0) continue;
-            const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
-            if (at > y) {
-              y = at;
-              moved = true;  // start the check over at the new height
-              break;
-            }
-          }
-          if (y + fp.height > height_ || y + fp.height >= best.top) break;
-        }
-      }
-      if (y + fp.height > height_) return;
-      // Only a strictly lower place counts: the check above stops early once it cannot be.
-      if (y + fp.height < best.top) best = {y + fp.height, x, y};
+      const int y = resting_row(prof, fp.height, x, lower_[x], best.top);
+      // Only a strictly lower place counts: resting_row gives up once it cannot be.
+      if (y != INT_MAX) best = {y + fp.height, x, y};
     };
     if (first >= 0) try_column(first);
     for (int x = 0; x < positions; ++x) {
