@@ -4,6 +4,7 @@ kiln_add_module(probes
     src/cubemap.cpp
     src/dfg.cpp
     src/environment.cpp
+    src/irradiance.cpp
     src/sh.cpp
   PUBLIC kiln::core glm::glm
   PRIVATE OpenImageIO::OpenImageIO TBB::tbb)

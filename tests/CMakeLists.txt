@@ -27,7 +27,7 @@ kiln_add_test(scene_test
   LIBS kiln::scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 kiln_add_test(atlas_test SOURCES atlas/atlas_test.cpp atlas/shared_atlas_test.cpp
   LIBS kiln::atlas kiln::scene TBB::tbb)
-kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp LIBS kiln::probes)
+kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp probes/irradiance_test.cpp LIBS kiln::probes)
 kiln_add_test(cli_test SOURCES cli/cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_test kiln)
 
