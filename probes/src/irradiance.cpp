@@ -7,18 +7,13 @@
 
 #include <tbb/parallel_for.h>
 
+#include "sampling.h"
+
 namespace kiln::probes {
 
-namespace {
+using detail::radical_inverse;
 
-double radical_inverse(std::uint32_t bits) {
-  bits = (bits << 16u) | (bits >> 16u);
-  bits = ((bits & 0x55555555u) << 1u) | ((bits & 0xAAAAAAAAu) >> 1u);
-  bits = ((bits & 0x33333333u) << 2u) | ((bits & 0xCCCCCCCCu) >> 2u);
-  bits = ((bits & 0x0F0F0F0Fu) << 4u) | ((bits & 0xF0F0F0F0u) >> 4u);
-  bits = ((bits & 0x00FF00FFu) << 8u) | ((bits & 0xFF00FF00u) >> 8u);
-  return double(bits) * 2.3283064365386963e-10;
-}
+namespace {
 
 // A per-texel rotation of the Hammersley set (Cranley–Patterson on φ) from a hash of the texel.
 double texel_offset(int face, int x, int y) {
