@@ -15,10 +15,6 @@ namespace kiln::probes {
 
 using detail::radical_inverse;
 
-namespace {
-
-}  // namespace
-
 glm::dvec2 dfg_entry(double nv, double roughness, int samples) {
   nv = std::clamp(nv, 1e-4, 1.0);
   const double alpha = roughness * roughness, a2 = alpha * alpha;
