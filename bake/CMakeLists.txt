@@ -1,5 +1,5 @@
 # bake/ holds two modules: kiln::scene (the scene model and its I/O, small enough for the runtime to link)
-# and, as the bake lands, kiln::bake; and the `kiln` command line.
+# kiln::bake (Embree scene, texel rasterizer, lightmapper, post passes); and the `kiln` command line.
 
 # --- kiln::scene ------------------------------------------------------------------------------------
 kiln_add_module(scene
@@ -15,12 +15,29 @@ kiln_add_module(scene
   PUBLIC kiln::core glm::glm
   PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO)
 
+# --- kiln::bake -------------------------------------------------------------------------------------
+kiln_add_module(bake
+  SOURCES
+    src/bake/bake.cpp
+    src/bake/exr.cpp
+    src/bake/integrator.cpp
+    src/bake/lights.cpp
+    src/bake/post.cpp
+    src/bake/raster.cpp
+    src/bake/scene_atlas.cpp
+    src/bake/surface.cpp
+    src/bake/tracer.cpp
+  PUBLIC kiln::core kiln::scene kiln::atlas kiln::probes glm::glm
+  PRIVATE embree TBB::tbb OpenEXR::OpenEXR)
+
 # --- the kiln command line --------------------------------------------------------------------------
 add_executable(kiln
   src/cli/main.cpp
   src/cli/atlas_command.cpp
-  src/cli/info_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas CLI11::CLI11 nlohmann_json::nlohmann_json
+  src/cli/bake_command.cpp
+  src/cli/info_command.cpp
+  src/cli/output.cpp)
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes CLI11::CLI11 nlohmann_json::nlohmann_json
                                    OpenImageIO::OpenImageIO)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)

@@ -9,6 +9,8 @@ find_dependency(tinyobjloader CONFIG)
 find_dependency(OpenImageIO CONFIG)
 find_dependency(TBB CONFIG COMPONENTS tbb)
 find_dependency(OpenMesh CONFIG)
+find_dependency(embree 3.13 CONFIG)
+find_dependency(OpenEXR 3 CONFIG)
 
 # Debian bug: OpenImageIO's target lists /usr/include/opencv4, which does not exist, and CMake refuses to
 # generate. Keep only the include directories that exist.

@@ -9,11 +9,11 @@
 
 #include <tbb/parallel_for.h>
 
-#include "sampling.h"
+#include "kiln/core/sampling.h"
 
 namespace kiln::probes {
 
-using detail::radical_inverse;
+using sampling::radical_inverse;
 
 glm::dvec2 dfg_entry(double nv, double roughness, int samples) {
   nv = std::clamp(nv, 1e-4, 1.0);

@@ -7,11 +7,11 @@
 
 #include <tbb/parallel_for.h>
 
-#include "sampling.h"
+#include "kiln/core/sampling.h"
 
 namespace kiln::probes {
 
-using detail::radical_inverse;
+using sampling::radical_inverse;
 
 namespace {
 

@@ -1,65 +1,20 @@
 // `kiln atlas SCENE -o OUT.glb`: lightmap UVs for every lightmapped instance, the atlas report and a
 // debug picture of the pages.
 #include <chrono>
-#include <fstream>
-#include <iostream>
-#include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "output.h"
 #include "kiln/atlas/atlas.h"
+#include "kiln/bake/scene_atlas.h"
 #include "kiln/core/log.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
 
 namespace kiln::cli {
 
-namespace {
-
-namespace fs = std::filesystem;
-
-fs::path temporary_name(const fs::path& p) {
-  fs::path tmp = p;
-  tmp += ".tmp-" + std::to_string(::getpid());
-  return tmp;
-}
-
-Result<void> write_text(const fs::path& path, const std::string& text) {
-  std::error_code ec;
-  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
-  fs::path tmp = temporary_name(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out || !(out << text) || !out.flush()) {
-      fs::remove(tmp, ec);
-      return Error{ErrorCode::io, path.string() + ": cannot write the file"};
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) return Error{ErrorCode::io, path.string() + ": cannot write the file: " + ec.message()};
-  return {};
-}
-
-Result<void> write_png(const fs::path& path, const atlas::DebugImage& img) {
-  std::error_code ec;
-  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
-  // OpenImageIO picks the format from the extension: give the temporary file the same one.
-  fs::path tmp = path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + path.filename().string());
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::UINT8);
-  if (!out || !out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()) ||
-      !out->close()) {
-    fs::remove(tmp, ec);
-    return Error{ErrorCode::io, path.string() + ": cannot write the image"};
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) return Error{ErrorCode::io, path.string() + ": cannot write the image: " + ec.message()};
-  return {};
-}
-
-nlohmann::json report_json(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
+nlohmann::json atlas_report(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
                            const std::vector<std::size_t>& instance_of_mesh, double total_seconds) {
   const auto& st = a.stats;
   nlohmann::json j;
@@ -94,7 +49,19 @@ nlohmann::json report_json(const atlas::Atlas& a, const AtlasArgs& args, const s
   return j;
 }
 
-}  // namespace
+atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress) {
+  atlas::AtlasOptions options;
+  options.texel_density = args.texel_density;
+  options.resolution = args.resolution;
+  options.padding = args.padding;
+  options.max_size = args.max_size;
+  options.packer = args.packer == "horizon" ? atlas::Packer::horizon : atlas::Packer::kdtree;
+  options.hard_angle_degrees = args.hard_angle;
+  options.max_chart_area = args.max_chart_area;
+  options.max_chart_size = args.max_chart_size;
+  options.progress = std::move(progress);
+  return options;
+}
 
 int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -106,57 +73,27 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
   const scene::Scene& s = *loaded;
   for (const auto& w : s.warnings) log::warn(s.path.string() + ": " + w.message);
 
-  std::vector<atlas::MeshInput> meshes;
-  std::vector<std::size_t> instance_of_mesh;
-  for (std::size_t i = 0; i < s.instances.size(); ++i) {
-    const auto& inst = s.instances[i];
-    if (!inst.lightmapped) continue;
-    meshes.push_back({inst.positions, inst.indices, inst.lightmap_scale});
-    instance_of_mesh.push_back(i);
-  }
-  atlas::AtlasOptions options;
-  options.texel_density = args.texel_density;
-  options.resolution = args.resolution;
-  options.padding = args.padding;
-  options.max_size = args.max_size;
-  options.packer = args.packer == "horizon" ? atlas::Packer::horizon : atlas::Packer::kdtree;
-  options.hard_angle_degrees = args.hard_angle;
-  options.max_chart_area = args.max_chart_area;
-  options.max_chart_size = args.max_chart_size;
-  options.progress = progress.callback();
-  auto built = atlas::build_atlas(meshes, options);
+  auto built = bake::build_scene_atlas(s, atlas_options(args, progress.callback()));
   progress.finish();
-  if (!built) {
-    Error e = built.error();
-    if (e.code == ErrorCode::bad_input) e.message = s.path.string() + ": " + e.message;
-    return fail(e);
-  }
-  const atlas::Atlas& a = *built;
+  if (!built) return fail(built.error());
+  const atlas::Atlas& a = built->atlas;
+  const auto& instance_of_mesh = built->instance_of_mesh;
   for (const auto& w : a.warnings) log::warn(s.path.string() + ": " + w);
 
-  std::vector<scene::InstanceUpdate> updates;
-  for (std::size_t m = 0; m < meshes.size(); ++m) {
-    scene::InstanceUpdate u;
-    u.instance = instance_of_mesh[m];
-    u.vertex_ref = a.meshes[m].vertex_ref;
-    u.uv1 = a.meshes[m].uv;
-    u.indices = a.meshes[m].indices;
-    u.page = a.meshes[m].page;
-    updates.push_back(std::move(u));
-  }
   scene::SaveOptions save;
-  save.atlas = scene::AtlasInfo{a.width, a.height, a.pages, a.texel_density, a.padding};
-  if (auto r = scene::save_glb(s, updates, args.output, save); !r) return fail(r.error());
+  save.atlas = bake::atlas_info(a);
+  if (auto r = scene::save_glb(s, bake::atlas_updates(*built), args.output, save); !r) return fail(r.error());
 
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!args.report.empty()) {
-    if (auto r = write_text(args.report, report_json(a, args, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
+    if (auto r = write_text(args.report, atlas_report(a, args, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
       return fail(r.error());
     }
   }
   if (!args.debug_image.empty()) {
     int scale = a.width <= 256 ? 4 : a.width <= 512 ? 2 : 1;
-    if (auto r = write_png(args.debug_image, atlas::render_debug_image(a, scale)); !r) return fail(r.error());
+    const auto img = atlas::render_debug_image(a, scale);
+    if (auto r = write_png(args.debug_image, img.width, img.height, img.rgb); !r) return fail(r.error());
   }
   char line[256];
   std::snprintf(line, sizeof line, "atlas: %zu charts on %d page(s) of %dx%d at %.4g texels/m, utilization %.1f%%, stretch L2 %.3f",

@@ -1,10 +1,17 @@
 // The subcommands of the `kiln` command line. Each returns the process exit code (docs/cli.md).
 #pragma once
 
+#include <set>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "kiln/atlas/atlas.h"
 
 #include "kiln/core/progress.h"
 #include "kiln/core/result.h"
+#include "kiln/scene/scene.h"
 
 namespace kiln::cli {
 
@@ -35,6 +42,38 @@ struct AtlasArgs {
 };
 
 int run_atlas(const CommonArgs& common, const AtlasArgs& args, ProgressReporter& progress);
+atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress);
+// The quality figures of DESIGN.md for atlas.json (and the atlas part of bake.json).
+nlohmann::json atlas_report(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
+                            const std::vector<std::size_t>& instance_of_mesh, double total_seconds);
+
+struct BakeArgs {
+  std::string scene;
+  std::string output;          // directory
+  AtlasArgs atlas;             // scene/output/report fields unused
+  std::string config;          // bake config JSON: settings and area lights; the command line wins
+  int samples = 256;
+  int bounces = 2;
+  int texel_samples = 4;
+  std::uint32_t seed = 0;
+  int threads = 0;
+  std::string env;
+  float env_intensity = 1.0f;
+  float env_rotation = 0.0f;
+  std::vector<float> sky;      // R,G,B radiance
+  float ao_distance = 0.0f;
+  float ao_falloff = 0.0f;
+  float sun_angle = 0.0f;
+  int validity_rays = 32;
+  float backface_fraction = 0.5f;
+  bool denoise = false;
+  bool no_seams = false;
+  bool no_dilate = false;
+  bool preview = false;        // also write preview-<page>.png, tone-mapped
+  std::set<std::string> given; // the long names of the options given on the command line
+};
+
+int run_bake(const CommonArgs& common, BakeArgs& args, ProgressReporter& progress);
 
 // Prints "kiln: error: <message>" as one line on stderr and returns the exit code of `code`.
 int fail(const Error& error);

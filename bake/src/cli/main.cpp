@@ -25,6 +25,36 @@ std::string one_line(std::string text) {
   return text;
 }
 
+// The atlas options, shared by `kiln atlas` and `kiln bake`.
+void add_atlas_options(CLI::App* app, kiln::cli::AtlasArgs& args) {
+  auto* density = app->add_option("--texel-density", args.texel_density,
+                                    "Texels per metre (times each node's extras.kiln.scale)")
+                      ->capture_default_str()
+                      ->check(CLI::PositiveNumber);
+  app->add_option("--resolution", args.resolution,
+                    "Fit everything on one N x N page at the largest texel density that fits")
+      ->check(CLI::Range(16, 16384))
+      ->excludes(density);
+  app->add_option("--padding", args.padding, "Empty texels between any two charts")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  app->add_option("--packer", args.packer, "kdtree (rectangles, fast) or horizon (chart profiles)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"kdtree", "horizon"}));
+  app->add_option("--max-size", args.max_size, "Largest page side in texels; more pages open beyond it")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 16384));
+  app->add_option("--hard-angle", args.hard_angle, "Dihedral angle (degrees) above which an edge cuts charts")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 180.0));
+  app->add_option("--max-chart-area", args.max_chart_area, "Largest chart surface in m² (0: unlimited)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--max-chart-size", args.max_chart_size, "Largest chart extent in metres (0: unlimited)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+}
+
 }  // namespace
 
 namespace kiln::cli {
@@ -58,35 +88,52 @@ int main(int argc, char** argv) {
                "as .glb with TEXCOORD_1 and the page of each primitive");
   atlas->add_option("scene", atlas_args.scene, "Scene file: .gltf, .glb or .obj")->required();
   atlas->add_option("-o,--output", atlas_args.output, "Output scene (.glb)")->required();
-  auto* density = atlas->add_option("--texel-density", atlas_args.texel_density,
-                                    "Texels per metre (times each node's extras.kiln.scale)")
-                      ->capture_default_str()
-                      ->check(CLI::PositiveNumber);
-  atlas->add_option("--resolution", atlas_args.resolution,
-                    "Fit everything on one N x N page at the largest texel density that fits")
-      ->check(CLI::Range(16, 16384))
-      ->excludes(density);
-  atlas->add_option("--padding", atlas_args.padding, "Empty texels between any two charts")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 64));
-  atlas->add_option("--packer", atlas_args.packer, "kdtree (rectangles, fast) or horizon (chart profiles)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"kdtree", "horizon"}));
-  atlas->add_option("--max-size", atlas_args.max_size, "Largest page side in texels; more pages open beyond it")
-      ->capture_default_str()
-      ->check(CLI::Range(16, 16384));
-  atlas->add_option("--hard-angle", atlas_args.hard_angle, "Dihedral angle (degrees) above which an edge cuts charts")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 180.0));
-  atlas->add_option("--max-chart-area", atlas_args.max_chart_area, "Largest chart surface in m² (0: unlimited)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  atlas->add_option("--max-chart-size", atlas_args.max_chart_size, "Largest chart extent in metres (0: unlimited)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  add_atlas_options(atlas, atlas_args);
   atlas->add_option("--report", atlas_args.report, "Write the quality figures as JSON (atlas.json)");
   atlas->add_option("--debug-image", atlas_args.debug_image, "Write a PNG of the pages, each chart in its own colour");
   atlas->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
+
+  kiln::cli::BakeArgs bake_args;
+  CLI::App* bake = app.add_subcommand(
+      "bake", "Bake direct and indirect diffuse lightmaps: writes OUTDIR/scene.glb with TEXCOORD_1, "
+              "lightmap-<page>.exr (E in RGB, direct/indirect/ao layers) and the bake.json manifest");
+  bake->add_option("scene", bake_args.scene, "Scene file: .gltf, .glb or .obj")->required();
+  bake->add_option("-o,--output", bake_args.output, "Output directory")->required();
+  add_atlas_options(bake, bake_args.atlas);
+  bake->add_option("--samples", bake_args.samples, "Hemisphere paths per texel")
+      ->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  bake->add_option("--bounces", bake_args.bounces, "Diffuse inter-reflections after the direct light (0: direct only)")
+      ->capture_default_str()->check(CLI::Range(0, 64));
+  bake->add_option("--texel-samples", bake_args.texel_samples, "Surface points per texel (the paths are spread over them)")
+      ->capture_default_str()->check(CLI::Range(1, 64));
+  bake->add_option("--env", bake_args.env, "Equirectangular environment map (.hdr or .exr), importance sampled")
+      ->check(CLI::ExistingFile);
+  bake->add_option("--env-intensity", bake_args.env_intensity, "Multiplier of the environment map")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  bake->add_option("--env-rotation", bake_args.env_rotation, "Turn of the environment about +Y, in degrees")
+      ->capture_default_str();
+  bake->add_option("--sky", bake_args.sky, "Constant sky radiance R,G,B (without --env)")
+      ->delimiter(',')->expected(3)->check(CLI::NonNegativeNumber);
+  bake->add_option("--ao-distance", bake_args.ao_distance, "Bake the ao.Y layer: occlusion within this many metres")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  bake->add_option("--ao-falloff", bake_args.ao_falloff, "AO weight (d / distance)^k for hits within the distance (0: binary)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  bake->add_option("--sun-angle", bake_args.sun_angle, "Angular diameter of directional lights in degrees (soft shadows; the sun is 0.53)")
+      ->capture_default_str()->check(CLI::Range(0.0, 89.0));
+  bake->add_option("--validity-rays", bake_args.validity_rays, "Rays per surface point for the inside-geometry test (0: off)")
+      ->capture_default_str()->check(CLI::Range(0, 4096));
+  bake->add_option("--backface-fraction", bake_args.backface_fraction, "A point is inside geometry when more of its hits are back faces")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  bake->add_flag("--denoise", bake_args.denoise, "Edge-aware filter of the indirect light (normal, position, chart)");
+  bake->add_flag("--no-seams", bake_args.no_seams, "Do not stitch chart seams");
+  bake->add_flag("--no-dilate", bake_args.no_dilate, "Do not dilate into invalid and padding texels");
+  bake->add_flag("--preview", bake_args.preview, "Also write preview-<page>.png, a tone-mapped picture of each page");
+  bake->add_option("--seed", bake_args.seed, "Sampler seed: the same seed gives the same lightmaps")->capture_default_str();
+  bake->add_option("--threads", bake_args.threads, "Worker threads (0: all cores)")
+      ->capture_default_str()->check(CLI::Range(0, 1024));
+  bake->add_option("--config", bake_args.config, "Bake config JSON: any option above by name, and area_lights")
+      ->check(CLI::ExistingFile);
+  bake->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
   try {
     app.parse(argc, argv);
@@ -111,6 +158,12 @@ int main(int argc, char** argv) {
   try {
     if (*info) return kiln::cli::run_info(common, info_args, progress);
     if (*atlas) return kiln::cli::run_atlas(common, atlas_args, progress);
+    if (*bake) {
+      for (const CLI::Option* opt : bake->get_options())
+        if (opt->count() > 0)
+          for (const auto& name : opt->get_lnames()) bake_args.given.insert(name);
+      return kiln::cli::run_bake(common, bake_args, progress);
+    }
   } catch (const std::exception& e) {
     return kiln::cli::fail({kiln::ErrorCode::internal, std::string("unexpected failure: ") + e.what()});
   }

@@ -1,0 +1,129 @@
+// kiln/bake/bake.h — the lightmapper: direct and indirect diffuse irradiance into atlas pages, with Embree.
+//
+// Stages (one file each in bake/src/bake, numbered as they run):
+//   1 trace     an Embree 3 scene of every instance in world space; alpha-MASK materials are alpha-tested
+//   2 raster    every page: the texels a chart covers, each with `texel_samples` surface points inside the
+//               texel's footprint (points outside the surface are moved onto it)
+//   3 validity  points whose hemisphere sees mostly back faces lie inside geometry and are dropped; a texel
+//               with no valid point is invalid and never lends its value to a valid texel
+//   4 light     per point: next-event estimation of every light (punctual, sun cone, emissive triangles by
+//               power, analytic area lights, environment by luminance × solid angle), cosine-weighted paths
+//               for `bounces` diffuse inter-reflections, MIS (power heuristic) where a light can be both
+//               sampled and hit, Russian roulette after the third bounce; AO from the first path segment
+//   5 dilate    valid texels into invalid texels of their chart and `padding` rings around each chart
+//   6 seams     texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
+//   7 denoise   optional edge-aware à-trous filter guided by normal, position and chart
+// Irradiance E is incident (emitters do not include their own emission); exitant diffuse radiance is
+// albedo/π × E. Units: DESIGN.md "Units and conventions".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "kiln/atlas/atlas.h"
+#include "kiln/core/progress.h"
+#include "kiln/core/result.h"
+#include "kiln/probes/environment.h"
+#include "kiln/scene/scene.h"
+
+namespace kiln::bake {
+
+// The typical emitters of real-time engines, given in the bake config. They emit radiance L from their
+// surface, are sampled by next-event estimation and are invisible to other rays (they cast no shadow and
+// are not seen in reflections), as area lights are in Unity and Bakery.
+enum class AreaLightType { sphere, rectangle, disk, tube };
+std::string_view to_string(AreaLightType type);
+
+struct AreaLight {
+  AreaLightType type = AreaLightType::sphere;
+  std::string name;
+  glm::vec3 radiance{1.0f};     // linear RGB radiance of the emitting surface
+  glm::vec3 position{0.0f};     // sphere, disk and rectangle: centre; tube: one end of its axis
+  glm::vec3 end{0.0f, 1.0f, 0.0f};  // tube: the other end of its axis
+  glm::vec3 normal{0.0f, -1.0f, 0.0f};  // disk: the emitting side (unit)
+  glm::vec3 edge_u{1.0f, 0.0f, 0.0f};   // rectangle: the two full edge vectors from one corner to the next;
+  glm::vec3 edge_v{0.0f, 0.0f, 1.0f};   //   it emits towards cross(edge_u, edge_v) (and back when two_sided)
+  float radius = 0.1f;          // sphere, disk, tube; metres
+  bool two_sided = false;       // disk and rectangle
+};
+
+struct BakeOptions {
+  int samples = 256;            // hemisphere paths per texel, spread over its texel_samples points
+  int bounces = 2;              // diffuse inter-reflections after the direct light (0 = direct only)
+  int texel_samples = 4;        // surface points per texel
+  std::uint32_t seed = 0;       // the same seed gives the same lightmaps, whatever the thread count
+  int validity_rays = 32;       // per surface point; 0 turns the validity test off
+  float backface_fraction = 0.5f;  // a point is inside geometry when more of its rays' hits are back faces
+  float ao_distance = 0.0f;     // metres; > 0 bakes the ao layer
+  float ao_falloff = 0.0f;      // 0: μ = 0 for any hit within ao_distance; k > 0: μ = (d / ao_distance)^k
+  float sun_angle_degrees = 0.0f;  // angular diameter of every directional light (0.53 is the real sun)
+  glm::vec3 sky{0.0f};          // constant sky radiance, used when there is no environment map
+  std::shared_ptr<const probes::EquirectMap> environment;  // equirectangular radiance map, or null
+  float environment_intensity = 1.0f;
+  float environment_rotation_degrees = 0.0f;  // about +Y
+  std::vector<AreaLight> area_lights;
+  bool dilate = true;
+  bool stitch_seams = true;
+  int seam_iterations = 32;
+  bool denoise = false;
+  float hard_angle_degrees = 60.0f;  // seams between faces further apart than this are creases: not stitched
+  int threads = 0;              // 0: all cores
+  ProgressFn progress;          // stages "bake: validity", "bake: light", "bake: post"
+};
+
+// One lightmap page. Texel (x, y) is index y * width + x, row 0 at v = 0 (glTF).
+enum class TexelState : std::uint8_t {
+  empty = 0,     // outside every chart (0 unless dilation reached it)
+  valid = 1,     // covered and baked
+  invalid = 2,   // covered, but inside geometry: its value comes from dilation
+  dilated = 3,   // padding filled from its chart by dilation
+};
+
+struct Page {
+  int width = 0, height = 0;
+  std::vector<glm::vec3> irradiance;  // E = direct + indirect
+  std::vector<glm::vec3> direct;
+  std::vector<glm::vec3> indirect;
+  std::vector<float> ao;              // empty unless ao_distance > 0
+  std::vector<TexelState> state;
+  std::vector<std::int32_t> chart;    // the chart of each texel (-1: none), for debugging and the runtime
+};
+
+struct BakeStats {
+  std::size_t texels = 0;          // covered by a chart
+  std::size_t valid_texels = 0;
+  std::size_t invalid_texels = 0;  // covered but inside geometry
+  std::size_t sample_points = 0;
+  std::size_t invalid_points = 0;
+  std::uint64_t rays = 0;          // every ray traced (validity, paths, shadows)
+  double seconds = 0.0;            // wall time of bake_lightmaps
+  double trace_seconds = 0.0;      // time of the stages that trace (validity, light)
+  std::vector<std::pair<std::string, double>> stages;  // seconds per stage, in order
+  double rays_per_second() const { return trace_seconds > 0 ? double(rays) / trace_seconds : 0.0; }
+};
+
+struct Lightmaps {
+  std::vector<Page> pages;
+  BakeStats stats;
+  std::vector<std::string> warnings;
+};
+
+// Bakes every page of `atlas`, whose mesh m is scene instance `instance_of_mesh[m]`. Fails with
+// ErrorCode::usage for bad options, ErrorCode::cancelled when `progress` returns false, ErrorCode::internal
+// when Embree fails.
+Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& atlas,
+                                 std::span<const std::size_t> instance_of_mesh, const BakeOptions& options);
+
+// Writes a page as OpenEXR, half float, ZIP: R, G, B = E and the layers direct.R/G/B, indirect.R/G/B and,
+// when baked, ao.Y. Non-finite values (there should be none) are written as 0 and counted in the error.
+Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path);
+
+}  // namespace kiln::bake

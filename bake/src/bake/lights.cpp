@@ -1,0 +1,387 @@
+// Stage 4's emitters and their sampling (lights.h).
+#include "lights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "kiln/core/sampling.h"
+
+namespace kiln::bake::detail {
+
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+// Shadow rays stop just short of the light so they do not hit the emitter itself.
+constexpr float kShadowShorten = 1.0f - 1e-4f;
+
+float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
+// Normal on the side of `direction`: the side a ray leaving the surface towards it starts from.
+glm::vec3 facing(const glm::vec3& n, const glm::vec3& direction) { return glm::dot(n, direction) >= 0 ? n : -n; }
+
+}  // namespace
+
+void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float c = n.x * n.y * a;
+  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
+  b = {c, sign + n.y * n.y * a, -n.y};
+}
+
+glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2) {
+  const float r = std::sqrt(u1), phi = 2.0f * kPi * u2;
+  glm::vec3 t, b;
+  orthonormal_basis(n, t, b);
+  const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
+  return glm::normalize(r * std::cos(phi) * t + r * std::sin(phi) * b + z * n);
+}
+
+AliasTable::AliasTable(const std::vector<double>& weights) {
+  const std::size_t n = weights.size();
+  probability_.assign(n, 0.0);
+  alias_.assign(n, 0);
+  pmf_.assign(n, 0.0);
+  double total = 0;
+  for (double w : weights) total += w;
+  if (n == 0 || !(total > 0)) return;
+  std::vector<double> scaled(n);
+  std::vector<std::uint32_t> small, large;
+  for (std::size_t i = 0; i < n; ++i) {
+    pmf_[i] = weights[i] / total;
+    scaled[i] = pmf_[i] * double(n);
+    (scaled[i] < 1.0 ? small : large).push_back(std::uint32_t(i));
+  }
+  while (!small.empty() && !large.empty()) {
+    const std::uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    probability_[s] = scaled[s];
+    alias_[s] = l;
+    scaled[l] = scaled[l] + scaled[s] - 1.0;
+    if (scaled[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  for (std::uint32_t i : large) probability_[i] = 1.0, alias_[i] = i;
+  for (std::uint32_t i : small) probability_[i] = 1.0, alias_[i] = i;  // round-off leftovers
+}
+
+std::size_t AliasTable::sample(float u, float& remapped) const {
+  const double x = double(u) * double(probability_.size());
+  const std::size_t i = std::min(std::size_t(x), probability_.size() - 1);
+  const double frac = x - double(i);
+  if (frac < probability_[i]) {
+    remapped = float(std::min(frac / probability_[i], 0.99999994));
+    return i;
+  }
+  remapped = float(std::min((frac - probability_[i]) / (1.0 - probability_[i]), 0.99999994));
+  return alias_[i];
+}
+
+LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
+    : surfaces_(surfaces), options_(options) {
+  sun_cos_max_ = std::cos(0.5f * options.sun_angle_degrees * kPi / 180.0f);
+
+  // Emissive triangles, weighted by power: area × luminance of the emission (textures averaged at the
+  // corners and centre) × the sides that emit.
+  const scene::Scene& s = surfaces.scene();
+  emissive_pick_.resize(s.instances.size());
+  std::vector<double> weights;
+  for (std::uint32_t i = 0; i < s.instances.size(); ++i) {
+    const auto& m = surfaces.material(i);
+    if (!m.emits()) continue;
+    const std::size_t n = s.instances[i].triangle_count();
+    for (std::uint32_t t = 0; t < n; ++t) {
+      const float area = surfaces.area(i, t);
+      if (!(area > 0.0f)) continue;
+      glm::vec3 e(0.0f);
+      const float bary[4][2] = {{0, 0}, {1, 0}, {0, 1}, {1.0f / 3, 1.0f / 3}};
+      for (const auto& b : bary) e += 0.25f * surfaces.emission(i, t, b[0], b[1], true);
+      const double w = double(area) * luminance(e) * (m.double_sided ? 2.0 : 1.0);
+      if (!(w > 0.0)) continue;
+      emissive_.push_back({i, t});
+      weights.push_back(w);
+    }
+  }
+  emissive_table_ = AliasTable(weights);
+  for (std::size_t k = 0; k < emissive_.size(); ++k) {
+    auto& row = emissive_pick_[emissive_[k].instance];
+    if (row.empty()) row.assign(s.instances[emissive_[k].instance].triangle_count(), 0.0f);
+    row[emissive_[k].triangle] =
+        float(emissive_table_.pdf(k) / double(surfaces.area(emissive_[k].instance, emissive_[k].triangle)));
+  }
+
+  const float rot = options.environment_rotation_degrees * kPi / 180.0f;
+  rotation_cos_ = std::cos(rot);
+  rotation_sin_ = std::sin(rot);
+  if (const auto& env = options.environment; env && env->width > 0 && env->height > 0) {
+    const int W = env->width, H = env->height;
+    column_cdf_.assign(std::size_t(H) * (W + 1), 0.0f);
+    row_cdf_.assign(H + 1, 0.0f);
+    texel_pdf_uv_.assign(std::size_t(W) * H, 0.0f);
+    std::vector<double> row_weight(H, 0.0);
+    double total = 0;
+    for (int y = 0; y < H; ++y) {
+      // ∝ solid angle: cos θ₀ − cos θ₁ of the row.
+      const double solid = std::cos(std::numbers::pi * y / H) - std::cos(std::numbers::pi * (y + 1) / H);
+      double acc = 0;
+      float* cdf = &column_cdf_[std::size_t(y) * (W + 1)];
+      for (int x = 0; x < W; ++x) {
+        const double w = double(std::max(0.0f, luminance(env->at(x, y)))) * solid;
+        texel_pdf_uv_[std::size_t(y) * W + x] = float(w);
+        acc += w;
+        cdf[x + 1] = float(acc);
+      }
+      for (int x = 1; x <= W; ++x) cdf[x] = acc > 0 ? float(cdf[x] / acc) : float(x) / W;
+      row_weight[y] = acc;
+      total += acc;
+    }
+    if (total > 0) {
+      environment_sampled_ = true;
+      double acc = 0;
+      for (int y = 0; y < H; ++y) {
+        acc += row_weight[y];
+        row_cdf_[y + 1] = float(acc / total);
+      }
+      row_cdf_[H] = 1.0f;
+      for (float& p : texel_pdf_uv_) p = float(double(p) / total * double(W) * double(H));
+    }
+  }
+}
+
+glm::vec3 LightSet::to_map(const glm::vec3& w) const {
+  return {rotation_cos_ * w.x - rotation_sin_ * w.z, w.y, rotation_sin_ * w.x + rotation_cos_ * w.z};
+}
+glm::vec3 LightSet::from_map(const glm::vec3& m) const {
+  return {rotation_cos_ * m.x + rotation_sin_ * m.z, m.y, -rotation_sin_ * m.x + rotation_cos_ * m.z};
+}
+
+glm::vec3 LightSet::environment(const glm::vec3& direction) const {
+  const auto& env = options_.environment;
+  if (!env || env->width <= 0) return options_.sky;
+  const glm::vec2 uv = probes::direction_to_equirect(to_map(direction));
+  const int x = std::clamp(int(uv.x * env->width), 0, env->width - 1);
+  const int y = std::clamp(int(uv.y * env->height), 0, env->height - 1);
+  return env->at(x, y) * options_.environment_intensity;
+}
+
+float LightSet::environment_pdf(const glm::vec3& direction) const {
+  if (!environment_sampled_) return 0.0f;
+  const auto& env = *options_.environment;
+  const glm::vec3 d = to_map(direction);
+  const glm::vec2 uv = probes::direction_to_equirect(d);
+  const int x = std::clamp(int(uv.x * env.width), 0, env.width - 1);
+  const int y = std::clamp(int(uv.y * env.height), 0, env.height - 1);
+  const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - d.y * d.y));
+  if (sin_theta <= 1e-7f) return 0.0f;
+  return texel_pdf_uv_[std::size_t(y) * env.width + x] / (2.0f * kPi * kPi * sin_theta);
+}
+
+float LightSet::emissive_pdf(std::uint32_t instance, std::uint32_t triangle, float distance, float cos_light) const {
+  const auto& row = emissive_pick_[instance];
+  if (row.empty() || cos_light <= 0.0f) return 0.0f;
+  return row[triangle] * distance * distance / cos_light;
+}
+
+glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, std::uint32_t seed, std::uint32_t stream,
+                             std::uint32_t vertex, std::uint32_t index, std::uint64_t& rays) const {
+  const std::uint32_t base = vertex * kPairsPerVertex;
+  glm::vec3 e(0.0f);
+  const scene::Scene& s = surfaces_.scene();
+  if (!s.lights.empty()) {
+    const auto sun = sampling::Sampler2D(seed, stream, base + kSlotSun)(index);
+    for (const auto& light : s.lights) e += estimate_punctual(tracer, sp, light, sun.x, sun.y, rays);
+  }
+  if (has_emissive_triangles()) {
+    const auto pick = sampling::Sampler2D(seed, stream, base + kSlotPickAndRoulette)(index);
+    const auto point = sampling::Sampler2D(seed, stream, base + kSlotEmissivePoint)(index);
+    e += estimate_emissive(tracer, sp, pick.x, point.x, point.y, rays);
+  }
+  for (std::size_t k = 0; k < options_.area_lights.size(); ++k) {
+    const std::uint32_t slot = kSlotAreaLights + std::uint32_t(k % (kPairsPerVertex - kSlotAreaLights));
+    const auto u = sampling::Sampler2D(seed, stream ^ std::uint32_t(k / (kPairsPerVertex - kSlotAreaLights)), base + slot)(index);
+    e += estimate_area(tracer, sp, options_.area_lights[k], u.x, u.y, rays);
+  }
+  if (environment_sampled_) {
+    const auto u = sampling::Sampler2D(seed, stream, base + kSlotEnvironment)(index);
+    e += estimate_environment(tracer, sp, u.x, u.y, rays);
+  }
+  return e;
+}
+
+glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& sp, const scene::Light& light,
+                                      float u1, float u2, std::uint64_t& rays) const {
+  glm::vec3 wi;
+  float distance = std::numeric_limits<float>::infinity();
+  float scale = light.intensity;
+  if (light.type == scene::LightType::directional) {
+    wi = -light.direction;
+    if (sun_cos_max_ < 1.0f) {  // uniform in the sun's cone of directions
+      const float cos_t = 1.0f - u1 * (1.0f - sun_cos_max_);
+      const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t)), phi = 2.0f * kPi * u2;
+      glm::vec3 t, b;
+      orthonormal_basis(wi, t, b);
+      wi = glm::normalize(sin_t * std::cos(phi) * t + sin_t * std::sin(phi) * b + cos_t * wi);
+    }
+  } else {
+    const glm::vec3 to = light.position - sp.position;
+    const float d2 = glm::dot(to, to);
+    if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+    distance = std::sqrt(d2);
+    wi = to / distance;
+    scale /= d2;
+    if (light.range > 0.0f) {  // glTF's recommended window: clamp(1 − (d/range)⁴, 0, 1)
+      const float r = distance / light.range;
+      scale *= std::clamp(1.0f - r * r * r * r, 0.0f, 1.0f);
+    }
+    if (light.type == scene::LightType::spot) {  // glTF's smooth falloff between the cone angles
+      const float cos_outer = std::cos(light.outer_cone_angle), cos_inner = std::cos(light.inner_cone_angle);
+      const float angle_scale = 1.0f / std::max(0.001f, cos_inner - cos_outer);
+      const float a = std::clamp((glm::dot(light.direction, -wi) - cos_outer) * angle_scale, 0.0f, 1.0f);
+      scale *= a * a;
+    }
+  }
+  const float cos_n = glm::dot(sp.shading_normal, wi);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(scale > 0.0f)) return glm::vec3(0.0f);
+  ++rays;
+  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
+    return glm::vec3(0.0f);
+  return light.color * (scale * cos_n);
+}
+
+glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& sp, float pick, float u1, float u2,
+                                      std::uint64_t& rays) const {
+  float unused;
+  const EmissiveTriangle& et = emissive_[emissive_table_.sample(pick, unused)];
+  // Uniform point on the triangle: b1 = 1 − √u1 … (Shirley & Chiu's square-root mapping).
+  const float su = std::sqrt(u1);
+  const float b1 = su * (1.0f - u2), b2 = su * u2;
+  const SurfacePoint lp = surfaces_.point(et.instance, et.triangle, b1, b2);
+  const glm::vec3 to = lp.position - sp.position;
+  const float d2 = glm::dot(to, to);
+  if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+  const float d = std::sqrt(d2);
+  const glm::vec3 wi = to / d;
+  const float cos_n = glm::dot(sp.shading_normal, wi);
+  const float cos_l_signed = -glm::dot(lp.geometric_normal, wi);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
+  const glm::vec3 le = surfaces_.emission(et.instance, et.triangle, b1, b2, cos_l_signed > 0.0f);
+  if (le.x <= 0.0f && le.y <= 0.0f && le.z <= 0.0f) return glm::vec3(0.0f);
+  const float cos_l = std::fabs(cos_l_signed);
+  const float pdf = emissive_pdf(et.instance, et.triangle, d, cos_l);
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
+  ++rays;
+  const glm::vec3 target = offset_ray_origin(lp.position, facing(lp.geometric_normal, -wi));
+  const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
+  const glm::vec3 seg = target - origin;
+  const float len = glm::length(seg);
+  if (!(len > 0.0f) || tracer.occluded(origin, seg / len, len * kShadowShorten)) return glm::vec3(0.0f);
+  const float weight = power_heuristic(pdf, cos_n / kPi);
+  return le * (cos_n * weight / pdf);
+}
+
+glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, const AreaLight& light, float u1,
+                                  float u2, std::uint64_t& rays) const {
+  glm::vec3 wi;
+  float distance, inv_pdf;  // solid-angle pdf
+  if (light.type == AreaLightType::sphere) {
+    const glm::vec3 to = light.position - sp.position;
+    const float dc2 = glm::dot(to, to), r2 = light.radius * light.radius;
+    if (!(dc2 > r2)) return glm::vec3(0.0f);  // inside the sphere: no light reaches the surface from it
+    const float dc = std::sqrt(dc2);
+    const glm::vec3 axis = to / dc;
+    const float cos_max = std::sqrt(std::max(0.0f, 1.0f - r2 / dc2));
+    const float cos_t = 1.0f - u1 * (1.0f - cos_max);
+    const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t)), phi = 2.0f * kPi * u2;
+    glm::vec3 t, b;
+    orthonormal_basis(axis, t, b);
+    wi = glm::normalize(sin_t * std::cos(phi) * t + sin_t * std::sin(phi) * b + cos_t * axis);
+    // Distance to the near side of the sphere along wi.
+    const float proj = glm::dot(to, wi);
+    distance = proj - std::sqrt(std::max(0.0f, proj * proj - (dc2 - r2)));
+    inv_pdf = 2.0f * kPi * (1.0f - cos_max);
+  } else {
+    glm::vec3 p, n;
+    float area;
+    bool two_sided = light.two_sided;
+    if (light.type == AreaLightType::rectangle) {
+      p = light.position + (u1 - 0.5f) * light.edge_u + (u2 - 0.5f) * light.edge_v;
+      const glm::vec3 c = glm::cross(light.edge_u, light.edge_v);
+      area = glm::length(c);
+      n = c / area;
+    } else if (light.type == AreaLightType::disk) {
+      glm::vec3 t, b;
+      n = light.normal;
+      orthonormal_basis(n, t, b);
+      const float r = light.radius * std::sqrt(u1), phi = 2.0f * kPi * u2;
+      p = light.position + r * std::cos(phi) * t + r * std::sin(phi) * b;
+      area = kPi * light.radius * light.radius;
+    } else {  // tube: a capsule around the segment position → end
+      const glm::vec3 axis_v = light.end - light.position;
+      const float h = glm::length(axis_v);
+      const glm::vec3 axis = h > 0 ? axis_v / h : glm::vec3(0, 1, 0);
+      const float r = light.radius;
+      const float side = 2.0f * kPi * r * h, caps = 4.0f * kPi * r * r;
+      area = side + caps;
+      two_sided = false;
+      glm::vec3 t, b;
+      orthonormal_basis(axis, t, b);
+      const float pick = u1 * area;
+      if (pick < side) {  // the cylinder
+        const float along = pick / side;
+        const float phi = 2.0f * kPi * u2;
+        n = std::cos(phi) * t + std::sin(phi) * b;
+        p = light.position + along * h * axis + r * n;
+      } else {  // a hemisphere cap at either end, uniform on the sphere and folded outwards
+        const float w = (pick - side) / caps;  // [0, 1)
+        const float z = 1.0f - 2.0f * w, phi = 2.0f * kPi * u2;
+        const float s_ = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        n = s_ * std::cos(phi) * t + s_ * std::sin(phi) * b + z * axis;
+        const glm::vec3 centre = z >= 0 ? light.end : light.position;
+        p = centre + r * n;
+      }
+    }
+    const glm::vec3 to = p - sp.position;
+    const float d2 = glm::dot(to, to);
+    if (!(d2 > 0.0f) || !(area > 0.0f)) return glm::vec3(0.0f);
+    distance = std::sqrt(d2);
+    wi = to / distance;
+    float cos_l = -glm::dot(n, wi);
+    if (two_sided) cos_l = std::fabs(cos_l);
+    if (cos_l <= 0.0f) return glm::vec3(0.0f);
+    inv_pdf = cos_l * area / d2;
+  }
+  const float cos_n = glm::dot(sp.shading_normal, wi);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(inv_pdf > 0.0f)) return glm::vec3(0.0f);
+  ++rays;
+  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
+    return glm::vec3(0.0f);
+  return light.radiance * (cos_n * inv_pdf);
+}
+
+glm::vec3 LightSet::estimate_environment(const Tracer& tracer, const SurfacePoint& sp, float u1, float u2,
+                                         std::uint64_t& rays) const {
+  const auto& env = *options_.environment;
+  const int W = env.width, H = env.height;
+  const int y = int(std::upper_bound(row_cdf_.begin() + 1, row_cdf_.end(), u1) - row_cdf_.begin()) - 1;
+  const int row = std::clamp(y, 0, H - 1);
+  const float* cdf = &column_cdf_[std::size_t(row) * (W + 1)];
+  const int x = std::clamp(int(std::upper_bound(cdf + 1, cdf + W + 1, u2) - cdf) - 1, 0, W - 1);
+  // Uniform inside the texel: reuse what is left of u1 and u2.
+  const float fy = (u1 - row_cdf_[row]) / std::max(1e-12f, row_cdf_[row + 1] - row_cdf_[row]);
+  const float fx = (u2 - cdf[x]) / std::max(1e-12f, cdf[x + 1] - cdf[x]);
+  const glm::vec2 uv = {(x + std::clamp(fx, 0.0f, 0.9999f)) / W, (row + std::clamp(fy, 0.0f, 0.9999f)) / H};
+  const glm::vec3 wi = from_map(probes::equirect_to_direction(uv));
+  const float cos_n = glm::dot(sp.shading_normal, wi);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
+  const float pdf = environment_pdf(wi);
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
+  ++rays;
+  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, std::numeric_limits<float>::infinity()))
+    return glm::vec3(0.0f);
+  return environment(wi) * (cos_n * power_heuristic(pdf, cos_n / kPi) / pdf);
+}
+
+}  // namespace kiln::bake::detail

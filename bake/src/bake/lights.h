@@ -1,0 +1,109 @@
+// Private to kiln::bake: stage 4's emitters and how each is sampled.
+//
+// Next-event estimation takes one sample of every light at a shading point and returns its irradiance
+// contribution L·cosθ/pdf (visibility included, one shadow ray each):
+//   point, spot       E = I·cosθ/d² × glTF's range window × the spot's smooth cone falloff
+//   directional       E₀·cosθ, or a cone of directions of the sun's angular diameter (soft shadows)
+//   emissive triangles one triangle picked by power from a Vose alias table, a point uniform by area,
+//                     pdf_ω = pdf_A·d²/|cosθ_light|
+//   sphere            uniform in the cone the sphere subtends (pdf 1/(2π(1 − cosθmax)))
+//   rectangle, disk   uniform by area; tube: uniform over the capsule's area (only its front half counts)
+//   environment map   a texel picked ∝ luminance × solid angle (marginal rows, conditional columns),
+//                     pdf_ω = pdf_uv / (2π² sinθ)
+// Emissive triangles and the environment can also be reached by cosine-sampled rays; both estimators
+// are weighted by the power heuristic (Veach 1997), so the integrator asks `*_pdf` for the other side.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "kiln/bake/bake.h"
+#include "surface.h"
+#include "tracer.h"
+
+namespace kiln::bake::detail {
+
+// Sampler dimension pairs of one path vertex (see LightSet::estimate and the integrator).
+inline constexpr std::uint32_t kPairsPerVertex = 64;
+enum Slot : std::uint32_t { kSlotDirection = 0, kSlotPickAndRoulette, kSlotEmissivePoint, kSlotEnvironment,
+                            kSlotSun, kSlotAreaLights };
+
+// Vose's alias method: O(1) sampling of a discrete distribution.
+class AliasTable {
+ public:
+  AliasTable() = default;
+  explicit AliasTable(const std::vector<double>& weights);
+  std::size_t size() const { return probability_.size(); }
+  // u in [0, 1): the picked index; `remapped` gets a fresh uniform number from what was left of u.
+  std::size_t sample(float u, float& remapped) const;
+  double pdf(std::size_t i) const { return pmf_[i]; }
+
+ private:
+  std::vector<double> probability_;
+  std::vector<std::uint32_t> alias_;
+  std::vector<double> pmf_;
+};
+
+inline float power_heuristic(float a, float b) {
+  const float a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
+class LightSet {
+ public:
+  LightSet(const SceneSurfaces& surfaces, const BakeOptions& options);
+
+  // One sample of every light at `sp` (normals on the side being lit); `vertex` and `index` choose the
+  // sampler dimensions. Adds the shadow rays it traced to `rays`.
+  glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, std::uint32_t seed, std::uint32_t stream,
+                     std::uint32_t vertex, std::uint32_t index, std::uint64_t& rays) const;
+
+  // Radiance of the environment (map or constant sky) seen along a world direction.
+  glm::vec3 environment(const glm::vec3& direction) const;
+  // Solid-angle pdf with which `estimate` picks that direction; 0 when the environment is not sampled.
+  float environment_pdf(const glm::vec3& direction) const;
+  // Solid-angle pdf with which `estimate` picks the hit point on an emissive triangle, seen from a point
+  // at `distance` with cos_light = |n_light · ω|.
+  float emissive_pdf(std::uint32_t instance, std::uint32_t triangle, float distance, float cos_light) const;
+
+  bool has_emissive_triangles() const { return emissive_table_.size() > 0; }
+  std::size_t emissive_triangle_count() const { return emissive_.size(); }
+
+ private:
+  glm::vec3 estimate_punctual(const Tracer&, const SurfacePoint&, const scene::Light&, float u1, float u2,
+                              std::uint64_t& rays) const;
+  glm::vec3 estimate_emissive(const Tracer&, const SurfacePoint&, float pick, float u1, float u2,
+                              std::uint64_t& rays) const;
+  glm::vec3 estimate_area(const Tracer&, const SurfacePoint&, const AreaLight&, float u1, float u2,
+                          std::uint64_t& rays) const;
+  glm::vec3 estimate_environment(const Tracer&, const SurfacePoint&, float u1, float u2, std::uint64_t& rays) const;
+  glm::vec3 to_map(const glm::vec3& world) const;
+  glm::vec3 from_map(const glm::vec3& map) const;
+
+  const SceneSurfaces& surfaces_;
+  const BakeOptions& options_;
+  float sun_cos_max_ = 1.0f;
+
+  struct EmissiveTriangle {
+    std::uint32_t instance, triangle;
+  };
+  std::vector<EmissiveTriangle> emissive_;
+  AliasTable emissive_table_;
+  std::vector<std::vector<float>> emissive_pick_;  // per instance, per triangle: P(pick) / area (0 if none)
+
+  // Environment map distribution over texels: marginal over rows, conditional over columns.
+  bool environment_sampled_ = false;
+  std::vector<float> row_cdf_;       // height + 1
+  std::vector<float> column_cdf_;    // height × (width + 1)
+  std::vector<float> texel_pdf_uv_;  // width × height: density over (u, v) ∈ [0, 1]²
+  float rotation_cos_ = 1.0f, rotation_sin_ = 0.0f;
+};
+
+// Cosine-weighted direction about unit n (pdf cosθ/π), from a uniform point in [0, 1)².
+glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2);
+// An orthonormal basis (t, b) completing unit n (Duff et al. 2017).
+void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b);
+
+}  // namespace kiln::bake::detail

@@ -1,0 +1,299 @@
+// Stages 5–7: dilation, seam stitching, denoising (post.h).
+#include "post.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+namespace kiln::bake::detail {
+
+namespace {
+
+bool holds_value(TexelState s) { return s == TexelState::valid || s == TexelState::dilated; }
+
+constexpr int kNeighbours[8][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+
+// One ring of dilation into the texels `target` accepts, from texels that held a value before the ring.
+template <class Target>
+bool dilate_ring(Page& page, std::vector<char>& filled, Target target) {
+  const int W = page.width, H = page.height;
+  std::vector<std::size_t> newly;
+  std::vector<glm::vec3> new_direct, new_indirect;
+  std::vector<float> new_ao;
+  std::vector<std::int32_t> new_chart;
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = std::size_t(y) * W + x;
+      if (filled[i] || !target(i)) continue;
+      std::int32_t chart = page.chart[i];
+      glm::vec3 d(0.0f), ind(0.0f);
+      float ao = 0.0f;
+      int n = 0;
+      for (const auto& o : kNeighbours) {
+        const int nx = x + o[0], ny = y + o[1];
+        if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+        const std::size_t j = std::size_t(ny) * W + nx;
+        if (!filled[j]) continue;
+        if (chart < 0) chart = page.chart[j];  // an empty texel joins the first chart that reaches it
+        if (page.chart[j] != chart) continue;
+        d += page.direct[j];
+        ind += page.indirect[j];
+        if (!page.ao.empty()) ao += page.ao[j];
+        ++n;
+      }
+      if (n == 0) continue;
+      newly.push_back(i);
+      new_direct.push_back(d / float(n));
+      new_indirect.push_back(ind / float(n));
+      new_ao.push_back(ao / float(n));
+      new_chart.push_back(chart);
+    }
+  }
+  for (std::size_t k = 0; k < newly.size(); ++k) {
+    const std::size_t i = newly[k];
+    filled[i] = 1;
+    page.direct[i] = new_direct[k];
+    page.indirect[i] = new_indirect[k];
+    page.irradiance[i] = new_direct[k] + new_indirect[k];
+    if (!page.ao.empty()) page.ao[i] = new_ao[k];
+    page.chart[i] = new_chart[k];
+    if (page.state[i] == TexelState::empty) page.state[i] = TexelState::dilated;
+  }
+  return !newly.empty();
+}
+
+}  // namespace
+
+void dilate(Page& page, int padding) {
+  std::vector<char> filled(page.state.size());
+  for (std::size_t i = 0; i < page.state.size(); ++i) filled[i] = page.state[i] == TexelState::valid;
+  // Invalid texels inside charts, from their own chart only.
+  while (dilate_ring(page, filled, [&](std::size_t i) { return page.state[i] == TexelState::invalid; })) {
+  }
+  for (std::size_t i = 0; i < page.state.size(); ++i)
+    if (page.state[i] == TexelState::invalid) filled[i] = 1;  // unreachable ones stay 0 but block nothing
+  for (int ring = 0; ring < std::max(1, padding); ++ring)
+    if (!dilate_ring(page, filled, [&](std::size_t i) { return page.state[i] == TexelState::empty; })) break;
+}
+
+namespace {
+
+struct EdgeKey {
+  std::array<std::int64_t, 6> q;
+  bool operator==(const EdgeKey&) const = default;
+};
+struct EdgeKeyHash {
+  std::size_t operator()(const EdgeKey& k) const {
+    std::size_t h = 1469598103934665603ull;
+    for (auto v : k.q) h = (h ^ std::size_t(v)) * 1099511628211ull;
+    return h;
+  }
+};
+
+struct EdgeSide {
+  int page;
+  glm::vec2 uv0, uv1;  // texel space, in key order
+  glm::vec3 normal;
+};
+
+}  // namespace
+
+std::vector<Seam> find_seams(const SceneSurfaces& surfaces, const atlas::Atlas& atlas,
+                             std::span<const std::size_t> instance_of_mesh, float hard_angle_degrees) {
+  // Positions quantized to 2^-20 of the largest coordinate magnitude, so copies of a vertex meet.
+  double extent = 0;
+  for (std::size_t m = 0; m < atlas.meshes.size(); ++m)
+    for (const auto& p : surfaces.scene().instances[instance_of_mesh[m]].positions)
+      extent = std::max({extent, std::fabs(double(p.x)), std::fabs(double(p.y)), std::fabs(double(p.z))});
+  const double step = std::max(extent, 1e-9) * std::ldexp(1.0, -20);
+  auto quantize = [&](const glm::vec3& p) {
+    return std::array<std::int64_t, 3>{std::llround(p.x / step), std::llround(p.y / step), std::llround(p.z / step)};
+  };
+  std::unordered_map<EdgeKey, std::vector<EdgeSide>, EdgeKeyHash> edges;
+  const glm::vec2 size(float(atlas.width), float(atlas.height));
+  for (std::size_t m = 0; m < atlas.meshes.size(); ++m) {
+    const auto& mesh = atlas.meshes[m];
+    const auto instance = std::uint32_t(instance_of_mesh[m]);
+    const auto& positions = surfaces.scene().instances[instance].positions;
+    for (std::size_t t = 0; 3 * t + 2 < mesh.indices.size(); ++t) {
+      if (surfaces.area(instance, std::uint32_t(t)) <= 0.0f) continue;
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t va = mesh.indices[3 * t + e], vb = mesh.indices[3 * t + (e + 1) % 3];
+        auto qa = quantize(positions[mesh.vertex_ref[va]]), qb = quantize(positions[mesh.vertex_ref[vb]]);
+        glm::vec2 ua = mesh.uv[va] * size, ub = mesh.uv[vb] * size;
+        if (qb < qa) {
+          std::swap(qa, qb);
+          std::swap(ua, ub);
+        }
+        if (qa == qb) continue;
+        edges[EdgeKey{{qa[0], qa[1], qa[2], qb[0], qb[1], qb[2]}}].push_back(
+            {mesh.page, ua, ub, surfaces.face_normal(instance, std::uint32_t(t))});
+      }
+    }
+  }
+  const float cos_hard = std::cos(hard_angle_degrees * 3.14159265f / 180.0f);
+  std::vector<Seam> seams;
+  for (const auto& [key, sides] : edges) {
+    if (sides.size() != 2) continue;  // boundary or non-manifold: nothing to agree with
+    const EdgeSide &a = sides[0], &b = sides[1];
+    const bool same_uv = a.page == b.page && glm::all(glm::lessThan(glm::abs(a.uv0 - b.uv0), glm::vec2(1e-4f))) &&
+                         glm::all(glm::lessThan(glm::abs(a.uv1 - b.uv1), glm::vec2(1e-4f)));
+    if (same_uv || glm::dot(a.normal, b.normal) < cos_hard) continue;
+    seams.push_back({a.page, b.page, a.uv0, a.uv1, b.uv0, b.uv1});
+  }
+  // The hash map's order is not portable: sort for deterministic output.
+  std::sort(seams.begin(), seams.end(), [](const Seam& x, const Seam& y) {
+    return std::tie(x.page_a, x.a0.x, x.a0.y, x.a1.x, x.a1.y, x.b0.x, x.b0.y) <
+           std::tie(y.page_a, y.a0.x, y.a0.y, y.a1.x, y.a1.y, y.b0.x, y.b0.y);
+  });
+  return seams;
+}
+
+namespace {
+
+struct Tap {
+  std::uint32_t page;
+  std::uint32_t texel;
+  float weight;
+};
+
+// The bilinear taps at texel-space point q (texel centres at i + 0.5) on texels that hold a value,
+// weights renormalized; none when no tap holds one.
+int bilinear_taps(const Page& page, std::uint32_t page_index, glm::vec2 q, Tap* out) {
+  const float x = q.x - 0.5f, y = q.y - 0.5f;
+  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  const float fx = x - float(x0), fy = y - float(y0);
+  int n = 0;
+  float total = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int xi = std::clamp(x0 + (k & 1), 0, page.width - 1), yi = std::clamp(y0 + (k >> 1), 0, page.height - 1);
+    const float w = ((k & 1) ? fx : 1 - fx) * ((k >> 1) ? fy : 1 - fy);
+    const std::uint32_t i = std::uint32_t(yi * page.width + xi);
+    if (w <= 0.0f || !holds_value(page.state[i])) continue;
+    out[n++] = {page_index, i, w};
+    total += w;
+  }
+  for (int k = 0; k < n; ++k) out[k].weight /= total;
+  return n;
+}
+
+}  // namespace
+
+void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterations) {
+  struct Pair {
+    std::array<Tap, 4> a, b;
+    int na, nb;
+  };
+  std::vector<Pair> pairs;
+  for (const Seam& s : seams) {
+    const float len = std::max(glm::length(s.a1 - s.a0), glm::length(s.b1 - s.b0));
+    const int n = std::max(2, int(std::ceil(2.0f * len)) + 1);
+    for (int k = 0; k < n; ++k) {
+      const float t = (k + 0.5f) / float(n);
+      Pair p;
+      p.na = bilinear_taps(pages[s.page_a], std::uint32_t(s.page_a), s.a0 + t * (s.a1 - s.a0), p.a.data());
+      p.nb = bilinear_taps(pages[s.page_b], std::uint32_t(s.page_b), s.b0 + t * (s.b1 - s.b0), p.b.data());
+      if (p.na > 0 && p.nb > 0) pairs.push_back(p);
+    }
+  }
+  if (pairs.empty()) return;
+
+  struct Accum {
+    glm::vec3 direct{0.0f}, indirect{0.0f};
+    float ao = 0.0f, weight = 0.0f;
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, Accum> touched;
+  for (int it = 0; it < iterations; ++it) {
+    for (auto& [k, acc] : touched) acc = Accum{};
+    for (const Pair& p : pairs) {
+      auto lookup = [&](const std::array<Tap, 4>& taps, int n, glm::vec3& d, glm::vec3& ind, float& ao) {
+        d = ind = glm::vec3(0.0f);
+        ao = 0.0f;
+        for (int k = 0; k < n; ++k) {
+          const Page& pg = pages[taps[k].page];
+          d += taps[k].weight * pg.direct[taps[k].texel];
+          ind += taps[k].weight * pg.indirect[taps[k].texel];
+          if (!pg.ao.empty()) ao += taps[k].weight * pg.ao[taps[k].texel];
+        }
+      };
+      glm::vec3 da, ia, db, ib;
+      float aa, ab;
+      lookup(p.a, p.na, da, ia, aa);
+      lookup(p.b, p.nb, db, ib, ab);
+      // Each side wants to move by half the difference.
+      auto push = [&](const std::array<Tap, 4>& taps, int n, glm::vec3 dd, glm::vec3 di, float dao) {
+        for (int k = 0; k < n; ++k) {
+          Accum& acc = touched[{taps[k].page, taps[k].texel}];
+          acc.direct += taps[k].weight * dd;
+          acc.indirect += taps[k].weight * di;
+          acc.ao += taps[k].weight * dao;
+          acc.weight += taps[k].weight;
+        }
+      };
+      push(p.a, p.na, 0.5f * (db - da), 0.5f * (ib - ia), 0.5f * (ab - aa));
+      push(p.b, p.nb, 0.5f * (da - db), 0.5f * (ia - ib), 0.5f * (aa - ab));
+    }
+    for (const auto& [k, acc] : touched) {
+      if (acc.weight <= 0.0f) continue;
+      Page& pg = pages[k.first];
+      const float inv = 1.0f / acc.weight;
+      pg.direct[k.second] = glm::max(pg.direct[k.second] + acc.direct * inv, glm::vec3(0.0f));
+      pg.indirect[k.second] = glm::max(pg.indirect[k.second] + acc.indirect * inv, glm::vec3(0.0f));
+      pg.irradiance[k.second] = pg.direct[k.second] + pg.indirect[k.second];
+      if (!pg.ao.empty()) pg.ao[k.second] = std::clamp(pg.ao[k.second] + acc.ao * inv, 0.0f, 1.0f);
+    }
+  }
+}
+
+void denoise_indirect(Page& page, const PageTexels& texels, float texel_size) {
+  const int W = page.width, H = page.height;
+  std::vector<glm::vec3> normal(std::size_t(W) * H, glm::vec3(0.0f)), position(std::size_t(W) * H, glm::vec3(0.0f));
+  for (std::size_t k = 0; k < texels.texel.size(); ++k) {
+    glm::vec3 n(0.0f), p(0.0f);
+    for (std::uint32_t j = texels.first[k]; j < texels.first[k + 1]; ++j) {
+      n += texels.points[j].shading_normal;
+      p += texels.points[j].position;
+    }
+    const float count = float(texels.first[k + 1] - texels.first[k]);
+    normal[texels.texel[k]] = glm::length(n) > 0 ? glm::normalize(n) : n;
+    position[texels.texel[k]] = p / std::max(1.0f, count);
+  }
+  const float kernel[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
+  const float sigma_p = 2.0f * std::max(texel_size, 1e-6f);
+  std::vector<glm::vec3> src = page.indirect, dst(src.size());
+  for (int step : {1, 2, 4}) {
+    dst = src;
+    for (int y = 0; y < H; ++y) {
+      for (int x = 0; x < W; ++x) {
+        const std::size_t i = std::size_t(y) * W + x;
+        if (page.state[i] != TexelState::valid) continue;
+        glm::vec3 sum(0.0f);
+        float wsum = 0.0f;
+        for (int dy = -2; dy <= 2; ++dy) {
+          for (int dx = -2; dx <= 2; ++dx) {
+            const int nx = x + dx * step, ny = y + dy * step;
+            if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+            const std::size_t j = std::size_t(ny) * W + nx;
+            if (page.state[j] != TexelState::valid || page.chart[j] != page.chart[i]) continue;
+            const float nd = std::max(0.0f, glm::dot(normal[i], normal[j]));
+            const glm::vec3 dp = position[i] - position[j];
+            const float w = kernel[dx + 2] * kernel[dy + 2] * std::pow(nd, 32.0f) *
+                            std::exp(-glm::dot(dp, dp) / (2.0f * sigma_p * sigma_p * float(step * step)));
+            sum += w * src[j];
+            wsum += w;
+          }
+        }
+        if (wsum > 0.0f) dst[i] = sum / wsum;
+      }
+    }
+    std::swap(src, dst);
+  }
+  page.indirect = src;
+  for (std::size_t i = 0; i < page.irradiance.size(); ++i)
+    if (page.state[i] == TexelState::valid) page.irradiance[i] = page.direct[i] + page.indirect[i];
+}
+
+}  // namespace kiln::bake::detail

@@ -1,0 +1,39 @@
+// Private to kiln::bake: stages 5–7, the post passes over baked pages.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "kiln/atlas/atlas.h"
+#include "kiln/bake/bake.h"
+#include "raster.h"
+#include "surface.h"
+
+namespace kiln::bake::detail {
+
+// Stage 5. Invalid texels take the mean of their valid (or already filled) 8-neighbours of the same
+// chart, ring after ring, until none is left that can be reached; then `padding` rings (at least 1) of
+// empty texels around each chart are filled the same way from their nearest chart. Texels beyond stay 0.
+void dilate(Page& page, int padding);
+
+// One seam: an edge that is one edge in 3-D but two in the atlas (or lies on two pages), with the faces
+// on both sides within the hard angle. Endpoints in texel space, a0 ↔ b0 and a1 ↔ b1 the same 3-D points.
+struct Seam {
+  int page_a = 0, page_b = 0;
+  glm::vec2 a0, a1, b0, b1;
+};
+std::vector<Seam> find_seams(const SceneSurfaces& surfaces, const atlas::Atlas& atlas,
+                             std::span<const std::size_t> instance_of_mesh, float hard_angle_degrees);
+
+// Stage 6. Iterated averaging: at points every half texel along each seam, the bilinear lookups on the two
+// sides are pulled to their mean by moving the texels under them (a Jacobi step of the least-squares
+// problem that seamoptimizer solves directly), `iterations` times. Only texels that hold a value move.
+void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterations);
+
+// Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
+// each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
+void denoise_indirect(Page& page, const PageTexels& texels, float texel_size_metres);
+
+}  // namespace kiln::bake::detail

@@ -1,0 +1,125 @@
+// The scene's triangles and materials as the integrator sees them (surface.h).
+#include "surface.h"
+
+#include <cmath>
+
+namespace kiln::bake::detail {
+
+SceneSurfaces::SceneSurfaces(const scene::Scene& scene) : scene_(scene) {
+  face_normals_.resize(scene.instances.size());
+  areas_.resize(scene.instances.size());
+  for (std::size_t i = 0; i < scene.instances.size(); ++i) {
+    const auto& inst = scene.instances[i];
+    const std::size_t n = inst.triangle_count();
+    face_normals_[i].resize(n);
+    areas_[i].resize(n);
+    for (std::size_t t = 0; t < n; ++t) {
+      const glm::dvec3 p0 = inst.positions[inst.indices[3 * t]], p1 = inst.positions[inst.indices[3 * t + 1]],
+                       p2 = inst.positions[inst.indices[3 * t + 2]];
+      const glm::dvec3 c = glm::cross(p1 - p0, p2 - p0);
+      const double len = glm::length(c);
+      areas_[i][t] = float(0.5 * len);
+      // A zero-area triangle gets a finite normal: it never receives texels, but rays may graze it.
+      face_normals_[i][t] = len > 0.0 && std::isfinite(len) ? glm::vec3(c / len) : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+  }
+}
+
+glm::uvec3 SceneSurfaces::triangle(std::uint32_t instance, std::uint32_t t) const {
+  const auto& idx = scene_.instances[instance].indices;
+  return {idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]};
+}
+
+SurfacePoint SceneSurfaces::point(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
+  const auto& inst = scene_.instances[instance];
+  const glm::uvec3 tri = triangle(instance, t);
+  const float b0 = 1.0f - b1 - b2;
+  SurfacePoint sp;
+  sp.instance = instance;
+  sp.triangle = t;
+  sp.b1 = b1;
+  sp.b2 = b2;
+  sp.position = b0 * inst.positions[tri.x] + b1 * inst.positions[tri.y] + b2 * inst.positions[tri.z];
+  sp.geometric_normal = face_normals_[instance][t];
+  sp.shading_normal = sp.geometric_normal;
+  if (!inst.normals.empty()) {
+    glm::vec3 n = b0 * inst.normals[tri.x] + b1 * inst.normals[tri.y] + b2 * inst.normals[tri.z];
+    const float len = glm::length(n);
+    if (len > 1e-6f && std::isfinite(len)) {
+      n /= len;
+      // A shading normal facing away from the face would light the wrong side: keep the geometric one.
+      if (glm::dot(n, sp.geometric_normal) > 0.0f) sp.shading_normal = n;
+    }
+  }
+  return sp;
+}
+
+glm::vec2 SceneSurfaces::texcoord(std::uint32_t instance, std::uint32_t t, float b1, float b2, int set) const {
+  const auto& inst = scene_.instances[instance];
+  if (set != 0 || inst.uv0.empty()) return glm::vec2(0.0f);  // the scene model keeps TEXCOORD_0 only
+  const glm::uvec3 tri = triangle(instance, t);
+  return (1.0f - b1 - b2) * inst.uv0[tri.x] + b1 * inst.uv0[tri.y] + b2 * inst.uv0[tri.z];
+}
+
+namespace {
+
+int wrap(int i, int n, scene::WrapMode mode) {
+  switch (mode) {
+    case scene::WrapMode::clamp_to_edge: return i < 0 ? 0 : i >= n ? n - 1 : i;
+    case scene::WrapMode::mirrored_repeat: {
+      const int period = 2 * n;
+      int m = ((i % period) + period) % period;
+      return m < n ? m : period - 1 - m;
+    }
+    case scene::WrapMode::repeat: break;
+  }
+  return ((i % n) + n) % n;
+}
+
+}  // namespace
+
+// Bilinear filtering with the sampler's wrap modes; texel centres at ((i + 0.5)/W, (j + 0.5)/H).
+glm::vec4 SceneSurfaces::sample(const scene::TextureRef& ref, glm::vec2 uv) const {
+  if (!ref.valid()) return glm::vec4(1.0f);
+  const scene::Image& img = scene_.images[ref.image];
+  if (img.texels.empty() || img.width <= 0 || img.height <= 0) return glm::vec4(1.0f);
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) return glm::vec4(1.0f);
+  // Keep coordinates in a range where the integer conversion below is exact.
+  uv = glm::clamp(uv, glm::vec2(-1e6f), glm::vec2(1e6f));
+  const float x = uv.x * img.width - 0.5f, y = uv.y * img.height - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int x0 = int(fx0), y0 = int(fy0);
+  auto at = [&](int xi, int yi) {
+    return img.texels[std::size_t(wrap(yi, img.height, ref.wrap_t)) * img.width + wrap(xi, img.width, ref.wrap_s)];
+  };
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+}
+
+glm::vec3 SceneSurfaces::albedo(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
+  const auto& m = material(instance);
+  glm::vec3 base = glm::vec3(m.base_color);
+  if (m.base_color_texture.valid())
+    base *= glm::vec3(sample(m.base_color_texture, texcoord(instance, t, b1, b2, m.base_color_texture.texcoord)));
+  return glm::clamp(base * (1.0f - m.metallic), glm::vec3(0.0f), glm::vec3(1.0f));
+}
+
+glm::vec3 SceneSurfaces::emission(std::uint32_t instance, std::uint32_t t, float b1, float b2, bool front) const {
+  const auto& m = material(instance);
+  if (!m.emits() || (!front && !m.double_sided)) return glm::vec3(0.0f);
+  glm::vec3 e = m.emissive;
+  if (m.emissive_texture.valid())
+    e *= glm::vec3(sample(m.emissive_texture, texcoord(instance, t, b1, b2, m.emissive_texture.texcoord)));
+  return glm::max(e, glm::vec3(0.0f));
+}
+
+float SceneSurfaces::alpha(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
+  const auto& m = material(instance);
+  if (m.alpha_mode != scene::AlphaMode::mask) return 1.0f;
+  float a = m.base_color.a;
+  if (m.base_color_texture.valid())
+    a *= sample(m.base_color_texture, texcoord(instance, t, b1, b2, m.base_color_texture.texcoord)).a;
+  return a;
+}
+
+}  // namespace kiln::bake::detail

@@ -1,0 +1,57 @@
+// Private to kiln::bake: stage 1, the Embree 3 scene of every instance, in world space.
+//
+// One triangle geometry per scene instance (geomID = instance index, primID = triangle). MASK materials
+// get intersection and occlusion filters that reject hits where alpha < cutoff, so foliage casts
+// alpha-tested shadows. Embree's errors are collected by the device callback and returned as ours.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "kiln/core/result.h"
+#include "surface.h"
+
+namespace kiln::bake::detail {
+
+struct Hit {
+  float t = 0.0f;
+  std::uint32_t instance = 0;
+  std::uint32_t triangle = 0;
+  float b1 = 0.0f, b2 = 0.0f;  // barycentrics of vertices 1 and 2
+};
+
+class Tracer {
+ public:
+  // `threads` 0: Embree's default (all cores). Fails with ErrorCode::internal when Embree does.
+  static Result<std::unique_ptr<Tracer>> build(const SceneSurfaces& surfaces, int threads);
+  ~Tracer();
+  Tracer(const Tracer&) = delete;
+  Tracer& operator=(const Tracer&) = delete;
+
+  // Closest hit along origin + t·direction, t in (0, t_max); false when nothing is hit.
+  bool intersect(const glm::vec3& origin, const glm::vec3& direction, float t_max, Hit& hit) const;
+  // True when anything lies along the segment (0, t_max).
+  bool occluded(const glm::vec3& origin, const glm::vec3& direction, float t_max) const;
+
+  // The first error Embree reported since the last call, or empty.
+  std::string take_error() const;
+
+  struct Impl;  // Embree handles and the error slot (tracer.cpp)
+
+ private:
+  Tracer() = default;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Moves a ray origin off the surface along `normal` (unit, on the side the ray leaves by), by an amount
+// that scales with the magnitude of the coordinates: Wächter & Binder, "A Fast and Robust Method for
+// Avoiding Self-Intersection" (Ray Tracing Gems, ch. 6). Works from millimetre props to kilometre terrain.
+glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& normal);
+
+// Flush-to-zero and denormals-are-zero for the calling thread, as Embree asks of every tracing thread.
+void set_flush_denormals();
+
+}  // namespace kiln::bake::detail
