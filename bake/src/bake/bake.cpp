@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <optional>
 
 #include <tbb/blocked_range.h>
@@ -66,8 +67,9 @@ Result<void> check_options(const BakeOptions& o) {
   return {};
 }
 
-// Runs body(page, k) over every covered texel of every page in tiles, in parallel; reports `stage`
-// progress and stops early when the callback asks to. Returns false when cancelled.
+// Runs body(page, k, rays, keep_going) over every covered texel of every page in tiles, in parallel;
+// reports `stage` progress after each tile and whenever the body calls keep_going() (long texels), and
+// stops early when the callback asks to. Returns false when cancelled.
 template <class Body>
 bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& progress, std::string_view stage,
                     std::atomic<std::uint64_t>& rays, Body body) {
@@ -87,7 +89,13 @@ bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& prog
       const auto [p, first] = tiles[t];
       const std::uint32_t last = std::min<std::uint32_t>(first + kTile, std::uint32_t(pages[p].texel.size()));
       std::uint64_t local_rays = 0;
-      for (std::uint32_t k = first; k < last; ++k) body(p, k, local_rays);
+      const std::function<bool()> keep_going = [&] {
+        if (stop.load(std::memory_order_relaxed)) return false;
+        if (!report(progress, stage, double(done.load()) / double(std::max<std::size_t>(total, 1)))) stop = true;
+        return !stop.load();
+      };
+      for (std::uint32_t k = first; k < last && !stop.load(std::memory_order_relaxed); ++k)
+        body(p, k, local_rays, keep_going);
       rays.fetch_add(local_rays, std::memory_order_relaxed);
       const std::size_t now = done.fetch_add(last - first) + (last - first);
       if (!report(progress, stage, double(now) / double(std::max<std::size_t>(total, 1)))) stop = true;
@@ -147,6 +155,8 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
     if (options.ao_distance > 0.0f) page.ao.assign(n, 0.0f);
     page.state.assign(n, TexelState::empty);
     page.chart.assign(n, -1);
+    page.position.assign(n, glm::vec3(0.0f));
+    page.normal.assign(n, glm::vec3(0.0f));
     for (std::size_t k = 0; k < texels[p].texel.size(); ++k) page.chart[texels[p].texel[k]] = texels[p].chart[k];
     stats.texels += texels[p].texel.size();
     stats.sample_points += texels[p].points.size();
@@ -158,10 +168,20 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   for (std::size_t p = 0; p < texels.size(); ++p) point_valid[p].assign(texels[p].points.size(), 1);
   t = Clock::now();
   bool go_on = for_each_texel(texels, options.progress, "bake: validity", rays,
-                              [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r) {
+                              [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r, const std::function<bool()>&) {
                                 const PageTexels& pt = texels[p];
-                                for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
-                                  point_valid[p][j] = integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]) ^ 0x5bd1e995u, r);
+                                auto& ok = point_valid[p];
+                                const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
+                                for (std::uint32_t j = b; j < e; ++j)
+                                  ok[j] = integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - b) ^ 0x5bd1e995u, r);
+                                // Keep the points on the side of the texel's first valid point (the most central).
+                                std::uint32_t ref = b;
+                                while (ref < e && !ok[ref]) ++ref;
+                                float extent = 0.0f;
+                                for (std::uint32_t j = b; j < e; ++j)
+                                  extent = std::max(extent, glm::length(pt.points[j].position - pt.points[b].position));
+                                for (std::uint32_t j = ref + 1; j < e; ++j)
+                                  if (ok[j] && !integrator.same_side(pt.points[ref], pt.points[j], 0.5f * extent, r)) ok[j] = 2;
                               });
   stage_done("validity", t);
   double trace_seconds = stats.stages.back().second;
@@ -173,17 +193,20 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   const int paths = std::max(1, options.samples / points_per_texel);
   t = Clock::now();
   go_on = for_each_texel(texels, options.progress, "bake: light", rays,
-                         [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r) {
+                         [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r, const std::function<bool()>& keep_going) {
                            const PageTexels& pt = texels[p];
                            Page& page = out.pages[p];
                            detail::PointEstimate sum;
+                           glm::vec3 position(0.0f), normal(0.0f);
                            int n = 0;
                            for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j) {
-                             if (!point_valid[p][j]) continue;
-                             const auto e = integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), paths, r);
+                             if (point_valid[p][j] != 1) continue;
+                             const auto e = integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), paths, r, keep_going);
                              sum.direct += e.direct;
                              sum.indirect += e.indirect;
                              sum.ao += e.ao;
+                             position += pt.points[j].position;
+                             normal += pt.points[j].shading_normal;
                              ++n;
                            }
                            const std::uint32_t i = pt.texel[k];
@@ -196,6 +219,8 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
                            page.indirect[i] = sum.indirect / float(n);
                            page.irradiance[i] = page.direct[i] + page.indirect[i];
                            if (!page.ao.empty()) page.ao[i] = sum.ao / float(n);
+                           page.position[i] = position / float(n);
+                           page.normal[i] = glm::length(normal) > 0.0f ? glm::normalize(normal) : pt.points[pt.first[k]].shading_normal;
                          });
   stage_done("light", t);
   trace_seconds += stats.stages.back().second;
@@ -204,14 +229,17 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   stats.rays = rays.load();
   stats.trace_seconds = trace_seconds;
   for (std::size_t p = 0; p < texels.size(); ++p)
-    for (char v : point_valid[p]) stats.invalid_points += v ? 0 : 1;
+    for (char v : point_valid[p]) {
+      stats.invalid_points += v == 0;
+      stats.far_side_points += v == 2;
+    }
 
   // 5–7 post
   t = Clock::now();
   if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
   if (options.denoise) {
     const float texel_size = atlas.texel_density > 0 ? float(1.0 / atlas.texel_density) : 0.0f;
-    for (std::size_t p = 0; p < texels.size(); ++p) detail::denoise_indirect(out.pages[p], texels[p], texel_size);
+    for (std::size_t p = 0; p < texels.size(); ++p) detail::denoise_indirect(out.pages[p], texel_size);
   }
   for (auto& page : out.pages) {
     for (auto s : page.state) {

@@ -44,12 +44,22 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, std::uint64
   return !(hits > 0 && float(back) > options_.backface_fraction * float(hits));
 }
 
+bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, std::uint64_t& rays) const {
+  const glm::vec3 from = a.position + lift * a.geometric_normal, to = b.position + lift * b.geometric_normal;
+  const glm::vec3 d = to - from;
+  const float len = glm::length(d);
+  if (!(len > 0.0f)) return true;
+  ++rays;
+  return !tracer_.occluded(from, d / len, len);
+}
+
 PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths,
-                                   std::uint64_t& rays) const {
+                                   std::uint64_t& rays, const std::function<bool()>& keep_going) const {
   PointEstimate sum;
   const std::uint32_t seed = options_.seed;
   const bool want_ao = options_.ao_distance > 0.0f;
   for (int i = 0; i < paths; ++i) {
+    if ((i & 255) == 255 && keep_going && !keep_going()) break;
     const auto index = std::uint32_t(i);
     sum.direct += lights_.estimate(tracer_, start, seed, stream, 0, index, rays);
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include <glm/glm.hpp>
 
@@ -27,9 +28,15 @@ class Integrator {
   // over the geometric normal are back faces of single-sided surfaces: the point lies inside geometry.
   bool valid(const SurfacePoint& sp, std::uint32_t stream, std::uint64_t& rays) const;
 
+  // False when geometry lies between the two points lifted off their surfaces by `lift` metres: they are
+  // on two sides of a wall (or of anything else) that one texel spans.
+  bool same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, std::uint64_t& rays) const;
+
   // The mean over `paths` paths of E at the point (each path: next-event estimation at every vertex,
   // cosine-weighted continuation, MIS on emitter hits, Russian roulette after the third bounce).
-  PointEstimate estimate(const SurfacePoint& sp, std::uint32_t stream, int paths, std::uint64_t& rays) const;
+  // `keep_going` is asked every 256 paths; when it says no, the estimate stops early (and is discarded).
+  PointEstimate estimate(const SurfacePoint& sp, std::uint32_t stream, int paths, std::uint64_t& rays,
+                         const std::function<bool()>& keep_going) const;
 
  private:
   const SceneSurfaces& surfaces_;

@@ -248,19 +248,10 @@ void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterat
   }
 }
 
-void denoise_indirect(Page& page, const PageTexels& texels, float texel_size) {
+void denoise_indirect(Page& page, float texel_size) {
   const int W = page.width, H = page.height;
-  std::vector<glm::vec3> normal(std::size_t(W) * H, glm::vec3(0.0f)), position(std::size_t(W) * H, glm::vec3(0.0f));
-  for (std::size_t k = 0; k < texels.texel.size(); ++k) {
-    glm::vec3 n(0.0f), p(0.0f);
-    for (std::uint32_t j = texels.first[k]; j < texels.first[k + 1]; ++j) {
-      n += texels.points[j].shading_normal;
-      p += texels.points[j].position;
-    }
-    const float count = float(texels.first[k + 1] - texels.first[k]);
-    normal[texels.texel[k]] = glm::length(n) > 0 ? glm::normalize(n) : n;
-    position[texels.texel[k]] = p / std::max(1.0f, count);
-  }
+  const std::vector<glm::vec3>& normal = page.normal;
+  const std::vector<glm::vec3>& position = page.position;
   const float kernel[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
   const float sigma_p = 2.0f * std::max(texel_size, 1e-6f);
   std::vector<glm::vec3> src = page.indirect, dst(src.size());

@@ -34,6 +34,6 @@ void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterat
 
 // Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
 // each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
-void denoise_indirect(Page& page, const PageTexels& texels, float texel_size_metres);
+void denoise_indirect(Page& page, float texel_size_metres);
 
 }  // namespace kiln::bake::detail

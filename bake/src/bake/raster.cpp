@@ -136,12 +136,22 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
       page.chart.push_back(std::int32_t(atlas.meshes[fragments[begin].mesh].chart[fragments[begin].triangle]));
       page.first.push_back(std::uint32_t(page.points.size()));
       const sampling::Sampler2D stratified(seed, texel ^ (std::uint32_t(p) << 28), 0);
+      std::array<glm::dvec2, 64> samples;
       for (int k = 0; k < K; ++k) {
-        glm::dvec2 q = {tx + 0.5, ty + 0.5};
+        samples[k] = {tx + 0.5, ty + 0.5};
         if (K > 1) {
           const auto s = stratified(std::uint32_t(k));
-          q = {tx + s.x, ty + s.y};
+          samples[k] = {tx + s.x, ty + s.y};
         }
+      }
+      const glm::dvec2 centre = {tx + 0.5, ty + 0.5};
+      int central = 0;
+      for (int k = 1; k < K; ++k)
+        if (glm::dot(samples[k] - centre, samples[k] - centre) < glm::dot(samples[central] - centre, samples[central] - centre))
+          central = k;
+      std::swap(samples[0], samples[central]);
+      for (int k = 0; k < K; ++k) {
+        const glm::dvec2 q = samples[k];
         // The piece that holds q, or the one nearest to it.
         double best_d2 = std::numeric_limits<double>::infinity();
         glm::dvec2 best_q = q;
@@ -156,6 +166,14 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
           }
         }
         const Fragment& frag = fragments[best];
+        if (best_d2 > 0) {
+          // Snapped onto the piece's border: step 1% towards its centroid, so the point lies strictly inside
+          // the surface and rays from it cannot slip past the neighbouring face at a corner.
+          glm::dvec2 centroid(0.0);
+          for (int v = 0; v < frag.piece.n; ++v) centroid += frag.piece.v[v];
+          centroid /= double(frag.piece.n);
+          best_q += 0.01 * (centroid - best_q);
+        }
         const auto& mesh = atlas.meshes[frag.mesh];
         glm::dvec2 a, b, c;
         {

@@ -3,7 +3,8 @@
 // A texel is covered when a chart triangle overlaps its square with positive area (conservative: border
 // texels count). Each covered texel gets `texel_samples` surface points: stratified points in the square
 // (scrambled Sobol; the centre when there is one point); a point that falls outside every triangle piece
-// in the texel is moved to the nearest point of those pieces, so no sample lies off the surface.
+// in the texel is moved to the nearest point of those pieces, so no sample lies off the surface. The first
+// point of each texel is the one whose sample lay nearest the texel's centre.
 #pragma once
 
 #include <cstdint>

@@ -315,6 +315,7 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
                        {"invalid_texels", st.invalid_texels},
                        {"sample_points", st.sample_points},
                        {"invalid_points", st.invalid_points},
+                       {"far_side_points", st.far_side_points},
                        {"samples_per_texel", std::max(1, options.samples / options.texel_samples) * options.texel_samples}};
   std::vector<std::string> warnings;
   for (const auto& w : s.warnings) warnings.push_back(w.message);

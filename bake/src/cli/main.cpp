@@ -106,8 +106,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0, 64));
   bake->add_option("--texel-samples", bake_args.texel_samples, "Surface points per texel (the paths are spread over them)")
       ->capture_default_str()->check(CLI::Range(1, 64));
-  bake->add_option("--env", bake_args.env, "Equirectangular environment map (.hdr or .exr), importance sampled")
-      ->check(CLI::ExistingFile);
+  bake->add_option("--env", bake_args.env, "Equirectangular environment map (.hdr or .exr), importance sampled");
   bake->add_option("--env-intensity", bake_args.env_intensity, "Multiplier of the environment map")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   bake->add_option("--env-rotation", bake_args.env_rotation, "Turn of the environment about +Y, in degrees")
@@ -131,8 +130,7 @@ int main(int argc, char** argv) {
   bake->add_option("--seed", bake_args.seed, "Sampler seed: the same seed gives the same lightmaps")->capture_default_str();
   bake->add_option("--threads", bake_args.threads, "Worker threads (0: all cores)")
       ->capture_default_str()->check(CLI::Range(0, 1024));
-  bake->add_option("--config", bake_args.config, "Bake config JSON: any option above by name, and area_lights")
-      ->check(CLI::ExistingFile);
+  bake->add_option("--config", bake_args.config, "Bake config JSON: any option above by name, and area_lights");
   bake->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
   try {

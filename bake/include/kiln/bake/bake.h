@@ -4,8 +4,10 @@
 //   1 trace     an Embree 3 scene of every instance in world space; alpha-MASK materials are alpha-tested
 //   2 raster    every page: the texels a chart covers, each with `texel_samples` surface points inside the
 //               texel's footprint (points outside the surface are moved onto it)
-//   3 validity  points whose hemisphere sees mostly back faces lie inside geometry and are dropped; a texel
-//               with no valid point is invalid and never lends its value to a valid texel
+//   3 validity  points whose hemisphere sees mostly back faces lie inside geometry and are dropped, and so
+//               are points that geometry separates from the texel's central point (a texel that spans a
+//               thin wall bakes one side only); a texel with no valid point is invalid and never lends
+//               its value to a valid texel
 //   4 light     per point: next-event estimation of every light (punctual, sun cone, emissive triangles by
 //               power, analytic area lights, environment by luminance × solid angle), cosine-weighted paths
 //               for `bounces` diffuse inter-reflections, MIS (power heuristic) where a light can be both
@@ -95,6 +97,8 @@ struct Page {
   std::vector<float> ao;              // empty unless ao_distance > 0
   std::vector<TexelState> state;
   std::vector<std::int32_t> chart;    // the chart of each texel (-1: none), for debugging and the runtime
+  std::vector<glm::vec3> position;    // mean world position of the surface points baked (valid texels)
+  std::vector<glm::vec3> normal;      // their mean shading normal, unit (valid texels; 0 elsewhere)
 };
 
 struct BakeStats {
@@ -102,7 +106,8 @@ struct BakeStats {
   std::size_t valid_texels = 0;
   std::size_t invalid_texels = 0;  // covered but inside geometry
   std::size_t sample_points = 0;
-  std::size_t invalid_points = 0;
+  std::size_t invalid_points = 0;  // inside geometry
+  std::size_t far_side_points = 0; // cut off from their texel's centre by geometry (a wall the texel spans)
   std::uint64_t rays = 0;          // every ray traced (validity, paths, shadows)
   double seconds = 0.0;            // wall time of bake_lightmaps
   double trace_seconds = 0.0;      // time of the stages that trace (validity, light)
