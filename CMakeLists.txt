@@ -27,6 +27,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(KilnDependencies)   # what the libraries need; shared with the installed KilnConfig.cmake
+include(Kiln)               # kiln_add_bake(), also installed with the package
 find_package(CLI11 CONFIG REQUIRED)   # the command line only
 
 # Warnings apply to our targets only (kiln_target_defaults), never to the dependencies' headers.
@@ -76,10 +77,11 @@ if(KILN_INSTALL)
   set(KILN_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/Kiln")
   install(EXPORT KilnTargets NAMESPACE kiln:: DESTINATION "${KILN_CMAKE_DIR}")
   configure_package_config_file(cmake/KilnConfig.cmake.in
-    "${PROJECT_BINARY_DIR}/KilnConfig.cmake" INSTALL_DESTINATION "${KILN_CMAKE_DIR}")
+    "${PROJECT_BINARY_DIR}/KilnConfig.cmake" INSTALL_DESTINATION "${KILN_CMAKE_DIR}"
+    PATH_VARS CMAKE_INSTALL_BINDIR)
   write_basic_package_version_file("${PROJECT_BINARY_DIR}/KilnConfigVersion.cmake"
     COMPATIBILITY SameMinorVersion)
   install(FILES "${PROJECT_BINARY_DIR}/KilnConfig.cmake" "${PROJECT_BINARY_DIR}/KilnConfigVersion.cmake"
-                cmake/KilnDependencies.cmake
+                cmake/KilnDependencies.cmake cmake/Kiln.cmake
           DESTINATION "${KILN_CMAKE_DIR}")
 endif()

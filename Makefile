@@ -30,7 +30,10 @@ demo: build
 	$(BUILD_DIR)/bake/kiln info $(DEMO_SCENE)
 	$(BUILD_DIR)/bake/kiln atlas $(DEMO_SCENE) -o $(DEMO_OUT)/cornell-box.glb --resolution 256 \
 	  --report $(DEMO_OUT)/atlas.json --debug-image $(DEMO_OUT)/atlas.png
-	@echo "demo: wrote $(DEMO_OUT)/cornell-box.glb (lightmap UVs), atlas.json and atlas.png"
+	$(BUILD_DIR)/bake/kiln bake $(DEMO_SCENE) -o $(DEMO_OUT)/baked --texel-density 64 --samples 256 --bounces 3 \
+	  --preview
+	@echo "demo: wrote $(DEMO_OUT)/cornell-box.glb (lightmap UVs), atlas.json and atlas.png;"
+	@echo "demo: baked $(DEMO_OUT)/baked/: scene.glb, lightmap-0.exr, bake.json and preview-0.png (the lightmap, tone-mapped)"
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)

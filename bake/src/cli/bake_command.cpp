@@ -324,6 +324,24 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   manifest["warnings"] = warnings;
   if (auto r = write_text(staged->staged("bake.json"), manifest.dump(2) + "\n"); !r) return fail(r.error());
   if (auto r = staged->commit("bake.json"); !r) return fail(r.error());
+  if (!args.depfile.empty()) {
+    // Make syntax: spaces, '#' and '$' escaped; the config and the environment map count as inputs too.
+    auto escape = [](const fs::path& p) {
+      std::string out;
+      for (char c : fs::absolute(p).lexically_normal().string()) {
+        if (c == ' ' || c == '#' || c == '\\') out += '\\';
+        if (c == '$') out += '$';
+        out += c;
+      }
+      return out;
+    };
+    std::string text = escape(fs::path(args.output) / "bake.json") + ":";
+    std::vector<fs::path> inputs = s.files;
+    if (!args.config.empty()) inputs.push_back(args.config);
+    if (!args.env.empty()) inputs.push_back(args.env);
+    for (const auto& f : inputs) text += " \\\n  " + escape(f);
+    if (auto r = write_text(args.depfile, text + "\n"); !r) return fail(r.error());
+  }
 
   char line[256];
   std::snprintf(line, sizeof line,

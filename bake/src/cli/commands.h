@@ -70,6 +70,7 @@ struct BakeArgs {
   bool no_seams = false;
   bool no_dilate = false;
   bool preview = false;        // also write preview-<page>.png, tone-mapped
+  std::string depfile;         // write a Makefile-syntax depfile: OUTDIR/bake.json and the files it depends on
   std::set<std::string> given; // the long names of the options given on the command line
 };
 

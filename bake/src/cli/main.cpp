@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
   bake->add_flag("--no-seams", bake_args.no_seams, "Do not stitch chart seams");
   bake->add_flag("--no-dilate", bake_args.no_dilate, "Do not dilate into invalid and padding texels");
   bake->add_flag("--preview", bake_args.preview, "Also write preview-<page>.png, a tone-mapped picture of each page");
+  bake->add_option("--depfile", bake_args.depfile,
+                   "Write a depfile (Make syntax) naming the scene and every file it references, for build systems");
   bake->add_option("--seed", bake_args.seed, "Sampler seed: the same seed gives the same lightmaps")->capture_default_str();
   bake->add_option("--threads", bake_args.threads, "Worker threads (0: all cores)")
       ->capture_default_str()->check(CLI::Range(0, 1024));

@@ -37,7 +37,7 @@ bool fs_file_exists(const std::string& path, void*) {
 
 std::string fs_expand(const std::string& path, void*) { return path; }  // no shell expansion, ever
 
-bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
     if (err) *err = "not a regular file";
@@ -54,6 +54,7 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
     if (err) *err = "read failed";
     return false;
   }
+  if (user) static_cast<std::vector<fs::path>*>(user)->push_back(path);
   return true;
 }
 
@@ -590,7 +591,8 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
 
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded_image, nullptr);
-  loader.SetFsCallbacks({fs_file_exists, fs_expand, fs_read, fs_write, nullptr});
+  std::vector<fs::path> files_read;
+  loader.SetFsCallbacks({fs_file_exists, fs_expand, fs_read, fs_write, &files_read});
   std::string err, warnings;
   std::string base_dir = source->base_dir.empty() ? "." : source->base_dir.string();
   bool ok = false;
@@ -630,6 +632,9 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
   Scene scene;
   scene.path = path;
   scene.format = binary ? SourceFormat::glb : SourceFormat::gltf;
+  scene.files.push_back(path);
+  for (const auto& f : files_read)
+    if (std::find(scene.files.begin(), scene.files.end(), f) == scene.files.end()) scene.files.push_back(f);
   Builder builder(source->model, file, scene);
   if (auto r = builder.build(); !r) return r.error();
 

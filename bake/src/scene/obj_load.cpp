@@ -69,6 +69,21 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
   Scene scene;
   scene.path = path;
   scene.format = SourceFormat::obj;
+  scene.files.push_back(path);
+  {  // the material libraries tinyobjloader read, for re-bake dependencies
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::string word, name;
+      if (!(fields >> word) || word != "mtllib") continue;
+      while (fields >> name) {
+        std::error_code ec;
+        const fs::path lib = path.parent_path() / name;
+        if (fs::is_regular_file(lib, ec)) scene.files.push_back(lib);
+      }
+    }
+  }
   if (std::string w = first_line(reader.Warning()); !w.empty()) {
     scene.warnings.push_back({"obj_warning", w});
   }
@@ -101,6 +116,7 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
         std::vector<unsigned char> bytes;
         std::ifstream in(tex, std::ios::binary);
         if (in) bytes.assign(std::istreambuf_iterator<char>(in), {});
+        if (!bytes.empty()) scene.files.push_back(tex);
         if (bytes.empty()) {
           scene.warnings.push_back({"missing_image", "material '" + om.name + "': texture '" + om.diffuse_texname +
                                                          "' could not be read; ignored"});

@@ -115,6 +115,8 @@ struct GltfSource;  // the parsed glTF document (private to kiln::scene), kept f
 
 struct Scene {
   std::filesystem::path path;    // the file it was loaded from
+  std::vector<std::filesystem::path> files;  // it and every file it references that was read (buffers,
+                                             // images, material libraries): what a re-bake depends on
   SourceFormat format = SourceFormat::gltf;
   std::vector<Instance> instances;
   std::vector<Material> materials;
