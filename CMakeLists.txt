@@ -12,6 +12,7 @@ endif()
 
 option(KILN_BUILD_TESTS "Build kiln's tests" ${KILN_TOP_LEVEL})
 option(KILN_INSTALL "Generate kiln's install rules" ${KILN_TOP_LEVEL})
+option(KILN_BUILD_BENCH "Build the benchmark programs of bench/" ${KILN_TOP_LEVEL})
 option(KILN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -66,6 +67,9 @@ add_subdirectory(core)
 add_subdirectory(atlas)
 add_subdirectory(probes)
 add_subdirectory(bake)
+if(KILN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(KILN_BUILD_TESTS)
   enable_testing()

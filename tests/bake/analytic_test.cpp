@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "bake_scenes.h"
+#include "bake_test_util.h"
 
 namespace kiln::bake::test {
 namespace {
@@ -37,7 +38,7 @@ TEST(BakeAnalytic, PointLightOverPlane) {
   light.intensity = 10.0f;
   light.position = {0.3f, 1.0f, -0.2f};
   s.lights.push_back(light);
-  const Baked b = bake_scene(s, 8.0f, exact_options());
+  const Baked b = baked_ok(s, 8.0f, exact_options());
   ASSERT_EQ(b.maps.pages.size(), 1u);
   std::size_t n = 0;
   double worst = 0;
@@ -63,7 +64,7 @@ TEST(BakeAnalytic, DirectionalLightIsCosineWeighted) {
   sun.color = {1.0f, 0.5f, 0.25f};
   sun.direction = glm::normalize(glm::vec3(1, -2, 0.5));
   s.lights.push_back(sun);
-  const Baked b = bake_scene(s, 8.0f, exact_options());
+  const Baked b = baked_ok(s, 8.0f, exact_options());
   const double expected = 3.0 * 2.0 / std::sqrt(1 + 4 + 0.25);
   std::size_t n = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
@@ -100,7 +101,7 @@ TEST(BakeAnalytic, SphereLightOverPlane) {
   BakeOptions o = exact_options();
   o.samples = 64;
   o.area_lights = {sphere};
-  const Baked b = bake_scene(s, 8.0f, o);
+  const Baked b = baked_ok(s, 8.0f, o);
   std::size_t n = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     const glm::dvec3 to = glm::dvec3(sphere.position) - glm::dvec3(page.position[i]);
@@ -125,7 +126,7 @@ Baked furnace(int bounces, std::uint32_t seed, int samples) {
   o.bounces = bounces;
   o.seed = seed;
   o.stitch_seams = false;
-  return bake_scene(s, 6.0f, o);
+  return baked_ok(s, 6.0f, o);
 }
 
 void check_furnace(int bounces, double expected, double relative_bias_allowed) {
@@ -165,7 +166,7 @@ TEST(BakeAnalytic, ConstantSkyOverOpenPlane) {
   o.bounces = 2;
   o.sky = {0.5f, 1.0f, 2.0f};
   o.ao_distance = 1.0f;
-  const Baked b = bake_scene(s, 8.0f, o);
+  const Baked b = baked_ok(s, 8.0f, o);
   std::size_t n = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(page.irradiance[i][c], kPi * o.sky[c], 1e-5 * kPi * o.sky[c]);
@@ -183,7 +184,7 @@ TEST(BakeAnalytic, AmbientOcclusionIsZeroInsideAClosedBox) {
   o.samples = 16;
   o.ao_distance = 5.0f;  // longer than any ray inside the box
   o.sky = glm::vec3(1.0f);
-  const Baked b = bake_scene(s, 8.0f, o);
+  const Baked b = baked_ok(s, 8.0f, o);
   std::size_t n = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     EXPECT_EQ(page.ao[i], 0.0f);
@@ -204,7 +205,7 @@ TEST(BakeAnalytic, AmbientOcclusionOfAPlaneUnderAWideCeiling) {
   o.samples = 1024;
   o.texel_samples = 1;
   o.ao_distance = 2.0f;
-  const Baked b = bake_scene(s, 20.0f, o);
+  const Baked b = baked_ok(s, 20.0f, o);
   const double expected = 0.25;  // cos θ < h/d_max happens with probability (h/d_max)² under cosine sampling
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     // Binomial standard error of a fraction p over N samples: √(p(1 − p)/N).

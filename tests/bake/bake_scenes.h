@@ -1,12 +1,13 @@
-// Scenes with analytic answers for the bake tests, built in code (world space, metres, CCW front faces),
-// and the bake of such a scene through the library.
+// Scenes with analytic answers for the bake tests and bench/bake, built in code (world space, metres, CCW
+// front faces), and the bake of such a scene through the library. No test framework here: a failed bake
+// returns an empty Baked with `error` set.
 #pragma once
 
 #include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
-#include <gtest/gtest.h>
+#include <string>
 
 #include "kiln/bake/bake.h"
 #include "kiln/bake/scene_atlas.h"
@@ -89,6 +90,7 @@ inline void add_cylinder(scene::Scene& s, int material, int segments, float radi
 struct Baked {
   SceneAtlas atlas;
   Lightmaps maps;
+  std::string error;  // empty on success
 };
 
 inline Baked bake_scene(const scene::Scene& s, float texels_per_metre, const BakeOptions& options) {
@@ -96,12 +98,10 @@ inline Baked bake_scene(const scene::Scene& s, float texels_per_metre, const Bak
   ao.texel_density = texels_per_metre;
   ao.padding = 2;
   auto sa = build_scene_atlas(s, ao);
-  EXPECT_TRUE(sa) << (sa ? "" : sa.error().message);
-  if (!sa) return {};
+  if (!sa) return {{}, {}, sa.error().message};
   auto maps = bake_lightmaps(s, sa->atlas, sa->instance_of_mesh, options);
-  EXPECT_TRUE(maps) << (maps ? "" : maps.error().message);
-  if (!maps) return {};
-  return {std::move(*sa), std::move(*maps)};
+  if (!maps) return {{}, {}, maps.error().message};
+  return {std::move(*sa), std::move(*maps), {}};
 }
 
 // Every valid texel: (page, index).

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "bake_scenes.h"
+#include "bake_test_util.h"
 
 namespace kiln::bake::test {
 namespace {
@@ -36,7 +37,7 @@ void check_no_leak(float thickness, float texels_per_metre) {
   o.samples = 64;
   o.bounces = 2;
   o.sky = glm::vec3(0.3f);
-  const Baked b = bake_scene(s, texels_per_metre, o);
+  const Baked b = baked_ok(s, texels_per_metre, o);
   std::size_t interior = 0, lit_exterior = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     const glm::vec3 p = page.position[i];
@@ -125,7 +126,7 @@ TEST(BakeSeams, AcrossTheSeamOfALitCylinderTexelsAgreeWithinTheNoise) {
     BakeOptions oo = o;
     oo.stitch_seams = stitch;
     oo.seed = seed;
-    return bake_scene(s, 32.0f, oo);
+    return baked_ok(s, 32.0f, oo);
   };
   const Baked stitched = bake_with(true, 1), raw = bake_with(false, 1), other_seed = bake_with(false, 2);
   // The texel noise, from two seeds.
@@ -156,9 +157,9 @@ TEST(BakeDeterminism, OneThreadOrTwoGiveTheSameLightmaps) {
   o.ao_distance = 0.5f;
   o.seed = 7;
   o.threads = 1;
-  const Baked one = bake_scene(s, 10.0f, o);
+  const Baked one = baked_ok(s, 10.0f, o);
   o.threads = 2;
-  const Baked two = bake_scene(s, 10.0f, o);
+  const Baked two = baked_ok(s, 10.0f, o);
   ASSERT_EQ(one.maps.pages.size(), two.maps.pages.size());
   for (std::size_t p = 0; p < one.maps.pages.size(); ++p) {
     const Page &a = one.maps.pages[p], &b = two.maps.pages[p];

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "bake_scenes.h"
+#include "bake_test_util.h"
 
 namespace kiln::bake::test {
 namespace {
@@ -33,7 +34,7 @@ TEST_P(BakeScale, PointLightOverPlaneAtAnyScale) {
   o.samples = 1;
   o.texel_samples = 1;
   o.bounces = 0;
-  const Baked b = bake_scene(sc, 8.0f / s, o);
+  const Baked b = baked_ok(sc, 8.0f / s, o);
   std::size_t n = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     const glm::dvec3 p = (glm::dvec3(page.position[i]) - glm::dvec3(offset)) / double(s);
@@ -83,7 +84,7 @@ TEST(BakeLights, AlphaMaskedOccluderCastsAShadowOnlyWhereOpaque) {
   o.samples = 1;
   o.texel_samples = 1;
   o.bounces = 0;
-  const Baked b = bake_scene(s, 8.0f, o);
+  const Baked b = baked_ok(s, 8.0f, o);
   std::size_t holes = 0, shadows = 0;
   for_valid_texels(b.maps, [&](const Page& page, std::size_t i) {
     const glm::vec3 p = page.position[i];
@@ -130,7 +131,7 @@ TEST(BakeLights, EnvironmentMapIsImportanceSampledWithoutBias) {
     o.bounces = 0;
     o.seed = seed;
     o.environment = env;
-    return bake_scene(s, 8.0f, o);
+    return baked_ok(s, 8.0f, o);
   };
   const Baked a = bake(1), b = bake(2);
   double sum = 0, diff2 = 0;
@@ -221,7 +222,7 @@ TEST_P(BakeAreaLight, MatchesAQuadratureOfItsSurface) {
     o.bounces = 0;
     o.seed = seed;
     o.area_lights = {l};
-    return bake_scene(s, 4.0f, o);
+    return baked_ok(s, 4.0f, o);
   };
   const Baked a = bake(1), b = bake(2);
   double diff2 = 0;

@@ -53,6 +53,10 @@ Result<void> check_options(const BakeOptions& o) {
   for (int c = 0; c < 3; ++c)
     if (!(o.sky[c] >= 0.0f) || !std::isfinite(o.sky[c])) return bad("sky radiance must be finite and >= 0");
   if (o.seam_iterations < 0 || o.seam_iterations > 1000) return bad("seam iterations must be between 0 and 1000");
+  for (const auto& l : o.punctual_lights) {
+    if (!(l.intensity >= 0.0f) || !std::isfinite(l.intensity)) return bad("light '" + l.name + "': intensity must be >= 0");
+    if (!(std::fabs(glm::length(l.direction) - 1.0f) < 1e-3f)) return bad("light '" + l.name + "': direction must be a unit vector");
+  }
   for (const auto& l : o.area_lights) {
     const std::string name = "area light '" + l.name + "': ";
     for (int c = 0; c < 3; ++c)
@@ -72,7 +76,7 @@ Result<void> check_options(const BakeOptions& o) {
 // stops early when the callback asks to. Returns false when cancelled.
 template <class Body>
 bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& progress, std::string_view stage,
-                    std::atomic<std::uint64_t>& rays, Body body) {
+                    std::atomic<std::uint64_t>& closest_rays, std::atomic<std::uint64_t>& shadow_rays, Body body) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> tiles;  // (page, first texel)
   constexpr std::uint32_t kTile = 64;
   std::size_t total = 0;
@@ -88,7 +92,7 @@ bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& prog
       if (stop.load(std::memory_order_relaxed)) return;
       const auto [p, first] = tiles[t];
       const std::uint32_t last = std::min<std::uint32_t>(first + kTile, std::uint32_t(pages[p].texel.size()));
-      std::uint64_t local_rays = 0;
+      detail::RayCount local_rays;
       const std::function<bool()> keep_going = [&] {
         if (stop.load(std::memory_order_relaxed)) return false;
         if (!report(progress, stage, double(done.load()) / double(std::max<std::size_t>(total, 1)))) stop = true;
@@ -96,7 +100,8 @@ bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& prog
       };
       for (std::uint32_t k = first; k < last && !stop.load(std::memory_order_relaxed); ++k)
         body(p, k, local_rays, keep_going);
-      rays.fetch_add(local_rays, std::memory_order_relaxed);
+      closest_rays.fetch_add(local_rays.closest, std::memory_order_relaxed);
+      shadow_rays.fetch_add(local_rays.shadow, std::memory_order_relaxed);
       const std::size_t now = done.fetch_add(last - first) + (last - first);
       if (!report(progress, stage, double(now) / double(std::max<std::size_t>(total, 1)))) stop = true;
     }
@@ -138,7 +143,7 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   stage_done("rasterize", t);
 
   const detail::LightSet lights(surfaces, options);
-  const bool has_light = !scene.lights.empty() || lights.has_emissive_triangles() || !options.area_lights.empty() ||
+  const bool has_light = !scene.lights.empty() || !options.punctual_lights.empty() || lights.has_emissive_triangles() || !options.area_lights.empty() ||
                          options.environment || glm::any(glm::greaterThan(options.sky, glm::vec3(0.0f)));
   if (!has_light) out.warnings.push_back("the scene has no light (no punctual, emissive, area light, sky or environment): the lightmaps are black");
   const detail::Integrator integrator(surfaces, tracer, lights, options);
@@ -163,12 +168,12 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   }
 
   // 3 validity
-  std::atomic<std::uint64_t> rays{0};
+  std::atomic<std::uint64_t> closest_rays{0}, shadow_rays{0};
   std::vector<std::vector<char>> point_valid(texels.size());
   for (std::size_t p = 0; p < texels.size(); ++p) point_valid[p].assign(texels[p].points.size(), 1);
   t = Clock::now();
-  bool go_on = for_each_texel(texels, options.progress, "bake: validity", rays,
-                              [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r, const std::function<bool()>&) {
+  bool go_on = for_each_texel(texels, options.progress, "bake: validity", closest_rays, shadow_rays,
+                              [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>&) {
                                 const PageTexels& pt = texels[p];
                                 auto& ok = point_valid[p];
                                 const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
@@ -192,8 +197,8 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   const int points_per_texel = std::max(1, options.texel_samples);
   const int paths = std::max(1, options.samples / points_per_texel);
   t = Clock::now();
-  go_on = for_each_texel(texels, options.progress, "bake: light", rays,
-                         [&](std::uint32_t p, std::uint32_t k, std::uint64_t& r, const std::function<bool()>& keep_going) {
+  go_on = for_each_texel(texels, options.progress, "bake: light", closest_rays, shadow_rays,
+                         [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>& keep_going) {
                            const PageTexels& pt = texels[p];
                            Page& page = out.pages[p];
                            detail::PointEstimate sum;
@@ -226,7 +231,9 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   trace_seconds += stats.stages.back().second;
   if (!go_on) return Error{ErrorCode::cancelled, "bake: cancelled"};
   if (auto e = tracer.take_error(); !e.empty()) return Error{ErrorCode::internal, e};
-  stats.rays = rays.load();
+  stats.closest_rays = closest_rays.load();
+  stats.shadow_rays = shadow_rays.load();
+  stats.rays = stats.closest_rays + stats.shadow_rays;
   stats.trace_seconds = trace_seconds;
   for (std::size_t p = 0; p < texels.size(); ++p)
     for (char v : point_valid[p]) {

@@ -9,6 +9,7 @@
 #include "integrator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -24,7 +25,7 @@ constexpr std::uint32_t kValidityPair = 0xFFFFu;  // a dimension pair that no pa
 
 }  // namespace
 
-bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, std::uint64_t& rays) const {
+bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, RayCount& rays) const {
   const int n = options_.validity_rays;
   if (n <= 0) return true;
   const sampling::Sampler2D sampler(options_.seed, stream, kValidityPair);
@@ -34,7 +35,7 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, std::uint64
     const auto u = sampler(std::uint32_t(i));
     const glm::vec3 d = cosine_direction(sp.geometric_normal, u.x, u.y);
     Hit hit;
-    ++rays;
+    ++rays.closest;
     if (!tracer_.intersect(origin, d, std::numeric_limits<float>::infinity(), hit)) continue;
     ++hits;
     if (glm::dot(d, surfaces_.face_normal(hit.instance, hit.triangle)) > 0.0f &&
@@ -44,81 +45,113 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, std::uint64
   return !(hits > 0 && float(back) > options_.backface_fraction * float(hits));
 }
 
-bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, std::uint64_t& rays) const {
+bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, RayCount& rays) const {
   const glm::vec3 from = a.position + lift * a.geometric_normal, to = b.position + lift * b.geometric_normal;
   const glm::vec3 d = to - from;
   const float len = glm::length(d);
   if (!(len > 0.0f)) return true;
-  ++rays;
+  ++rays.shadow;
   return !tracer_.occluded(from, d / len, len);
 }
 
 PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths,
-                                   std::uint64_t& rays, const std::function<bool()>& keep_going) const {
+                                   RayCount& rays, const std::function<bool()>& keep_going) const {
   PointEstimate sum;
   const std::uint32_t seed = options_.seed;
   const bool want_ao = options_.ao_distance > 0.0f;
-  for (int i = 0; i < paths; ++i) {
-    if ((i & 255) == 255 && keep_going && !keep_going()) break;
-    const auto index = std::uint32_t(i);
-    sum.direct += lights_.estimate(tracer_, start, seed, stream, 0, index, rays);
-
-    SurfacePoint sp = start;
-    glm::vec3 beta(kPi);
+  // Paths run in waves of up to kWave, one segment of every path after another: the first segments all
+  // leave the same point and the shadow rays of one vertex depth head for the same lights, which keeps
+  // Embree's traversal coherent. The result is the same as path after path (same sample dimensions).
+  constexpr int kWave = 64;
+  struct PathState {
+    SurfacePoint sp;
+    glm::vec3 beta;
+    std::uint32_t index;
+    bool alive;
+  };
+  std::array<PathState, kWave> wave;
+  // Delta lights seen from the start point give every path the same value: trace them once.
+  const bool punctual_once = lights_.punctual_is_deterministic();
+  int traced = 0;
+  for (int first = 0; first < paths; first += kWave) {
+    if (first > 0 && (first & 255) == 0 && keep_going && !keep_going()) break;
+    const int m = std::min(kWave, paths - first);
+    const VertexSamplers first_vertex(seed, stream, 0);
+    for (int k = 0; k < m; ++k) {
+      const auto index = std::uint32_t(first + k);
+      wave[k] = {start, glm::vec3(kPi), index, true};
+      sum.direct += lights_.estimate(tracer_, start, first_vertex, index, rays, !punctual_once);
+    }
+    traced += m;
     for (int bounce = 0;; ++bounce) {
-      const std::uint32_t base = std::uint32_t(bounce) * kPairsPerVertex;
-      const auto u = sampling::Sampler2D(seed, stream, base + kSlotDirection)(index);
-      const glm::vec3 dir = cosine_direction(sp.shading_normal, u.x, u.y);
-      const float cos_n = glm::dot(dir, sp.shading_normal);
-      if (glm::dot(dir, sp.geometric_normal) <= 0.0f) break;  // below the face: blocked
-      const float pdf_bsdf = cos_n / kPi;
+      const VertexSamplers here(seed, stream, std::uint32_t(bounce)), next(seed, stream, std::uint32_t(bounce + 1));
       glm::vec3& out = bounce == 0 ? sum.direct : sum.indirect;
-
-      Hit hit;
-      ++rays;
-      const bool found = tracer_.intersect(offset_ray_origin(sp.position, sp.geometric_normal), dir,
-                                           std::numeric_limits<float>::infinity(), hit);
-      if (bounce == 0 && want_ao) {
-        const float d = found ? hit.t : std::numeric_limits<float>::infinity();
-        if (d >= options_.ao_distance) sum.ao += 1.0f;
-        else if (options_.ao_falloff > 0.0f) sum.ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
+      bool any = false;
+      // One segment of every live path.
+      for (int k = 0; k < m; ++k) {
+        PathState& ps = wave[k];
+        if (!ps.alive) continue;
+        ps.alive = false;
+        const auto u = here.direction(ps.index);
+        const glm::vec3 dir = cosine_direction(ps.sp.shading_normal, u.x, u.y);
+        if (glm::dot(dir, ps.sp.geometric_normal) <= 0.0f) continue;  // below the face: blocked
+        const float pdf_bsdf = glm::dot(dir, ps.sp.shading_normal) / kPi;
+        Hit hit;
+        ++rays.closest;
+        const bool found = tracer_.intersect(offset_ray_origin(ps.sp.position, ps.sp.geometric_normal), dir,
+                                             std::numeric_limits<float>::infinity(), hit);
+        if (bounce == 0 && want_ao) {
+          const float d = found ? hit.t : std::numeric_limits<float>::infinity();
+          if (d >= options_.ao_distance) sum.ao += 1.0f;
+          else if (options_.ao_falloff > 0.0f) sum.ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
+        }
+        if (!found) {
+          const float pdf_env = lights_.environment_pdf(dir);
+          out += ps.beta * lights_.environment(dir) * (pdf_env > 0.0f ? power_heuristic(pdf_bsdf, pdf_env) : 1.0f);
+          continue;
+        }
+        const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
+        const bool front = glm::dot(dir, ng) < 0.0f;
+        if (surfaces_.material(hit.instance).emits()) {
+          const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
+          if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
+            const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(dir, ng)));
+            out += ps.beta * le * (pdf_light > 0.0f ? power_heuristic(pdf_bsdf, pdf_light) : 1.0f);
+          }
+        }
+        if (bounce >= options_.bounces) continue;
+        const glm::vec3 rho = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2);
+        if (rho.x <= 0.0f && rho.y <= 0.0f && rho.z <= 0.0f) continue;
+        SurfacePoint hp = surfaces_.point(hit.instance, hit.triangle, hit.b1, hit.b2);
+        // Reflect at hp, on the side the ray arrived from.
+        if (!front) {
+          hp.geometric_normal = -hp.geometric_normal;
+          hp.shading_normal = -hp.shading_normal;
+        }
+        ps.sp = hp;
+        ps.beta *= rho;  // so that β/π × E_nee below is the old β × ρ/π × E_nee
+        ps.alive = true;
+        any = true;
       }
-      if (!found) {
-        const float pdf_env = lights_.environment_pdf(dir);
-        out += beta * lights_.environment(dir) * (pdf_env > 0.0f ? power_heuristic(pdf_bsdf, pdf_env) : 1.0f);
-        break;
+      if (!any) break;
+      // Next-event estimation at the new vertices, then Russian roulette after the third bounce.
+      for (int k = 0; k < m; ++k) {
+        PathState& ps = wave[k];
+        if (!ps.alive) continue;
+        sum.indirect += ps.beta * (1.0f / kPi) *
+                        lights_.estimate(tracer_, ps.sp, next, ps.index, rays);
+        if (bounce + 1 > 3) {
+          const float survive = std::clamp(std::max(ps.beta.x, std::max(ps.beta.y, ps.beta.z)) / kPi, 0.05f, 0.95f);
+          const float r = next.pick_and_roulette(ps.index).y;
+          if (r >= survive) ps.alive = false;
+          else ps.beta /= survive;
+        }
       }
-      SurfacePoint hp = surfaces_.point(hit.instance, hit.triangle, hit.b1, hit.b2);
-      const bool front = glm::dot(dir, hp.geometric_normal) < 0.0f;
-      const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
-      if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
-        const float pdf_light =
-            lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(dir, hp.geometric_normal)));
-        out += beta * le * (pdf_light > 0.0f ? power_heuristic(pdf_bsdf, pdf_light) : 1.0f);
-      }
-      if (bounce >= options_.bounces) break;
-
-      // Reflect at hp, on the side the ray arrived from.
-      if (!front) {
-        hp.geometric_normal = -hp.geometric_normal;
-        hp.shading_normal = -hp.shading_normal;
-      }
-      const glm::vec3 rho = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2);
-      if (rho.x <= 0.0f && rho.y <= 0.0f && rho.z <= 0.0f) break;
-      sum.indirect += beta * rho * (1.0f / kPi) *
-                      lights_.estimate(tracer_, hp, seed, stream, std::uint32_t(bounce + 1), index, rays);
-      beta *= rho;
-      if (bounce + 1 > 3) {  // Russian roulette, only after the third bounce
-        const float survive = std::clamp(std::max(beta.x, std::max(beta.y, beta.z)) / kPi, 0.05f, 0.95f);
-        const float r = sampling::Sampler2D(seed, stream, base + kPairsPerVertex + kSlotPickAndRoulette)(index).y;
-        if (r >= survive) break;
-        beta /= survive;
-      }
-      sp = hp;
     }
   }
-  if (paths > 0) {
-    const float inv = 1.0f / float(paths);
+  if (punctual_once && traced > 0) sum.direct += float(traced) * lights_.estimate_punctual_all(tracer_, start, rays);
+  if (traced > 0) {
+    const float inv = 1.0f / float(traced);
     sum.direct *= inv;
     sum.indirect *= inv;
     sum.ao *= inv;

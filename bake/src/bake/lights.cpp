@@ -30,12 +30,39 @@ void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
   b = {c, sign + n.y * n.y * a, -n.y};
 }
 
+namespace {
+
+// sin and cos of θ ∈ [−π/4, π/4] by their Taylor series to θ⁹ and θ⁸ (errors below 4e-7 and 3e-8):
+// the sampling hot path needs no more, and libm's sincosf was 4% of a bake.
+void sincos_quarter(float t, float& s, float& c) {
+  const float t2 = t * t;
+  s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
+  c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
+}
+
+}  // namespace
+
+// Malley's method over Shirley & Chiu's concentric map of the square onto the disk, which keeps the
+// stratification of the sample points.
 glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2) {
-  const float r = std::sqrt(u1), phi = 2.0f * kPi * u2;
-  glm::vec3 t, b;
-  orthonormal_basis(n, t, b);
-  const float z = std::sqrt(std::max(0.0f, 1.0f - u1));
-  return glm::normalize(r * std::cos(phi) * t + r * std::sin(phi) * b + z * n);
+  const float a = 2.0f * u1 - 1.0f, b = 2.0f * u2 - 1.0f;
+  float x = 0.0f, y = 0.0f;
+  if (a != 0.0f || b != 0.0f) {
+    float s, c;
+    if (std::fabs(a) > std::fabs(b)) {
+      sincos_quarter(0.78539816f * (b / a), s, c);
+      x = a * c;
+      y = a * s;
+    } else {
+      sincos_quarter(0.78539816f * (a / b), s, c);
+      x = b * s;
+      y = b * c;
+    }
+  }
+  glm::vec3 t, bt;
+  orthonormal_basis(n, t, bt);
+  const float z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
+  return x * t + y * bt + z * n;  // unit: t, bt, n are orthonormal
 }
 
 AliasTable::AliasTable(const std::vector<double>& weights) {
@@ -185,34 +212,42 @@ float LightSet::emissive_pdf(std::uint32_t instance, std::uint32_t triangle, flo
   return row[triangle] * distance * distance / cos_light;
 }
 
-glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, std::uint32_t seed, std::uint32_t stream,
-                             std::uint32_t vertex, std::uint32_t index, std::uint64_t& rays) const {
-  const std::uint32_t base = vertex * kPairsPerVertex;
+glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
+                             std::uint32_t index, RayCount& rays, bool punctual) const {
   glm::vec3 e(0.0f);
   const scene::Scene& s = surfaces_.scene();
-  if (!s.lights.empty()) {
-    const auto sun = sampling::Sampler2D(seed, stream, base + kSlotSun)(index);
+  if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
+    const auto sun = samplers.sun(index);
     for (const auto& light : s.lights) e += estimate_punctual(tracer, sp, light, sun.x, sun.y, rays);
+    for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, sun.x, sun.y, rays);
   }
   if (has_emissive_triangles()) {
-    const auto pick = sampling::Sampler2D(seed, stream, base + kSlotPickAndRoulette)(index);
-    const auto point = sampling::Sampler2D(seed, stream, base + kSlotEmissivePoint)(index);
+    const auto pick = samplers.pick_and_roulette(index);
+    const auto point = samplers.emissive_point(index);
     e += estimate_emissive(tracer, sp, pick.x, point.x, point.y, rays);
   }
   for (std::size_t k = 0; k < options_.area_lights.size(); ++k) {
     const std::uint32_t slot = kSlotAreaLights + std::uint32_t(k % (kPairsPerVertex - kSlotAreaLights));
-    const auto u = sampling::Sampler2D(seed, stream ^ std::uint32_t(k / (kPairsPerVertex - kSlotAreaLights)), base + slot)(index);
+    const std::uint32_t stream = samplers.stream ^ std::uint32_t(k / (kPairsPerVertex - kSlotAreaLights));
+    const auto u = sampling::Sampler2D(samplers.seed, stream, samplers.base + slot)(index);
     e += estimate_area(tracer, sp, options_.area_lights[k], u.x, u.y, rays);
   }
   if (environment_sampled_) {
-    const auto u = sampling::Sampler2D(seed, stream, base + kSlotEnvironment)(index);
+    const auto u = samplers.environment(index);
     e += estimate_environment(tracer, sp, u.x, u.y, rays);
   }
   return e;
 }
 
+glm::vec3 LightSet::estimate_punctual_all(const Tracer& tracer, const SurfacePoint& sp, RayCount& rays) const {
+  glm::vec3 e(0.0f);
+  for (const auto& light : surfaces_.scene().lights) e += estimate_punctual(tracer, sp, light, 0.5f, 0.5f, rays);
+  for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, 0.5f, 0.5f, rays);
+  return e;
+}
+
 glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& sp, const scene::Light& light,
-                                      float u1, float u2, std::uint64_t& rays) const {
+                                      float u1, float u2, RayCount& rays) const {
   glm::vec3 wi;
   float distance = std::numeric_limits<float>::infinity();
   float scale = light.intensity;
@@ -245,14 +280,14 @@ glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& 
   }
   const float cos_n = glm::dot(sp.shading_normal, wi);
   if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(scale > 0.0f)) return glm::vec3(0.0f);
-  ++rays;
+  ++rays.shadow;
   if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
     return glm::vec3(0.0f);
   return light.color * (scale * cos_n);
 }
 
 glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& sp, float pick, float u1, float u2,
-                                      std::uint64_t& rays) const {
+                                      RayCount& rays) const {
   float unused;
   const EmissiveTriangle& et = emissive_[emissive_table_.sample(pick, unused)];
   // Uniform point on the triangle: b1 = 1 − √u1 … (Shirley & Chiu's square-root mapping).
@@ -272,7 +307,7 @@ glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& 
   const float cos_l = std::fabs(cos_l_signed);
   const float pdf = emissive_pdf(et.instance, et.triangle, d, cos_l);
   if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
-  ++rays;
+  ++rays.shadow;
   const glm::vec3 target = offset_ray_origin(lp.position, facing(lp.geometric_normal, -wi));
   const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
   const glm::vec3 seg = target - origin;
@@ -283,7 +318,7 @@ glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& 
 }
 
 glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, const AreaLight& light, float u1,
-                                  float u2, std::uint64_t& rays) const {
+                                  float u2, RayCount& rays) const {
   glm::vec3 wi;
   float distance, inv_pdf;  // solid-angle pdf
   if (light.type == AreaLightType::sphere) {
@@ -355,14 +390,14 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
   }
   const float cos_n = glm::dot(sp.shading_normal, wi);
   if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(inv_pdf > 0.0f)) return glm::vec3(0.0f);
-  ++rays;
+  ++rays.shadow;
   if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
     return glm::vec3(0.0f);
   return light.radiance * (cos_n * inv_pdf);
 }
 
 glm::vec3 LightSet::estimate_environment(const Tracer& tracer, const SurfacePoint& sp, float u1, float u2,
-                                         std::uint64_t& rays) const {
+                                         RayCount& rays) const {
   const auto& env = *options_.environment;
   const int W = env.width, H = env.height;
   const int y = int(std::upper_bound(row_cdf_.begin() + 1, row_cdf_.end(), u1) - row_cdf_.begin()) - 1;
@@ -378,7 +413,7 @@ glm::vec3 LightSet::estimate_environment(const Tracer& tracer, const SurfacePoin
   if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
   const float pdf = environment_pdf(wi);
   if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
-  ++rays;
+  ++rays.shadow;
   if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, std::numeric_limits<float>::infinity()))
     return glm::vec3(0.0f);
   return environment(wi) * (cos_n * power_heuristic(pdf, cos_n / kPi) / pdf);

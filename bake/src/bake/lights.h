@@ -20,6 +20,7 @@
 #include <glm/glm.hpp>
 
 #include "kiln/bake/bake.h"
+#include "kiln/core/sampling.h"
 #include "surface.h"
 #include "tracer.h"
 
@@ -29,6 +30,17 @@ namespace kiln::bake::detail {
 inline constexpr std::uint32_t kPairsPerVertex = 64;
 enum Slot : std::uint32_t { kSlotDirection = 0, kSlotPickAndRoulette, kSlotEmissivePoint, kSlotEnvironment,
                             kSlotSun, kSlotAreaLights };
+
+// The samplers of one path vertex's dimension pairs for one stream: built once per wave of paths and
+// vertex depth, not once per sample.
+struct VertexSamplers {
+  VertexSamplers(std::uint32_t seed, std::uint32_t stream, std::uint32_t vertex)
+      : seed(seed), stream(stream), base(vertex * kPairsPerVertex), direction(seed, stream, base + kSlotDirection),
+        pick_and_roulette(seed, stream, base + kSlotPickAndRoulette), emissive_point(seed, stream, base + kSlotEmissivePoint),
+        environment(seed, stream, base + kSlotEnvironment), sun(seed, stream, base + kSlotSun) {}
+  std::uint32_t seed, stream, base;
+  sampling::Sampler2D direction, pick_and_roulette, emissive_point, environment, sun;
+};
 
 // Vose's alias method: O(1) sampling of a discrete distribution.
 class AliasTable {
@@ -55,10 +67,16 @@ class LightSet {
  public:
   LightSet(const SceneSurfaces& surfaces, const BakeOptions& options);
 
-  // One sample of every light at `sp` (normals on the side being lit); `vertex` and `index` choose the
-  // sampler dimensions. Adds the shadow rays it traced to `rays`.
-  glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, std::uint32_t seed, std::uint32_t stream,
-                     std::uint32_t vertex, std::uint32_t index, std::uint64_t& rays) const;
+  // One sample of every light at `sp` (normals on the side being lit); the vertex's samplers and `index`
+  // choose the sample. Adds the shadow rays it traced to `rays`.
+  // `punctual` false leaves out the point, spot and directional lights (see punctual_once).
+  glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
+                     std::uint32_t index, RayCount& rays, bool punctual = true) const;
+
+  // True when every punctual light is a delta light (no sun cone): their estimate at a point is the same
+  // for every sample, so it is computed once per point instead of once per path.
+  bool punctual_is_deterministic() const { return sun_cos_max_ >= 1.0f; }
+  glm::vec3 estimate_punctual_all(const Tracer& tracer, const SurfacePoint& sp, RayCount& rays) const;
 
   // Radiance of the environment (map or constant sky) seen along a world direction.
   glm::vec3 environment(const glm::vec3& direction) const;
@@ -73,12 +91,12 @@ class LightSet {
 
  private:
   glm::vec3 estimate_punctual(const Tracer&, const SurfacePoint&, const scene::Light&, float u1, float u2,
-                              std::uint64_t& rays) const;
+                              RayCount& rays) const;
   glm::vec3 estimate_emissive(const Tracer&, const SurfacePoint&, float pick, float u1, float u2,
-                              std::uint64_t& rays) const;
+                              RayCount& rays) const;
   glm::vec3 estimate_area(const Tracer&, const SurfacePoint&, const AreaLight&, float u1, float u2,
-                          std::uint64_t& rays) const;
-  glm::vec3 estimate_environment(const Tracer&, const SurfacePoint&, float u1, float u2, std::uint64_t& rays) const;
+                          RayCount& rays) const;
+  glm::vec3 estimate_environment(const Tracer&, const SurfacePoint&, float u1, float u2, RayCount& rays) const;
   glm::vec3 to_map(const glm::vec3& world) const;
   glm::vec3 from_map(const glm::vec3& map) const;
 

@@ -6,21 +6,30 @@
 namespace kiln::bake::detail {
 
 SceneSurfaces::SceneSurfaces(const scene::Scene& scene) : scene_(scene) {
-  face_normals_.resize(scene.instances.size());
-  areas_.resize(scene.instances.size());
+  triangles_.resize(scene.instances.size());
   for (std::size_t i = 0; i < scene.instances.size(); ++i) {
     const auto& inst = scene.instances[i];
     const std::size_t n = inst.triangle_count();
-    face_normals_[i].resize(n);
-    areas_[i].resize(n);
+    triangles_[i].resize(n);
     for (std::size_t t = 0; t < n; ++t) {
-      const glm::dvec3 p0 = inst.positions[inst.indices[3 * t]], p1 = inst.positions[inst.indices[3 * t + 1]],
-                       p2 = inst.positions[inst.indices[3 * t + 2]];
+      const std::uint32_t i0 = inst.indices[3 * t], i1 = inst.indices[3 * t + 1], i2 = inst.indices[3 * t + 2];
+      const glm::dvec3 p0 = inst.positions[i0], p1 = inst.positions[i1], p2 = inst.positions[i2];
       const glm::dvec3 c = glm::cross(p1 - p0, p2 - p0);
       const double len = glm::length(c);
-      areas_[i][t] = float(0.5 * len);
+      PackedTriangle& pt = triangles_[i][t];
+      pt.p0 = glm::vec3(p0);
+      pt.e1 = glm::vec3(p1 - p0);
+      pt.e2 = glm::vec3(p2 - p0);
+      pt.area = float(0.5 * len);
       // A zero-area triangle gets a finite normal: it never receives texels, but rays may graze it.
-      face_normals_[i][t] = len > 0.0 && std::isfinite(len) ? glm::vec3(c / len) : glm::vec3(0.0f, 1.0f, 0.0f);
+      pt.face_normal = len > 0.0 && std::isfinite(len) ? glm::vec3(c / len) : glm::vec3(0.0f, 1.0f, 0.0f);
+      if (inst.normals.empty()) {
+        pt.n0 = pt.n1 = pt.n2 = pt.face_normal;
+      } else {
+        pt.n0 = inst.normals[i0];
+        pt.n1 = inst.normals[i1];
+        pt.n2 = inst.normals[i2];
+      }
     }
   }
 }
@@ -31,25 +40,21 @@ glm::uvec3 SceneSurfaces::triangle(std::uint32_t instance, std::uint32_t t) cons
 }
 
 SurfacePoint SceneSurfaces::point(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
-  const auto& inst = scene_.instances[instance];
-  const glm::uvec3 tri = triangle(instance, t);
-  const float b0 = 1.0f - b1 - b2;
+  const PackedTriangle& pt = triangles_[instance][t];
   SurfacePoint sp;
   sp.instance = instance;
   sp.triangle = t;
   sp.b1 = b1;
   sp.b2 = b2;
-  sp.position = b0 * inst.positions[tri.x] + b1 * inst.positions[tri.y] + b2 * inst.positions[tri.z];
-  sp.geometric_normal = face_normals_[instance][t];
-  sp.shading_normal = sp.geometric_normal;
-  if (!inst.normals.empty()) {
-    glm::vec3 n = b0 * inst.normals[tri.x] + b1 * inst.normals[tri.y] + b2 * inst.normals[tri.z];
-    const float len = glm::length(n);
-    if (len > 1e-6f && std::isfinite(len)) {
-      n /= len;
-      // A shading normal facing away from the face would light the wrong side: keep the geometric one.
-      if (glm::dot(n, sp.geometric_normal) > 0.0f) sp.shading_normal = n;
-    }
+  sp.position = pt.p0 + b1 * pt.e1 + b2 * pt.e2;
+  sp.geometric_normal = pt.face_normal;
+  sp.shading_normal = pt.face_normal;
+  glm::vec3 n = (1.0f - b1 - b2) * pt.n0 + b1 * pt.n1 + b2 * pt.n2;
+  const float len2 = glm::dot(n, n);
+  if (len2 > 1e-12f && std::isfinite(len2)) {
+    n *= 1.0f / std::sqrt(len2);
+    // A shading normal facing away from the face would light the wrong side: keep the geometric one.
+    if (glm::dot(n, sp.geometric_normal) > 0.0f) sp.shading_normal = n;
   }
   return sp;
 }

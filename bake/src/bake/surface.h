@@ -31,9 +31,9 @@ class SceneSurfaces {
     return scene_.materials[scene_.instances[instance].material];
   }
   glm::vec3 face_normal(std::uint32_t instance, std::uint32_t triangle) const {
-    return face_normals_[instance][triangle];
+    return triangles_[instance][triangle].face_normal;
   }
-  float area(std::uint32_t instance, std::uint32_t triangle) const { return areas_[instance][triangle]; }
+  float area(std::uint32_t instance, std::uint32_t triangle) const { return triangles_[instance][triangle].area; }
   glm::uvec3 triangle(std::uint32_t instance, std::uint32_t t) const;
 
   // The full surface point at barycentrics (b1, b2).
@@ -53,9 +53,15 @@ class SceneSurfaces {
   glm::vec2 texcoord(std::uint32_t instance, std::uint32_t triangle, float b1, float b2, int set) const;
   glm::vec4 sample(const scene::TextureRef& ref, glm::vec2 uv) const;
 
+  // Per triangle, what a hit needs, in one place (one or two cache lines instead of six scattered loads).
+  struct PackedTriangle {
+    glm::vec3 p0, e1, e2;        // p1 = p0 + e1, p2 = p0 + e2
+    glm::vec3 n0, n1, n2;        // vertex normals (the face normal when the mesh has none)
+    glm::vec3 face_normal;
+    float area;
+  };
   const scene::Scene& scene_;
-  std::vector<std::vector<glm::vec3>> face_normals_;
-  std::vector<std::vector<float>> areas_;
+  std::vector<std::vector<PackedTriangle>> triangles_;
 };
 
 }  // namespace kiln::bake::detail

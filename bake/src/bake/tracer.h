@@ -16,6 +16,13 @@
 
 namespace kiln::bake::detail {
 
+// Rays traced, by kind: closest-hit (validity, path segments) and occlusion (shadow rays).
+struct RayCount {
+  std::uint64_t closest = 0;
+  std::uint64_t shadow = 0;
+  std::uint64_t total() const { return closest + shadow; }
+};
+
 struct Hit {
   float t = 0.0f;
   std::uint32_t instance = 0;

@@ -118,6 +118,14 @@ Result<void> apply_config(BakeArgs& args, std::vector<bake::AreaLight>& lights) 
     else if (key == "ao_distance") ok = number(args.ao_distance);
     else if (key == "ao_falloff") ok = number(args.ao_falloff);
     else if (key == "sun_angle") ok = number(args.sun_angle);
+    else if (key == "sun") {
+      if (!value.is_array() || value.size() != 4) return wrong("[x, y, z, illuminance]");
+      args.sun.clear();
+      for (const auto& v : value) {
+        if (!v.is_number()) return wrong("[x, y, z, illuminance]");
+        args.sun.push_back(v.get<float>());
+      }
+    }
     else if (key == "validity_rays") ok = number(args.validity_rays);
     else if (key == "backface_fraction") ok = number(args.backface_fraction);
     else if (key == "texel_density") ok = number(args.atlas.texel_density);
@@ -183,6 +191,7 @@ json settings_json(const BakeArgs& a, const bake::BakeOptions& o) {
   j["ao_distance"] = o.ao_distance;
   j["ao_falloff"] = o.ao_falloff;
   j["sun_angle"] = o.sun_angle_degrees;
+  if (!a.sun.empty()) j["sun"] = a.sun;
   j["sky"] = {o.sky.x, o.sky.y, o.sky.z};
   j["env"] = a.env;
   j["env_intensity"] = o.environment_intensity;
@@ -217,6 +226,17 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   if (!args.config.empty())
     if (auto r = apply_config(args, options.area_lights); !r) return fail(r.error());
   if (!args.sky.empty() && args.sky.size() != 3) return fail({ErrorCode::usage, "--sky takes three numbers R,G,B"});
+  if (!args.sun.empty()) {
+    const glm::vec3 d(args.sun[0], args.sun[1], args.sun[2]);
+    if (args.sun.size() != 4 || !(glm::length(d) > 0.0f) || !(args.sun[3] >= 0.0f))
+      return fail({ErrorCode::usage, "--sun takes a direction X,Y,Z (not zero) and an illuminance E >= 0"});
+    scene::Light sun;
+    sun.name = "sun";
+    sun.type = scene::LightType::directional;
+    sun.direction = glm::normalize(d);
+    sun.intensity = args.sun[3];
+    options.punctual_lights.push_back(sun);
+  }
 
   auto t = Clock::now();
   scene::LoadOptions load_options;
@@ -309,6 +329,8 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   manifest["stats"] = {{"seconds", wall},
                        {"rays", st.rays},
                        {"rays_per_second", st.rays_per_second()},
+                       {"closest_rays", st.closest_rays},
+                       {"shadow_rays", st.shadow_rays},
                        {"stages", stage_json},
                        {"texels", st.texels},
                        {"valid_texels", st.valid_texels},

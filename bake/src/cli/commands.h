@@ -64,6 +64,7 @@ struct BakeArgs {
   float ao_distance = 0.0f;
   float ao_falloff = 0.0f;
   float sun_angle = 0.0f;
+  std::vector<float> sun;      // a directional light: travel direction x,y,z and illuminance E
   int validity_rays = 32;
   float backface_fraction = 0.5f;
   bool denoise = false;

@@ -117,6 +117,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   bake->add_option("--ao-falloff", bake_args.ao_falloff, "AO weight (d / distance)^k for hits within the distance (0: binary)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  bake->add_option("--sun", bake_args.sun, "Add a sun: the direction its light travels X,Y,Z and its illuminance E")
+      ->delimiter(',')->expected(4);
   bake->add_option("--sun-angle", bake_args.sun_angle, "Angular diameter of directional lights in degrees (soft shadows; the sun is 0.53)")
       ->capture_default_str()->check(CLI::Range(0.0, 89.0));
   bake->add_option("--validity-rays", bake_args.validity_rays, "Rays per surface point for the inside-geometry test (0: off)")

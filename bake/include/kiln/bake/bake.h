@@ -72,6 +72,7 @@ struct BakeOptions {
   float environment_intensity = 1.0f;
   float environment_rotation_degrees = 0.0f;  // about +Y
   std::vector<AreaLight> area_lights;
+  std::vector<scene::Light> punctual_lights;  // more point/spot/directional lights besides the scene's (a sun)
   bool dilate = true;
   bool stitch_seams = true;
   int seam_iterations = 32;
@@ -109,6 +110,8 @@ struct BakeStats {
   std::size_t invalid_points = 0;  // inside geometry
   std::size_t far_side_points = 0; // cut off from their texel's centre by geometry (a wall the texel spans)
   std::uint64_t rays = 0;          // every ray traced (validity, paths, shadows)
+  std::uint64_t closest_rays = 0;  // of which closest-hit (validity, path segments)
+  std::uint64_t shadow_rays = 0;   // and occlusion (shadow rays, texel side tests)
   double seconds = 0.0;            // wall time of bake_lightmaps
   double trace_seconds = 0.0;      // time of the stages that trace (validity, light)
   std::vector<std::pair<std::string, double>> stages;  // seconds per stage, in order

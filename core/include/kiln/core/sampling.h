@@ -25,12 +25,30 @@ inline std::uint32_t reverse_bits(std::uint32_t bits) {
 // Van der Corput's radical inverse in base 2: with (i + 0.5)/N it makes a Hammersley set.
 inline double radical_inverse(std::uint32_t bits) { return double(reverse_bits(bits)) * 2.3283064365386963e-10; }
 
-// The second Sobol dimension (direction numbers v_k = 2^31 >> k, combined by v ^= v >> 1).
+// The second Sobol dimension (direction numbers v_k = 2^31 >> k, combined by v ^= v >> 1): bit k of the
+// index contributes v_k, so the value is an XOR of one table entry per index byte.
+namespace detail {
+struct SobolBytes {
+  std::uint32_t table[4][256];
+  constexpr SobolBytes() : table{} {
+    std::uint32_t v[32] = {};
+    v[0] = 1u << 31;
+    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        std::uint32_t r = 0;
+        for (int k = 0; k < 8; ++k)
+          if (x & (1 << k)) r ^= v[8 * b + k];
+        table[b][x] = r;
+      }
+  }
+};
+inline constexpr SobolBytes kSobolBytes{};
+}  // namespace detail
+
 inline std::uint32_t sobol_dimension1(std::uint32_t index) {
-  std::uint32_t result = 0;
-  for (std::uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1)
-    if (index & 1u) result ^= v;
-  return result;
+  const auto& t = detail::kSobolBytes.table;
+  return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
 }
 
 // A 32-bit integer hash with good avalanche (Chris Wellons' "lowbias32").
@@ -72,16 +90,19 @@ struct Point2 {
 class Sampler2D {
  public:
   Sampler2D(std::uint32_t seed, std::uint32_t stream, std::uint32_t dimension_pair)
-      : seed_(hash_combine(hash_combine(hash(seed), stream), dimension_pair)) {}
+      : seed_(hash_combine(hash_combine(hash(seed), stream), dimension_pair)),
+        seed_x_(hash(seed_ ^ 0xa511e9b3u)),
+        seed_y_(hash(seed_ ^ 0x63d83595u)) {}
 
   Point2 operator()(std::uint32_t index) const {
     const std::uint32_t i = owen_scramble(index, seed_);  // shuffles the order, keeps the prefix property
-    return {to_unit_float(owen_scramble(reverse_bits(i), hash(seed_ ^ 0xa511e9b3u))),
-            to_unit_float(owen_scramble(sobol_dimension1(i), hash(seed_ ^ 0x63d83595u)))};
+    // Dimension 0 is reverse_bits(i); its Owen scramble reverse(LK(reverse(reverse_bits(i)))) folds to:
+    return {to_unit_float(reverse_bits(laine_karras_permutation(i, seed_x_))),
+            to_unit_float(owen_scramble(sobol_dimension1(i), seed_y_))};
   }
 
  private:
-  std::uint32_t seed_;
+  std::uint32_t seed_, seed_x_, seed_y_;
 };
 
 }  // namespace kiln::sampling

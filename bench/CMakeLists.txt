@@ -1,0 +1,4 @@
+# Benchmark programs (not run by ctest): bench/<stage>/ holds each program and the script that charts it.
+add_executable(bake_bench bake/bake_bench.cpp)
+target_link_libraries(bake_bench PRIVATE kiln::bake kiln::scene embree TBB::tbb)
+kiln_target_defaults(bake_bench)
