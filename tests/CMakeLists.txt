@@ -20,7 +20,7 @@ function(kiln_add_test name)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
-kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp LIBS kiln::core)
+kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp core/sampling_test.cpp LIBS kiln::core)
 kiln_add_test(scene_test
   SOURCES scene/accessor_suite_test.cpp scene/features_test.cpp scene/corpus_test.cpp
           scene/save_test.cpp scene/shared_scenes_test.cpp scene/obj_test.cpp

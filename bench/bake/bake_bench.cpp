@@ -163,6 +163,7 @@ int run_convergence(int max_samples, int reference_samples, const std::string& c
     bake::test::add_material(c.scene, glm::vec3(0.5f), glm::vec3(1.0f));
     bake::test::add_box(c.scene, 0, {-1, -1, -1}, {1, 1, 1}, true, 2);
     c.options.bounces = 2;
+    c.options.texel_samples = 1;  // E is uniform: no footprint averaging to separate from the noise
     c.expected = [](const bake::Page&, std::size_t) { return kPi * 1.75; };
     cases.push_back(std::move(c));
   }
@@ -177,6 +178,7 @@ int run_convergence(int max_samples, int reference_samples, const std::string& c
     l.radiance = glm::vec3(5.0f);
     c.options.area_lights = {l};
     c.options.bounces = 0;
+    c.options.texel_samples = 1;  // the analytic E at the very point baked, not a texel's mean
     c.expected = [l](const bake::Page& page, std::size_t i) {
       const glm::dvec3 to = glm::dvec3(l.position) - glm::dvec3(page.position[i]);
       const double D = glm::length(to);

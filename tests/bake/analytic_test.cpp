@@ -117,7 +117,7 @@ TEST(BakeAnalytic, SphereLightOverPlane) {
 }
 
 // A closed room whose walls all have albedo ρ and emit L: E = π L Σ_{k≤B} ρ^k.
-Baked furnace(int bounces, std::uint32_t seed, int samples) {
+Baked furnace(int bounces, std::uint32_t seed, int samples, int texel_samples = 4) {
   scene::Scene s;
   add_material(s, glm::vec3(0.5f), glm::vec3(1.0f));
   add_box(s, 0, {-1, -1, -1}, {1, 1, 1}, /*inward=*/true, 2);
@@ -125,13 +125,14 @@ Baked furnace(int bounces, std::uint32_t seed, int samples) {
   o.samples = samples;
   o.bounces = bounces;
   o.seed = seed;
+  o.texel_samples = texel_samples;
   o.stitch_seams = false;
   return baked_ok(s, 6.0f, o);
 }
 
-void check_furnace(int bounces, double expected, double relative_bias_allowed) {
+void check_furnace(int bounces, double expected, double relative_bias_allowed, int texel_samples = 4) {
   const int samples = 64;
-  const Baked a = furnace(bounces, 1, samples), b = furnace(bounces, 2, samples);
+  const Baked a = furnace(bounces, 1, samples, texel_samples), b = furnace(bounces, 2, samples, texel_samples);
   ASSERT_FALSE(a.maps.pages.empty());
   const double sigma = texel_sigma(a, b, 1)[0];
   double sum = 0;
@@ -152,6 +153,9 @@ void check_furnace(int bounces, double expected, double relative_bias_allowed) {
 }
 
 TEST(BakeAnalytic, FurnaceDirectOnly) { check_furnace(0, kPi, 0.0); }
+// One point per texel, at its centre: texel centres on a chart's border (and points snapped there) sit on
+// the edge where two walls meet; a ray from there must not slip out of the room.
+TEST(BakeAnalytic, FurnaceDirectOnlyAtTexelCentres) { check_furnace(0, kPi, 0.0, 1); }
 TEST(BakeAnalytic, FurnaceOneBounce) { check_furnace(1, kPi * 1.5, 0.0); }
 TEST(BakeAnalytic, FurnaceTwoBounces) { check_furnace(2, kPi * 1.75, 0.0); }
 TEST(BakeAnalytic, FurnaceSixteenBouncesWithinTwoPercentOfTwoPi) {

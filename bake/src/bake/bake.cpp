@@ -109,6 +109,10 @@ bool for_each_texel(const std::vector<PageTexels>& pages, const ProgressFn& prog
   return !stop.load();
 }
 
+// The texel points do not depend on --seed: bakes with different seeds sample the same surface points, so
+// their difference is the noise alone (which the tests and bench/bake measure that way).
+constexpr std::uint32_t kPlacementSeed = 0x6b696c6eu;
+
 std::uint32_t point_stream(std::uint32_t page, std::uint32_t texel, std::uint32_t point) {
   return sampling::hash_combine(sampling::hash_combine(sampling::hash(page), texel), point);
 }
@@ -139,7 +143,7 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   // 2 raster
   t = Clock::now();
   const std::vector<PageTexels> texels =
-      detail::rasterize_pages(surfaces, atlas, instance_of_mesh, options.texel_samples, options.seed);
+      detail::rasterize_pages(surfaces, atlas, instance_of_mesh, options.texel_samples, kPlacementSeed);
   stage_done("rasterize", t);
 
   const detail::LightSet lights(surfaces, options);

@@ -293,14 +293,15 @@ glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& 
   // Uniform point on the triangle: b1 = 1 − √u1 … (Shirley & Chiu's square-root mapping).
   const float su = std::sqrt(u1);
   const float b1 = su * (1.0f - u2), b2 = su * u2;
-  const SurfacePoint lp = surfaces_.point(et.instance, et.triangle, b1, b2);
-  const glm::vec3 to = lp.position - sp.position;
+  const glm::vec3 light_position = surfaces_.position(et.instance, et.triangle, b1, b2);
+  const glm::vec3 light_normal = surfaces_.face_normal(et.instance, et.triangle);
+  const glm::vec3 to = light_position - sp.position;
   const float d2 = glm::dot(to, to);
   if (!(d2 > 0.0f)) return glm::vec3(0.0f);
   const float d = std::sqrt(d2);
   const glm::vec3 wi = to / d;
   const float cos_n = glm::dot(sp.shading_normal, wi);
-  const float cos_l_signed = -glm::dot(lp.geometric_normal, wi);
+  const float cos_l_signed = -glm::dot(light_normal, wi);
   if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
   const glm::vec3 le = surfaces_.emission(et.instance, et.triangle, b1, b2, cos_l_signed > 0.0f);
   if (le.x <= 0.0f && le.y <= 0.0f && le.z <= 0.0f) return glm::vec3(0.0f);
@@ -308,7 +309,7 @@ glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& 
   const float pdf = emissive_pdf(et.instance, et.triangle, d, cos_l);
   if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
   ++rays.shadow;
-  const glm::vec3 target = offset_ray_origin(lp.position, facing(lp.geometric_normal, -wi));
+  const glm::vec3 target = offset_ray_origin(light_position, facing(light_normal, -wi));
   const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
   const glm::vec3 seg = target - origin;
   const float len = glm::length(seg);

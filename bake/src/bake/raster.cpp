@@ -166,14 +166,6 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
           }
         }
         const Fragment& frag = fragments[best];
-        if (best_d2 > 0) {
-          // Snapped onto the piece's border: step 1% towards its centroid, so the point lies strictly inside
-          // the surface and rays from it cannot slip past the neighbouring face at a corner.
-          glm::dvec2 centroid(0.0);
-          for (int v = 0; v < frag.piece.n; ++v) centroid += frag.piece.v[v];
-          centroid /= double(frag.piece.n);
-          best_q += 0.01 * (centroid - best_q);
-        }
         const auto& mesh = atlas.meshes[frag.mesh];
         glm::dvec2 a, b, c;
         {
@@ -182,6 +174,16 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
           a = {ua.x * W, ua.y * H};
           b = {ub.x * W, ub.y * H};
           c = {uc.x * W, uc.y * H};
+        }
+        {
+          // The point may lie on the triangle's border — snapped there, or a texel centre on a chart edge —
+          // where another face may meet this one: step a fiftieth of a texel towards the triangle's centroid
+          // (inside it, as it is convex), so that the point lies strictly inside the surface and its rays
+          // cannot slip past the face beside it.
+          const glm::dvec2 centroid = (a + b + c) / 3.0;
+          const glm::dvec2 to = centroid - best_q;
+          const double len = glm::length(to);
+          if (len > 0) best_q += to * std::min(1.0, 0.02 / len);
         }
         const double d = cross2(b - a, c - a);
         double b1 = cross2(best_q - a, c - a) / d, b2 = cross2(b - a, best_q - a) / d;

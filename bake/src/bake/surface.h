@@ -39,6 +39,12 @@ class SceneSurfaces {
   // The full surface point at barycentrics (b1, b2).
   SurfacePoint point(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
 
+  // Just the position (light sampling needs no shading normal).
+  glm::vec3 position(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const {
+    const PackedTriangle& pt = triangles_[instance][triangle];
+    return pt.p0 + b1 * pt.e1 + b2 * pt.e2;
+  }
+
   // Diffuse albedo baseColor × texture(TEXCOORD_n) × (1 − metallic) at a point.
   glm::vec3 albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
   // Emitted radiance towards a direction on the `front` side (false: behind the CCW face).

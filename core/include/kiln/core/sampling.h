@@ -1,11 +1,11 @@
 // kiln/core/sampling.h — deterministic low-discrepancy sample points, shared by the integrators.
 //
 // radical_inverse gives Hammersley sets; Sampler2D gives, for one pixel/texel and one pair of dimensions,
-// the first two dimensions of the Sobol sequence (a (0,2)-sequence in base 2) with hash-based Owen
-// scrambling and a scrambled sample order (Burley 2020, "Practical Hash-based Owen Scrambling"; the
-// scrambling hash is Laine & Karras 2011's nested-uniform permutation). Each (seed, stream, dimension
-// pair) gets an independent scramble, so points are decorrelated across texels and bounces, while any
-// prefix of 2^k samples keeps its stratification. Everything is a pure function of its arguments: bakes
+// the first two dimensions of the Sobol sequence (a (0,2)-sequence in base 2) in an Owen-scrambled order
+// (Burley 2020, "Practical Hash-based Owen Scrambling"; the scrambling hash is Laine & Karras 2011's
+// nested-uniform permutation) with a random digital shift of the values. Each (seed, stream, dimension
+// pair) gets its own scramble, so points are decorrelated across texels and bounces, while any prefix of
+// 2^k samples keeps its stratification. Everything is a pure function of its arguments: bakes
 // are the same whatever the thread count or the order in which texels are processed.
 #pragma once
 
@@ -87,22 +87,23 @@ struct Point2 {
 };
 
 // Scrambled Sobol points for one stream (a texel) and one dimension pair (a bounce, a light choice, ...).
+// The sample order is Owen-scrambled (which maps every aligned block of 2^k indices onto another, so any
+// prefix of 2^k samples is still a (0, k, 2)-net, and decorrelates the pairs: a linear scramble would make
+// one pair's points an XOR of another's); the values get a random digital shift, which keeps the nets.
 class Sampler2D {
  public:
   Sampler2D(std::uint32_t seed, std::uint32_t stream, std::uint32_t dimension_pair)
       : seed_(hash_combine(hash_combine(hash(seed), stream), dimension_pair)),
-        seed_x_(hash(seed_ ^ 0xa511e9b3u)),
-        seed_y_(hash(seed_ ^ 0x63d83595u)) {}
+        shift_x_(hash(seed_ ^ 0xa511e9b3u)),
+        shift_y_(hash(seed_ ^ 0x63d83595u)) {}
 
   Point2 operator()(std::uint32_t index) const {
-    const std::uint32_t i = owen_scramble(index, seed_);  // shuffles the order, keeps the prefix property
-    // Dimension 0 is reverse_bits(i); its Owen scramble reverse(LK(reverse(reverse_bits(i)))) folds to:
-    return {to_unit_float(reverse_bits(laine_karras_permutation(i, seed_x_))),
-            to_unit_float(owen_scramble(sobol_dimension1(i), seed_y_))};
+    const std::uint32_t i = owen_scramble(index, seed_);
+    return {to_unit_float(reverse_bits(i) ^ shift_x_), to_unit_float(sobol_dimension1(i) ^ shift_y_)};
   }
 
  private:
-  std::uint32_t seed_, seed_x_, seed_y_;
+  std::uint32_t seed_, shift_x_, shift_y_;
 };
 
 }  // namespace kiln::sampling
