@@ -37,7 +37,9 @@ function(kiln_target_defaults target)
   if(type STREQUAL "INTERFACE_LIBRARY")
     return()
   endif()
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # -fno-math-errno: kiln never reads errno after maths, and without it every sqrt carries a branch to
+  # libm's errno path (it showed in the bake's sampling hot path). Results are unchanged.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-math-errno)
 endfunction()
 
 # kiln_add_module(<name> SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): the static library kiln_<name>,

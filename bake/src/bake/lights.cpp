@@ -22,14 +22,6 @@ glm::vec3 facing(const glm::vec3& n, const glm::vec3& direction) { return glm::d
 
 }  // namespace
 
-void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float c = n.x * n.y * a;
-  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
-  b = {c, sign + n.y * n.y * a, -n.y};
-}
-
 namespace {
 
 // sin and cos of θ ∈ [−π/4, π/4] by their Taylor series to θ⁹ and θ⁸ (errors below 4e-7 and 3e-8):
@@ -46,19 +38,14 @@ void sincos_quarter(float t, float& s, float& c) {
 // stratification of the sample points.
 glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2) {
   const float a = 2.0f * u1 - 1.0f, b = 2.0f * u2 - 1.0f;
-  float x = 0.0f, y = 0.0f;
-  if (a != 0.0f || b != 0.0f) {
-    float s, c;
-    if (std::fabs(a) > std::fabs(b)) {
-      sincos_quarter(0.78539816f * (b / a), s, c);
-      x = a * c;
-      y = a * s;
-    } else {
-      sincos_quarter(0.78539816f * (a / b), s, c);
-      x = b * s;
-      y = b * c;
-    }
-  }
+  // Branch-free (the two wedges differ in which of a, b is the radius): one division, selects instead of
+  // jumps, which mispredicted on every other sample.
+  const bool wide = std::fabs(a) > std::fabs(b);
+  const float r = wide ? a : b, other = wide ? b : a;
+  const float ratio = r != 0.0f ? other / r : 0.0f;
+  float s, c;
+  sincos_quarter(0.78539816f * ratio, s, c);
+  const float x = r * (wide ? c : s), y = r * (wide ? s : c);
   glm::vec3 t, bt;
   orthonormal_basis(n, t, bt);
   const float z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));

@@ -14,6 +14,7 @@
 // are weighted by the power heuristic (Veach 1997), so the integrator asks `*_pdf` for the other side.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -122,6 +123,12 @@ class LightSet {
 // Cosine-weighted direction about unit n (pdf cosθ/π), from a uniform point in [0, 1)².
 glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2);
 // An orthonormal basis (t, b) completing unit n (Duff et al. 2017).
-void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b);
+inline void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float c = n.x * n.y * a;
+  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
+  b = {c, sign + n.y * n.y * a, -n.y};
+}
 
 }  // namespace kiln::bake::detail
