@@ -9,9 +9,10 @@
 //     --robust 1 (the default) builds the scene as the bake does (RTC_SCENE_FLAG_ROBUST, high quality BVH);
 //     0 gives Embree's defaults.
 //
-//   bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE]
+//   bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE] [--dump DIR]
 //     RMS error against time for 16 … N samples per texel on scenes with analytic answers (furnace room,
-//     sphere light over a plane) and on the Cornell box against a converged bake. Prints CSV.
+//     sphere light over a plane) and on the Cornell box against a converged bake. Prints CSV. --dump DIR
+//     writes the Cornell reference's texel points and E, and the scene's triangles, for mitsuba_reference.py.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -39,7 +40,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 int usage() {
   std::fprintf(stderr,
                "usage: bake_bench rays SCENE --rays N [--shadow-fraction F] [--threads T] [--robust 0|1]\n"
-               "       bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE]\n");
+               "       bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE] [--dump DIR]\n");
   return 2;
 }
 
@@ -156,7 +157,35 @@ double relative_rms(const Baked& b, const std::function<double(const bake::Page&
   return n && sum > 0 ? std::sqrt(sum2 / n) / (sum / n) : 0.0;
 }
 
-int run_convergence(int max_samples, int reference_samples, const std::string& cornell) {
+// The reference bake's texel points and E, and the scene's triangles and materials, for an independent
+// renderer (bench/bake/mitsuba_reference.py): points.csv and scene.json in `dir`.
+void dump_reference(const std::string& dir, const scene::Scene& s, const Baked& ref) {
+  std::FILE* f = std::fopen((dir + "/points.csv").c_str(), "w");
+  std::fprintf(f, "texel,x,y,z,nx,ny,nz,r,g,b\n");
+  bake::test::for_valid_texels(ref.maps, [&](const bake::Page& page, std::size_t i) {
+    const glm::vec3 p = page.position[i], n = page.normal[i], e = page.irradiance[i];
+    std::fprintf(f, "%zu,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g\n", i, p.x, p.y, p.z, n.x, n.y, n.z, e.r, e.g, e.b);
+  });
+  std::fclose(f);
+  f = std::fopen((dir + "/scene.json").c_str(), "w");
+  std::fprintf(f, "{\"instances\": [\n");
+  for (std::size_t k = 0; k < s.instances.size(); ++k) {
+    const auto& inst = s.instances[k];
+    const auto& m = s.materials[inst.material];
+    const glm::vec3 a = m.albedo();
+    std::fprintf(f, "%s{\"albedo\": [%g, %g, %g], \"emission\": [%g, %g, %g], \"double_sided\": %s, \"positions\": [",
+                 k ? ",\n" : "", a.r, a.g, a.b, m.emissive.r, m.emissive.g, m.emissive.b, m.double_sided ? "true" : "false");
+    for (std::size_t v = 0; v < inst.positions.size(); ++v)
+      std::fprintf(f, "%s%.8g, %.8g, %.8g", v ? ", " : "", inst.positions[v].x, inst.positions[v].y, inst.positions[v].z);
+    std::fprintf(f, "], \"indices\": [");
+    for (std::size_t v = 0; v < inst.indices.size(); ++v) std::fprintf(f, "%s%u", v ? ", " : "", inst.indices[v]);
+    std::fprintf(f, "]}");
+  }
+  std::fprintf(f, "\n]}\n");
+  std::fclose(f);
+}
+
+int run_convergence(int max_samples, int reference_samples, const std::string& cornell, const std::string& dump) {
   std::vector<Case> cases;
   {  // furnace: E = π L (1 + ρ + ρ²) with B = 2
     Case c{"furnace (B=2)", {}, 6.0f, {}, nullptr};
@@ -194,6 +223,7 @@ int run_convergence(int max_samples, int reference_samples, const std::string& c
     }
     Case c{"cornell box (B=3)", std::move(*loaded), 40.0f, {}, nullptr};
     c.options.bounces = 3;
+    c.options.texel_samples = 1;  // one point per texel: an independent renderer can evaluate the same points
     cases.push_back(std::move(c));
   }
   std::printf("scene,samples,seconds,rays,relative_rms\n");
@@ -207,6 +237,7 @@ int run_convergence(int max_samples, int reference_samples, const std::string& c
       const Baked ref = bake::test::bake_scene(c.scene, c.texels_per_metre, o);
       if (!ref.error.empty()) return std::fprintf(stderr, "bake_bench: %s\n", ref.error.c_str()), 1;
       reference = ref.maps.pages[0].irradiance;
+      if (!dump.empty()) dump_reference(dump, c.scene, ref);
       std::fprintf(stderr, "%s: reference of %d samples in %.1f s\n", c.name.c_str(), reference_samples, ref.maps.stats.seconds);
       expected = [&reference](const bake::Page&, std::size_t i) { return double(reference[i].g); };
     }
@@ -238,6 +269,6 @@ int main(int argc, char** argv) {
                     std::stoi(arg("--threads", "0")), arg("--robust", "1") == "1");
   if (mode == "convergence")
     return run_convergence(std::stoi(arg("--max-samples", "4096")), std::stoi(arg("--reference-samples", "16384")),
-                           arg("--cornell", ""));
+                           arg("--cornell", ""), arg("--dump", ""));
   return usage();
 }

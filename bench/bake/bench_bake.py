@@ -8,7 +8,8 @@
     quality BVH) and with Embree's defaults.
 (b) Accuracy against time. `bake_bench convergence`: relative RMS error for 16 … 4096 samples per texel on
     the analytic scenes (furnace room, sphere light) and on the Cornell box against a 16384-sample bake;
-    a log-log chart of error against seconds.
+    a log-log chart of error against seconds. Where the Mitsuba 3 wheel is installed, Mitsuba's irradiance
+    at the reference's texel points checks the reference itself (mitsuba_reference.py).
 (c) The living room (../shared/scenes/living-room-godot) with a sun through its windows and a sky at 16
     texels per metre and 256 samples: its wall time, which (a) also reports.
 
@@ -83,14 +84,27 @@ def speed(quick):
     return rows
 
 
-def convergence(quick):
+def convergence(quick, dump):
     cornell = os.path.join(ROOT, "examples", "cornell-box", "cornell-box.gltf")
     cmd = [BENCH, "convergence", "--cornell", cornell, "--max-samples", "256" if quick else "4096",
-           "--reference-samples", "2048" if quick else "16384"]
+           "--reference-samples", "2048" if quick else "16384", "--dump", dump]
     p, _ = run(cmd)
     sys.stderr.write(p.stderr)
     return [dict(r, samples=int(r["samples"]), seconds=float(r["seconds"]), rays=int(r["rays"]),
                  relative_rms=float(r["relative_rms"])) for r in csv.DictReader(io.StringIO(p.stdout))]
+
+
+def mitsuba(dump, quick):
+    """Mitsuba 3's irradiance at the reference's texel points, when its wheel is installed."""
+    try:
+        import mitsuba  # noqa: F401
+    except ImportError:
+        return {"note": "mitsuba is not installed (pip install mitsuba==3.9.1 drjit==1.5.0): no Mitsuba reference"}
+    p, _ = run([sys.executable, os.path.join(ROOT, "bench", "bake", "mitsuba_reference.py"), dump, "--bounces", "3",
+                "--points", "50" if quick else "200", "--spp", "4096" if quick else "32768"])
+    j = json.loads(p.stdout)
+    j.pop("per_point")
+    return j
 
 
 def chart(conv, path):
@@ -118,7 +132,7 @@ def chart(conv, path):
     fig.savefig(path, dpi=110)
 
 
-def table(speed_rows, conv):
+def table(speed_rows, conv, mi):
     out = ["## (a) Rays per second against a plain Embree loop (same scene, same ray count and mix, same run)", "",
            "| case | wall time | bake Mrays/s | plain loop Mrays/s (robust / default flags) | bake ÷ plain (robust / default) | texels (invalid) |",
            "|---|---|---|---|---|---|"]
@@ -132,6 +146,17 @@ def table(speed_rows, conv):
     for r in conv:
         out.append("| %s | %d | %.3f | %d | %.3f%% |" % (r["scene"], r["samples"], r["seconds"], r["rays"],
                                                       100 * r["relative_rms"]))
+    out += ["", "## (b') The Cornell box against Mitsuba 3", ""]
+    if "note" in mi:
+        out.append(mi["note"])
+    else:
+        out += ["Mitsuba 3 (`scalar_rgb`, path tracer, max_depth 4 = 3 bounces) with an irradiance meter at %d of"
+                " the 16384-sample reference's texel points, %d samples each:" % (mi["points"], mi["spp"]), "",
+                "| mean E kiln ÷ Mitsuba | standard error | relative RMS kiln − Mitsuba | Mitsuba's own noise | Mitsuba seconds |",
+                "|---|---|---|---|---|",
+                "| %.4f | %.4f | %.2f%% | %.2f%% | %.1f |" % (mi["mean_kiln_over_mitsuba"], mi["mean_ratio_standard_error"],
+                                                         100 * mi["relative_rms_kiln_vs_mitsuba"],
+                                                         100 * mi["mitsuba_relative_noise"], mi["seconds"])]
     return "\n".join(out) + "\n"
 
 
@@ -145,15 +170,17 @@ def main():
             sys.exit("bench_bake: %s is missing: run `make build` first" % exe)
     os.makedirs(a.out, exist_ok=True)
     speed_rows = speed(a.quick)
-    conv = convergence(a.quick)
+    with tempfile.TemporaryDirectory() as dump:
+        conv = convergence(a.quick, dump)
+        mi = mitsuba(dump, a.quick)
     chart(conv, os.path.join(a.out, "error_vs_time.png"))
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "machine": platform.processor() or platform.machine(),
             "cores": os.cpu_count(), "command": "python3 bench/bake/bench_bake.py" + (" --quick" if a.quick else "")}
-    json.dump({"meta": meta, "speed": speed_rows, "convergence": conv}, open(os.path.join(a.out, "results.json"), "w"),
-              indent=1)
+    json.dump({"meta": meta, "speed": speed_rows, "convergence": conv, "mitsuba": mi},
+              open(os.path.join(a.out, "results.json"), "w"), indent=1)
     with open(os.path.join(a.out, "table.md"), "w") as f:
         f.write("Measured %s on %d cores with `%s`.\n\n" % (meta["date"], meta["cores"], meta["command"]))
-        f.write(table(speed_rows, conv))
+        f.write(table(speed_rows, conv, mi))
     print(open(os.path.join(a.out, "table.md")).read())
 
 

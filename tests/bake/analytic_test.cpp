@@ -75,22 +75,6 @@ TEST(BakeAnalytic, DirectionalLightIsCosineWeighted) {
   EXPECT_GT(n, 900u);
 }
 
-// The per-texel standard deviation of a bake, from the difference of two bakes with different seeds:
-// var(a − b) = 2σ².
-std::vector<double> texel_sigma(const Baked& a, const Baked& b, int channel) {
-  std::vector<double> sigma;
-  double sum2 = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.maps.pages[0].state.size(); ++i) {
-    if (a.maps.pages[0].state[i] != TexelState::valid) continue;
-    const double d = a.maps.pages[0].irradiance[i][channel] - b.maps.pages[0].irradiance[i][channel];
-    sum2 += d * d;
-    ++n;
-  }
-  sigma.push_back(n ? std::sqrt(sum2 / (2.0 * n)) : 0.0);
-  return sigma;
-}
-
 TEST(BakeAnalytic, SphereLightOverPlane) {
   scene::Scene s = open_plane();
   AreaLight sphere;
@@ -134,7 +118,7 @@ void check_furnace(int bounces, double expected, double relative_bias_allowed, i
   const int samples = 64;
   const Baked a = furnace(bounces, 1, samples, texel_samples), b = furnace(bounces, 2, samples, texel_samples);
   ASSERT_FALSE(a.maps.pages.empty());
-  const double sigma = texel_sigma(a, b, 1)[0];
+  const double sigma = noise_sigma(a, b);
   double sum = 0;
   std::size_t n = 0;
   for (const Page& page : a.maps.pages) {

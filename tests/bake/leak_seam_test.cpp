@@ -129,16 +129,7 @@ TEST(BakeSeams, AcrossTheSeamOfALitCylinderTexelsAgreeWithinTheNoise) {
     return baked_ok(s, 32.0f, oo);
   };
   const Baked stitched = bake_with(true, 1), raw = bake_with(false, 1), other_seed = bake_with(false, 2);
-  // The texel noise, from two seeds.
-  double sum2 = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < raw.maps.pages[0].state.size(); ++i)
-    if (raw.maps.pages[0].state[i] == TexelState::valid) {
-      const double d = raw.maps.pages[0].irradiance[i].g - other_seed.maps.pages[0].irradiance[i].g;
-      sum2 += d * d;
-      ++n;
-    }
-  const double sigma = std::sqrt(sum2 / (2.0 * n));
+  const double sigma = noise_sigma(raw, other_seed);  // the texel noise, from two seeds
   const SeamStats before = seam_differences(raw), after = seam_differences(stitched);
   ASSERT_GT(after.points, 20u) << "the cylinder has a seam";
   EXPECT_LE(after.rms, sigma) << "before stitching " << before.rms << ", noise " << sigma;

@@ -225,14 +225,7 @@ TEST_P(BakeAreaLight, MatchesAQuadratureOfItsSurface) {
     return baked_ok(s, 4.0f, o);
   };
   const Baked a = bake(1), b = bake(2);
-  double diff2 = 0;
-  std::size_t n = 0;
-  for_valid_texels(a.maps, [&](const Page& page, std::size_t i) {
-    const double d = page.irradiance[i].g - b.maps.pages[0].irradiance[i].g;
-    diff2 += d * d;
-    ++n;
-  });
-  const double sigma = std::sqrt(diff2 / (2.0 * n));
+  const double sigma = noise_sigma(a, b);
   double total_error = 0, total = 0;
   for_valid_texels(a.maps, [&](const Page& page, std::size_t i) {
     const double expected = quadrature(l, page.position[i], glm::dvec3(0, 1, 0));

@@ -32,6 +32,28 @@ void sincos_quarter(float t, float& s, float& c) {
   c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
 }
 
+// (cos 2πu, sin 2πu) for u in [0, 1), branch-free: the quadrant's centre angle (q + ½)·π/2 from a table,
+// plus θ ∈ [−π/4, π/4) by sincos_quarter.
+glm::vec2 unit_circle(float u) {
+  constexpr float h = 0.70710678f;
+  constexpr float centre_cos[4] = {h, -h, -h, h}, centre_sin[4] = {h, h, -h, -h};
+  const float t = u * 4.0f;
+  const int q = std::min(3, std::max(0, int(t)));
+  float s, c;
+  sincos_quarter((t - float(q) - 0.5f) * 1.57079633f, s, c);
+  return {centre_cos[q] * c - centre_sin[q] * s, centre_sin[q] * c + centre_cos[q] * s};
+}
+
+// Uniform in the cone of directions within acos(cos_max) of the unit axis (pdf 1/(2π(1 − cos_max))).
+glm::vec3 cone_direction(const glm::vec3& axis, float cos_max, float u1, float u2) {
+  const float cos_t = 1.0f - u1 * (1.0f - cos_max);
+  const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
+  const glm::vec2 phi = unit_circle(u2);
+  glm::vec3 t, b;
+  orthonormal_basis(axis, t, b);
+  return glm::normalize(sin_t * phi.x * t + sin_t * phi.y * b + cos_t * axis);
+}
+
 }  // namespace
 
 // Malley's method over Shirley & Chiu's concentric map of the square onto the disk, which keeps the
@@ -241,11 +263,7 @@ glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& 
   if (light.type == scene::LightType::directional) {
     wi = -light.direction;
     if (sun_cos_max_ < 1.0f) {  // uniform in the sun's cone of directions
-      const float cos_t = 1.0f - u1 * (1.0f - sun_cos_max_);
-      const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t)), phi = 2.0f * kPi * u2;
-      glm::vec3 t, b;
-      orthonormal_basis(wi, t, b);
-      wi = glm::normalize(sin_t * std::cos(phi) * t + sin_t * std::sin(phi) * b + cos_t * wi);
+      wi = cone_direction(wi, sun_cos_max_, u1, u2);
     }
   } else {
     const glm::vec3 to = light.position - sp.position;
@@ -316,11 +334,7 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
     const float dc = std::sqrt(dc2);
     const glm::vec3 axis = to / dc;
     const float cos_max = std::sqrt(std::max(0.0f, 1.0f - r2 / dc2));
-    const float cos_t = 1.0f - u1 * (1.0f - cos_max);
-    const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t)), phi = 2.0f * kPi * u2;
-    glm::vec3 t, b;
-    orthonormal_basis(axis, t, b);
-    wi = glm::normalize(sin_t * std::cos(phi) * t + sin_t * std::sin(phi) * b + cos_t * axis);
+    wi = cone_direction(axis, cos_max, u1, u2);
     // Distance to the near side of the sphere along wi.
     const float proj = glm::dot(to, wi);
     distance = proj - std::sqrt(std::max(0.0f, proj * proj - (dc2 - r2)));
@@ -338,8 +352,9 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
       glm::vec3 t, b;
       n = light.normal;
       orthonormal_basis(n, t, b);
-      const float r = light.radius * std::sqrt(u1), phi = 2.0f * kPi * u2;
-      p = light.position + r * std::cos(phi) * t + r * std::sin(phi) * b;
+      const float r = light.radius * std::sqrt(u1);
+      const glm::vec2 phi = unit_circle(u2);
+      p = light.position + r * phi.x * t + r * phi.y * b;
       area = kPi * light.radius * light.radius;
     } else {  // tube: a capsule around the segment position → end
       const glm::vec3 axis_v = light.end - light.position;
@@ -354,14 +369,15 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
       const float pick = u1 * area;
       if (pick < side) {  // the cylinder
         const float along = pick / side;
-        const float phi = 2.0f * kPi * u2;
-        n = std::cos(phi) * t + std::sin(phi) * b;
+        const glm::vec2 phi = unit_circle(u2);
+        n = phi.x * t + phi.y * b;
         p = light.position + along * h * axis + r * n;
       } else {  // a hemisphere cap at either end, uniform on the sphere and folded outwards
         const float w = (pick - side) / caps;  // [0, 1)
-        const float z = 1.0f - 2.0f * w, phi = 2.0f * kPi * u2;
+        const float z = 1.0f - 2.0f * w;
+        const glm::vec2 phi = unit_circle(u2);
         const float s_ = std::sqrt(std::max(0.0f, 1.0f - z * z));
-        n = s_ * std::cos(phi) * t + s_ * std::sin(phi) * b + z * axis;
+        n = s_ * phi.x * t + s_ * phi.y * b + z * axis;
         const glm::vec3 centre = z >= 0 ? light.end : light.position;
         p = centre + r * n;
       }
