@@ -36,7 +36,8 @@ add_executable(kiln
   src/cli/atlas_command.cpp
   src/cli/bake_command.cpp
   src/cli/info_command.cpp
-  src/cli/output.cpp)
+  src/cli/output.cpp
+  src/cli/probes_command.cpp)
 target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes CLI11::CLI11 nlohmann_json::nlohmann_json
                                    OpenImageIO::OpenImageIO)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")

@@ -4,7 +4,9 @@ kiln_add_module(probes
     src/cubemap.cpp
     src/dfg.cpp
     src/environment.cpp
+    src/io.cpp
     src/irradiance.cpp
     src/sh.cpp
+    src/specular.cpp
   PUBLIC kiln::core glm::glm
   PRIVATE OpenImageIO::OpenImageIO TBB::tbb)

@@ -63,4 +63,27 @@ double min_irradiance_luminance(const SH9& sh) {
   return lowest;
 }
 
+SH9 window(const SH9& sh, double lambda) {
+  SH9 out = sh;
+  for (int i = 0; i < 9; ++i) {
+    const int l = i == 0 ? 0 : i < 4 ? 1 : 2;
+    const double ll = double(l * (l + 1));
+    out.c[i] *= 1.0 / (1.0 + lambda * ll * ll);
+  }
+  return out;
+}
+
+double deringing_lambda(const SH9& sh) {
+  // A tiny negative value from round-off is not ringing: measure against the mean irradiance.
+  const double tolerance = -1e-6 * std::fabs(0.2126 * sh.c[0].x + 0.7152 * sh.c[0].y + 0.0722 * sh.c[0].z);
+  if (min_irradiance_luminance(sh) >= tolerance) return 0.0;
+  double lo = 0.0, hi = 1e-3;
+  while (min_irradiance_luminance(window(sh, hi)) < tolerance && hi < 1e6) hi *= 2.0;
+  while (hi - lo > 1e-3 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (min_irradiance_luminance(window(sh, mid)) < tolerance ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 }  // namespace kiln::probes

@@ -124,3 +124,29 @@ TEST(Equirect, BadFilesAreBadInput) {
 
 }  // namespace
 }  // namespace kiln::probes
+
+namespace kiln::probes {
+namespace {
+
+TEST(SH, DeringingRemovesTheNegativeIrradianceOfADeltaSun) {
+  const SH9 sun = project_delta(glm::normalize(glm::dvec3(0.3, 0.8, -0.2)), glm::dvec3(100.0));
+  EXPECT_LT(min_irradiance_luminance(sun), -1.0);  // a bright small source rings below zero
+  const double lambda = deringing_lambda(sun);
+  EXPECT_GT(lambda, 0.0);
+  const SH9 windowed = window(sun, lambda);
+  EXPECT_GE(min_irradiance_luminance(windowed), -1e-4 * 100.0);
+  // The least such window: a clearly weaker one still rings.
+  EXPECT_LT(min_irradiance_luminance(window(sun, 0.5 * lambda)), 0.0);
+  // The mean (band 0) is kept: the total incident power does not change.
+  EXPECT_EQ(windowed.c[0], sun.c[0]);
+}
+
+TEST(SH, NoWindowWithoutRinging) {
+  const SH9 flat = project(constant_equirect(32, 16, glm::vec3(1.0f)));
+  EXPECT_EQ(deringing_lambda(flat), 0.0);
+  const SH9 same = window(flat, 0.0);
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(same.c[k], flat.c[k]);
+}
+
+}  // namespace
+}  // namespace kiln::probes

@@ -77,6 +77,22 @@ struct BakeArgs {
 
 int run_bake(const CommonArgs& common, BakeArgs& args, ProgressReporter& progress);
 
+struct ProbesArgs {
+  std::string env;                     // equirectangular .hdr/.exr
+  std::string output;                  // directory
+  int size = 256;                      // specular base size (cmgen's default)
+  int samples = 1024;                  // GGX samples per specular texel (cmgen's default)
+  bool no_filtering = false;           // plain importance sampling instead of filtered
+  int irradiance_size = 32;
+  std::string irradiance_method = "mc";
+  int irradiance_samples = 1024;
+  std::string sh_window = "none";      // none | auto (Sloan's deringing)
+  int dfg_size = 128;
+  bool sh_only = false;
+};
+
+int run_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress);
+
 // Prints "kiln: error: <message>" as one line on stderr and returns the exit code of `code`.
 int fail(const Error& error);
 

@@ -137,6 +137,31 @@ int main(int argc, char** argv) {
   bake->add_option("--config", bake_args.config, "Bake config JSON: any option above by name, and area_lights");
   bake->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
+  kiln::cli::ProbesArgs probes_args;
+  CLI::App* probes = app.add_subcommand(
+      "probes", "Probe files of a distant environment map, as Filament's cmgen: SH9 irradiance (and its ringing), "
+                "an irradiance cube, GGX pre-convolved specular levels and the split-sum DFG table");
+  probes->add_option("--env", probes_args.env, "Equirectangular environment map (.hdr or .exr)")->required();
+  probes->add_option("-o,--output", probes_args.output, "Output directory")->required();
+  probes->add_option("--size", probes_args.size, "Face size of specular level 0 (each level halves it)")
+      ->capture_default_str()->check(CLI::Range(8, 4096));
+  probes->add_option("--samples", probes_args.samples, "GGX samples per specular texel")
+      ->capture_default_str()->check(CLI::Range(1, 1 << 16));
+  probes->add_flag("--no-filtering", probes_args.no_filtering,
+                   "Plain importance sampling (no source mip by sample pdf): for comparisons");
+  probes->add_option("--irradiance-method", probes_args.irradiance_method, "mc (cosine-weighted Monte Carlo) or sh (SH9)")
+      ->capture_default_str()->check(CLI::IsMember({"mc", "sh"}));
+  probes->add_option("--irradiance-size", probes_args.irradiance_size, "Face size of the irradiance cube")
+      ->capture_default_str()->check(CLI::Range(1, 1024));
+  probes->add_option("--irradiance-samples", probes_args.irradiance_samples, "Samples per irradiance texel (mc)")
+      ->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  probes->add_option("--sh-window", probes_args.sh_window, "none, or auto: the least windowing that removes negative irradiance")
+      ->capture_default_str()->check(CLI::IsMember({"none", "auto"}));
+  probes->add_option("--dfg-size", probes_args.dfg_size, "Side of the DFG table")
+      ->capture_default_str()->check(CLI::Range(8, 1024));
+  probes->add_flag("--sh-only", probes_args.sh_only, "Only probes.json with the SH coefficients");
+  probes->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -160,6 +185,7 @@ int main(int argc, char** argv) {
   try {
     if (*info) return kiln::cli::run_info(common, info_args, progress);
     if (*atlas) return kiln::cli::run_atlas(common, atlas_args, progress);
+    if (*probes) return kiln::cli::run_probes(common, probes_args, progress);
     if (*bake) {
       for (const CLI::Option* opt : bake->get_options())
         if (opt->count() > 0)

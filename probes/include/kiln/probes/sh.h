@@ -34,4 +34,12 @@ glm::dvec3 irradiance(const SH9& sh, const glm::dvec3& n);
 // (Rec. 709 weights), sampled on a fine grid; negative means a bright source rang.
 double min_irradiance_luminance(const SH9& sh);
 
+// Windowing against ringing (Sloan 2017, "Deringing Spherical Harmonics"): band l scaled by
+// 1 / (1 + λ (l (l + 1))²). λ = 0 leaves the coefficients as they are.
+SH9 window(const SH9& sh, double lambda);
+
+// The smallest λ (by bisection, to 1e-3 relative) whose windowed irradiance is nowhere negative, i.e. the
+// least blur that removes the ringing of a bright small source; 0 when there is no ringing.
+double deringing_lambda(const SH9& sh);
+
 }  // namespace kiln::probes

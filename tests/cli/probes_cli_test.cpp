@@ -1,0 +1,98 @@
+// `kiln probes --env`: the files of DESIGN.md "Output files" for one distant environment, checked on a
+// constant map (SH c00 = 2√π L, irradiance π L, every specular level L) and for bad input.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace kiln {
+namespace {
+
+using test::run_kiln;
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+void write_constant_exr(const std::filesystem::path& path, int w, int h, float r, float g, float b) {
+  std::vector<float> px[3] = {std::vector<float>(w * h, r), std::vector<float>(w * h, g), std::vector<float>(w * h, b)};
+  Imf::Header header(w, h);
+  const char* names[3] = {"R", "G", "B"};
+  Imf::FrameBuffer fb;
+  for (int c = 0; c < 3; ++c) {
+    header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+    fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px[c].data()), sizeof(float), sizeof(float) * w));
+  }
+  Imf::OutputFile file(path.string().c_str(), header);
+  file.setFrameBuffer(fb);
+  file.writePixels(h);
+}
+
+// Width, height and the green channel of an EXR.
+std::vector<float> read_green(const std::filesystem::path& path, int& w, int& h) {
+  Imf::InputFile file(path.string().c_str());
+  const auto dw = file.header().dataWindow();
+  w = dw.max.x - dw.min.x + 1;
+  h = dw.max.y - dw.min.y + 1;
+  std::vector<float> g(std::size_t(w) * h);
+  Imf::FrameBuffer fb;
+  fb.insert("G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(g.data()), sizeof(float), sizeof(float) * w));
+  file.setFrameBuffer(fb);
+  file.readPixels(dw.min.y, dw.max.y);
+  return g;
+}
+
+TEST(CliProbes, ConstantEnvironmentGivesTheAnalyticFiles) {
+  test::TempDir dir;
+  const auto env = dir.path() / "white.exr", out = dir.path() / "probes";
+  write_constant_exr(env, 64, 32, 0.5f, 1.0f, 2.0f);
+  auto r = run_kiln("probes --env " + q(env) + " -o " + q(out) + " --size 32 --samples 64 --irradiance-size 8 --dfg-size 32");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(out / "probes.json"));
+  ASSERT_EQ(j["probes"].size(), 1u);
+  const auto& p = j["probes"][0];
+  EXPECT_TRUE(p["valid"].get<bool>());
+  ASSERT_EQ(p["sh"].size(), 9u);
+  EXPECT_NEAR(p["sh"][0][1].get<double>(), 2.0 * std::sqrt(M_PI) * 1.0, 1e-3);  // c00 = 2√π L
+  // Higher bands vanish up to the quadrature error of texel centres on a 64 × 32 map (< 0.1% of c00).
+  for (int k = 1; k < 9; ++k) EXPECT_NEAR(p["sh"][k][1].get<double>(), 0.0, 1e-3 * 2.0 * std::sqrt(M_PI));
+  EXPECT_GT(p["sh_ringing"].get<double>(), 0.0);  // nothing rings
+  const int levels = j["specular"]["levels"];
+  ASSERT_GE(levels, 2);
+  for (int k = 0; k < levels; ++k) {
+    int w, h;
+    const auto g = read_green(out / ("specular-0-" + std::to_string(k) + ".exr"), w, h);
+    EXPECT_EQ(w, std::max(1, 32 >> k));
+    EXPECT_EQ(h, 6 * w);
+    for (float v : g) ASSERT_NEAR(v, 1.0f, 2e-3f) << "level " << k;  // every level equals L
+  }
+  int w, h;
+  const auto e = read_green(out / "irradiance-0.exr", w, h);
+  EXPECT_EQ(w, 8);
+  EXPECT_EQ(h, 48);
+  for (float v : e) ASSERT_NEAR(v, M_PI, 4e-3);  // E = π L
+  const auto dfg = read_green(out / "dfg.exr", w, h);
+  EXPECT_EQ(w, 32);
+  EXPECT_EQ(h, 32);
+}
+
+TEST(CliProbes, BadInputAndOptions) {
+  test::TempDir dir;
+  auto missing = run_kiln("probes --env " + q(dir.path() / "none.hdr") + " -o " + q(dir.path() / "out"));
+  EXPECT_EQ(missing.exit_code, 3);
+  EXPECT_NE(missing.err.find("none.hdr"), std::string::npos) << missing.err;
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out"));
+  EXPECT_EQ(run_kiln("probes -o " + q(dir.path() / "out")).exit_code, 2);  // no --env
+  const auto env = dir.path() / "white.exr";
+  write_constant_exr(env, 16, 8, 1, 1, 1);
+  EXPECT_EQ(run_kiln("probes --env " + q(env) + " -o " + q(dir.path() / "out") + " --irradiance-method wavelets").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace kiln
