@@ -5,12 +5,9 @@
 #include <cstring>
 #include <fstream>
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
 #include <nlohmann/json.hpp>
 
+#include "exr_util.h"
 #include "test_util.h"
 
 namespace kiln {
@@ -20,27 +17,6 @@ using test::run_kiln;
 
 std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 const std::string kBox = "'" + (test::source_dir() / "examples/cornell-box/cornell-box.gltf").string() + "'";
-
-std::vector<std::string> channels(const std::filesystem::path& exr) {
-  Imf::InputFile file(exr.string().c_str());
-  std::vector<std::string> names;
-  for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
-    names.push_back(it.name());
-  return names;
-}
-
-std::vector<float> read_channel(const std::filesystem::path& exr, const char* name, int& w, int& h) {
-  Imf::InputFile file(exr.string().c_str());
-  const auto dw = file.header().dataWindow();
-  w = dw.max.x - dw.min.x + 1;
-  h = dw.max.y - dw.min.y + 1;
-  std::vector<float> v(std::size_t(w) * h);
-  Imf::FrameBuffer fb;
-  fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(v.data()), sizeof(float), sizeof(float) * w));
-  file.setFrameBuffer(fb);
-  file.readPixels(dw.min.y, dw.max.y);
-  return v;
-}
 
 bool no_staging_left(const std::filesystem::path& dir) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
@@ -69,11 +45,11 @@ TEST(CliBake, WritesSceneLightmapsAndManifest) {
   ASSERT_EQ(j["pages"].size(), 1u);
   const auto exr = out / j["pages"][0]["file"].get<std::string>();
   EXPECT_EQ(exr.filename(), "lightmap-0.exr");
-  auto names = channels(exr);
+  auto names = test::exr_channels(exr);
   for (const char* c : {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G", "indirect.B", "ao.Y"})
     EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
   int w = 0, h = 0;
-  auto g = read_channel(exr, "G", w, h);
+  auto g = test::read_exr_channel(exr, "G", w, h);
   EXPECT_EQ(w, j["pages"][0]["width"].get<int>());
   double lit = 0;
   for (float v : g) {

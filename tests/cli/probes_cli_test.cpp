@@ -7,10 +7,10 @@
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <nlohmann/json.hpp>
 
+#include "exr_util.h"
 #include "test_util.h"
 
 namespace kiln {
@@ -33,18 +33,8 @@ void write_constant_exr(const std::filesystem::path& path, int w, int h, float r
   file.writePixels(h);
 }
 
-// Width, height and the green channel of an EXR.
 std::vector<float> read_green(const std::filesystem::path& path, int& w, int& h) {
-  Imf::InputFile file(path.string().c_str());
-  const auto dw = file.header().dataWindow();
-  w = dw.max.x - dw.min.x + 1;
-  h = dw.max.y - dw.min.y + 1;
-  std::vector<float> g(std::size_t(w) * h);
-  Imf::FrameBuffer fb;
-  fb.insert("G", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(g.data()), sizeof(float), sizeof(float) * w));
-  file.setFrameBuffer(fb);
-  file.readPixels(dw.min.y, dw.max.y);
-  return g;
+  return test::read_exr_channel(path, "G", w, h);
 }
 
 TEST(CliProbes, ConstantEnvironmentGivesTheAnalyticFiles) {
