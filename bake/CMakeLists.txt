@@ -23,6 +23,7 @@ kiln_add_module(bake
     src/bake/integrator.cpp
     src/bake/lights.cpp
     src/bake/post.cpp
+    src/bake/probe_capture.cpp
     src/bake/raster.cpp
     src/bake/scene_atlas.cpp
     src/bake/surface.cpp
@@ -37,6 +38,7 @@ add_executable(kiln
   src/cli/bake_command.cpp
   src/cli/info_command.cpp
   src/cli/output.cpp
+  src/cli/probe_files.cpp
   src/cli/probes_command.cpp)
 target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes CLI11::CLI11 nlohmann_json::nlohmann_json
                                    OpenImageIO::OpenImageIO)

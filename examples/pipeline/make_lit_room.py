@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes lit-room.gltf + lit-room.bin: a 4 x 2.5 x 4 m room (walls facing in) with a block on the floor,
-an emissive ceiling panel and a point light. The geometry lives in an external .bin, so the pipeline
+an emissive ceiling panel, a point light, and two probe nodes (extras.kiln.probe, reflection_probe). The geometry lives in an external .bin, so the pipeline
 example shows kiln_add_bake re-baking when a file the scene references changes.
 
     python3 make_lit_room.py   # in this folder; the outputs are committed
@@ -69,9 +69,12 @@ doc = {
     "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_lights_punctual"],
     "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 3, "color": [1, 0.9, 0.8]}]}},
     "scene": 0,
-    "scenes": [{"nodes": [0, 1, 2, 3]}],
+    "scenes": [{"nodes": [0, 1, 2, 3, 4, 5]}],
     "nodes": [{"name": "room", "mesh": 0}, {"name": "block", "mesh": 1}, {"name": "panel", "mesh": 2},
-              {"name": "lamp", "translation": [1.2, 1.6, 1.0], "extensions": {"KHR_lights_punctual": {"light": 0}}}],
+              {"name": "lamp", "translation": [1.2, 1.6, 1.0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+              # Probes placed by the artist: an irradiance probe and a reflection probe (extras.kiln).
+              {"name": "probe_centre", "translation": [0.0, 1.4, 0.5], "extras": {"kiln": {"probe": True}}},
+              {"name": "mirror_probe", "translation": [-1.2, 1.0, -1.2], "extras": {"kiln": {"reflection_probe": True}}}],
     "meshes": [{"name": name, "primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2 + i,
                                                "material": mat}]}
                for i, (name, mat) in enumerate([("room", 0), ("block", 1), ("panel", 2)])],

@@ -136,3 +136,35 @@ TEST(CliBake, InterruptStopsCleanlyWithoutAManifest) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+TEST(CliBake, ProbesBesideTheLightmapsFromAGridAndTheSceneNodes) {
+  test::TempDir dir;
+  const auto out = dir.path() / "baked";
+  const std::string room = q(test::source_dir() / "examples/pipeline/lit-room.gltf");
+  auto r = run_kiln("bake -q " + room + " -o " + q(out) + " --samples 16 --probes 2,1,2 --probe-size 16 --probe-samples 64");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(out / "probes/probes.json"));
+  ASSERT_EQ(j["probes"].size(), 6u);  // 4 on the grid, then the two probe nodes
+  EXPECT_EQ(j["probes"][4]["name"], "probe_centre");
+  EXPECT_EQ(j["probes"][5]["name"], "mirror_probe");
+  EXPECT_TRUE(j["probes"][5]["reflection"].get<bool>());
+  for (std::size_t i = 0; i < j["probes"].size(); ++i) {
+    const auto& p = j["probes"][i];
+    ASSERT_EQ(p["position"].size(), 3u);
+    if (!p["valid"].get<bool>()) continue;
+    ASSERT_EQ(p["sh"].size(), 9u);
+    EXPECT_GT(p["sh"][0][1].get<double>(), 0.0) << i;  // the room is lit
+    EXPECT_TRUE(std::filesystem::exists(out / "probes" / p["irradiance"].get<std::string>()));
+    for (const auto& f : p["specular"]) EXPECT_TRUE(std::filesystem::exists(out / "probes" / f.get<std::string>()));
+  }
+  EXPECT_TRUE(std::filesystem::exists(out / "probes/dfg.exr"));
+  auto manifest = nlohmann::json::parse(test::read_text(out / "bake.json"));
+  EXPECT_EQ(manifest["probes"]["stats"]["probes"], 6);
+  EXPECT_EQ(run_kiln("bake -q " + room + " -o " + q(out) + " --probes 2,x").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace kiln

@@ -182,6 +182,14 @@ int bilinear_taps(const Page& page, std::uint32_t page_index, glm::vec2 q, Tap* 
 
 }  // namespace
 
+glm::vec3 sample_page(const Page& page, glm::vec2 uv) {
+  Tap taps[4];
+  const int n = bilinear_taps(page, 0, {uv.x * float(page.width), uv.y * float(page.height)}, taps);
+  glm::vec3 e(0.0f);
+  for (int k = 0; k < n; ++k) e += taps[k].weight * page.irradiance[taps[k].texel];
+  return e;
+}
+
 void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterations) {
   struct Pair {
     std::array<Tap, 4> a, b;

@@ -32,6 +32,10 @@ std::vector<Seam> find_seams(const SceneSurfaces& surfaces, const atlas::Atlas& 
 // problem that seamoptimizer solves directly), `iterations` times. Only texels that hold a value move.
 void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterations);
 
+// Bilinear lookup of E at a page UV (glTF convention) over the texels that hold a value, as a renderer
+// reads the dilated page.
+glm::vec3 sample_page(const Page& page, glm::vec2 uv);
+
 // Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
 // each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
 void denoise_indirect(Page& page, float texel_size_metres);

@@ -8,12 +8,15 @@
 
 #include "commands.h"
 #include "kiln/bake/bake.h"
+#include "kiln/bake/probe_capture.h"
 #include "kiln/bake/scene_atlas.h"
 #include "kiln/core/log.h"
+#include "kiln/probes/cubemap.h"
 #include "kiln/probes/environment.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
 #include "output.h"
+#include "probe_files.h"
 
 namespace kiln::cli {
 
@@ -238,6 +241,16 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
     options.punctual_lights.push_back(sun);
   }
 
+  glm::ivec3 grid(0);
+  if (!args.probes.empty() && args.probes != "nodes") {
+    int nx = 0, ny = 0, nz = 0;
+    char tail = 0;
+    if (std::sscanf(args.probes.c_str(), "%d,%d,%d%c", &nx, &ny, &nz, &tail) != 3 || nx < 1 || ny < 1 || nz < 1 ||
+        std::int64_t(nx) * ny * nz > 100000)
+      return fail({ErrorCode::usage, "--probes takes NX,NY,NZ (each >= 1, at most 100000 probes) or 'nodes'"});
+    grid = {nx, ny, nz};
+  }
+
   auto t = Clock::now();
   scene::LoadOptions load_options;
   load_options.progress = progress.callback();
@@ -312,6 +325,57 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   }
   stages.push_back({"write", seconds_since(t)});
 
+  // Probes: the grid and the scene's probe nodes, captured in the baked scene.
+  std::vector<bake::ProbePoint> points = bake::probe_grid(s, grid);
+  for (auto& p : bake::probe_nodes(s)) points.push_back(p);
+  json probe_stats = nullptr;
+  if (!points.empty()) {
+    t = Clock::now();
+    bake::ProbeCaptureOptions capture;
+    capture.cube_size = args.probe_size;
+    auto captured = bake::capture_probes(s, a, built->instance_of_mesh, *baked, options, points, capture);
+    progress.finish();
+    if (!captured) return fail(captured.error());
+    ProbeFileOptions fo;
+    fo.specular_samples = args.probe_samples;
+    fo.irradiance_size = std::max(4, args.probe_size / 4);
+    fo.irradiance_samples = 512;
+    std::error_code ec;
+    fs::create_directories(staged->staged("probes"), ec);
+    json list = json::array();
+    std::size_t invalid = 0, moved = 0;
+    for (std::size_t i = 0; i < captured->size(); ++i) {
+      const auto& cp = (*captured)[i];
+      json entry = {{"valid", false}};
+      if (cp.valid) {
+        const probes::EquirectMap map = probes::cube_to_equirect(cp.radiance, 4 * cp.radiance.size, 2 * cp.radiance.size);
+        auto written = write_probe(*staged, "probes/", int(i), map, cp.radiance, fo);
+        if (!written) return fail(written.error());
+        entry = *written;
+      } else {
+        ++invalid;
+      }
+      moved += cp.moved;
+      entry["position"] = {cp.position.x, cp.position.y, cp.position.z};
+      entry["requested_position"] = {cp.point.position.x, cp.point.position.y, cp.point.position.z};
+      entry["moved"] = cp.moved;
+      entry["name"] = cp.point.name;
+      entry["reflection"] = cp.point.reflection;
+      list.push_back(entry);
+    }
+    json pm;
+    pm["probes"] = list;
+    if (auto r = write_dfg(*staged, "probes/", 128, pm); !r) return fail(r.error());
+    pm["grid"] = {grid.x, grid.y, grid.z};
+    pm["capture"] = {{"cube_size", args.probe_size}, {"samples_per_texel", capture.samples_per_texel},
+                     {"specular_samples", args.probe_samples}, {"irradiance", "mc"}};
+    probe_stats = {{"probes", list.size()}, {"invalid_probes", invalid}, {"moved_probes", moved},
+                   {"seconds", seconds_since(t)}};
+    pm["stats"] = probe_stats;
+    if (auto r = write_text(staged->staged("probes/probes.json"), pm.dump(2) + "\n"); !r) return fail(r.error());
+    stages.push_back({"probes", seconds_since(t)});
+  }
+
   const auto& st = baked->stats;
   json manifest;
   manifest["tool"] = {{"name", "kiln"}, {"version", KILN_VERSION}};
@@ -322,6 +386,7 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   manifest["atlas"] = atlas_report(a, args.atlas, s, built->instance_of_mesh, 0.0);
   manifest["atlas"].erase("seconds");
   manifest["pages"] = pages;
+  if (!probe_stats.is_null()) manifest["probes"] = {{"file", "probes/probes.json"}, {"stats", probe_stats}};
   manifest["layers"] = options.ao_distance > 0 ? json{"direct", "indirect", "ao"} : json{"direct", "indirect"};
   json stage_json = json::object();
   for (const auto& [name, secs] : stages) stage_json[name] = secs;

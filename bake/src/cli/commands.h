@@ -72,6 +72,9 @@ struct BakeArgs {
   bool no_dilate = false;
   bool preview = false;        // also write preview-<page>.png, tone-mapped
   std::string depfile;         // write a Makefile-syntax depfile: OUTDIR/bake.json and the files it depends on
+  std::string probes;          // "NX,NY,NZ" (a grid over the bounds) or "nodes"; empty: the scene's probe nodes only
+  int probe_size = 32;         // face size of each captured cube (specular level 0)
+  int probe_samples = 256;     // GGX samples per specular texel of captured probes
   std::set<std::string> given; // the long names of the options given on the command line
 };
 

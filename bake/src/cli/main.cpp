@@ -129,6 +129,13 @@ int main(int argc, char** argv) {
   bake->add_flag("--no-seams", bake_args.no_seams, "Do not stitch chart seams");
   bake->add_flag("--no-dilate", bake_args.no_dilate, "Do not dilate into invalid and padding texels");
   bake->add_flag("--preview", bake_args.preview, "Also write preview-<page>.png, a tone-mapped picture of each page");
+  bake->add_option("--probes", bake_args.probes,
+                   "Light probes beside the lightmaps (OUTDIR/probes/): NX,NY,NZ for a grid over the scene's bounds, "
+                   "or 'nodes' for the nodes with extras.kiln.probe / reflection_probe alone (always included)");
+  bake->add_option("--probe-size", bake_args.probe_size, "Face size of each captured probe cube")
+      ->capture_default_str()->check(CLI::Range(4, 512));
+  bake->add_option("--probe-samples", bake_args.probe_samples, "GGX samples per specular texel of the probes")
+      ->capture_default_str()->check(CLI::Range(1, 1 << 16));
   bake->add_option("--depfile", bake_args.depfile,
                    "Write a depfile (Make syntax) naming the scene and every file it references, for build systems");
   bake->add_option("--seed", bake_args.seed, "Sampler seed: the same seed gives the same lightmaps")->capture_default_str();

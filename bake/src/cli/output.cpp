@@ -87,6 +87,7 @@ Result<void> StagedDirectory::commit(const std::string& last) {
   std::sort(files.begin(), files.end());
   for (const auto& f : files) {
     if (f.filename() == last) continue;
+    if (fs::is_directory(dir_ / f.filename(), ec)) fs::remove_all(dir_ / f.filename(), ec);  // e.g. old probes/
     fs::rename(f, dir_ / f.filename(), ec);
     if (ec) return Error{ErrorCode::io, (dir_ / f.filename()).string() + ": cannot write the file: " + ec.message()};
   }

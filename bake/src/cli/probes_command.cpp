@@ -9,13 +9,9 @@
 #include "commands.h"
 #include "kiln/core/log.h"
 #include "kiln/probes/cubemap.h"
-#include "kiln/probes/dfg.h"
 #include "kiln/probes/environment.h"
-#include "kiln/probes/io.h"
-#include "kiln/probes/irradiance.h"
-#include "kiln/probes/sh.h"
-#include "kiln/probes/specular.h"
 #include "output.h"
+#include "probe_files.h"
 
 namespace kiln::cli {
 
@@ -37,65 +33,43 @@ int run_probes(const CommonArgs&, const ProbesArgs& args, ProgressReporter& prog
   const probes::EquirectMap& map = *loaded;
   stages["load"] = seconds_since(t);
 
-  t = Clock::now();
-  const probes::SH9 raw = probes::project(map);
-  const double ringing = probes::min_irradiance_luminance(raw);
-  double lambda = 0.0;
-  if (args.sh_window == "auto") lambda = probes::deringing_lambda(raw);
-  const probes::SH9 sh = probes::window(raw, lambda);
-  stages["sh"] = seconds_since(t);
-  if (!progress.update("probes: sh", 1.0)) return fail({ErrorCode::cancelled, "probes: cancelled"});
-
   auto staged = StagedDirectory::open(args.output);
   if (!staged) return fail(staged.error());
-  nlohmann::json probe = {{"position", {0.0, 0.0, 0.0}}, {"valid", true}};
-  probe["sh"] = nlohmann::json::array();
-  for (const auto& c : sh.c) probe["sh"].push_back({c.x, c.y, c.z});
-  probe["sh_ringing"] = ringing;  // min luminance of the unwindowed irradiance: < 0 means a source rang
-  probe["sh_window_lambda"] = lambda;
-  probe["sh_ringing_after_window"] = probes::min_irradiance_luminance(sh);
+  t = Clock::now();
+  const probes::CubeMap cube = args.sh_only ? probes::CubeMap{} : probes::equirect_to_cube(map, args.size);
+  ProbeFileOptions fo;
+  fo.specular_samples = args.samples;
+  fo.filtered = !args.no_filtering;
+  fo.irradiance_method = args.irradiance_method;
+  fo.irradiance_size = args.irradiance_size;
+  fo.irradiance_samples = args.irradiance_samples;
+  fo.sh_window = args.sh_window;
+  fo.sh_only = args.sh_only;
+  auto entry = write_probe(*staged, "", 0, map, cube, fo);
+  if (!entry) return fail(entry.error());
+  stages["probe"] = seconds_since(t);
+  if (!progress.update("probes: probe", 1.0)) return fail({ErrorCode::cancelled, "probes: cancelled"});
+  nlohmann::json probe = *entry;
+  probe["position"] = {0.0, 0.0, 0.0};
+  const double ringing = probe["sh_ringing"].get<double>();
+  const double lambda = probe["sh_window_lambda"].get<double>();
 
   nlohmann::json manifest;
   manifest["source"] = {{"environment", args.env}, {"width", map.width}, {"height", map.height}};
   manifest["sh"] = {{"convention", "real SH, l <= 2, DESIGN.md order; coefficients of incident radiance"},
                     {"window", args.sh_window == "auto" ? "Sloan 2017 deringing, 1/(1 + lambda (l(l+1))^2)" : "none"}};
   if (!args.sh_only) {
-    t = Clock::now();
-    const probes::CubeMap cube = probes::equirect_to_cube(map, args.size);
-    stages["cube"] = seconds_since(t);
-    t = Clock::now();
-    probes::SpecularOptions so;
-    so.samples = args.samples;
-    so.filtered = !args.no_filtering;
-    const auto levels = probes::prefilter_specular(cube, so);
-    stages["specular"] = seconds_since(t);
-    if (!progress.update("probes: specular", 1.0)) return fail({ErrorCode::cancelled, "probes: cancelled"});
-    nlohmann::json files = nlohmann::json::array(), roughness = nlohmann::json::array();
-    for (std::size_t k = 0; k < levels.size(); ++k) {
-      const std::string name = "specular-0-" + std::to_string(k) + ".exr";
-      if (auto r = probes::write_cube_exr(levels[k], staged->staged(name)); !r) return fail(r.error());
-      files.push_back(name);
-      roughness.push_back(double(k) / double(levels.size() - 1));
-    }
-    probe["specular"] = files;
-    manifest["specular"] = {{"levels", levels.size()}, {"base_size", args.size}, {"samples", args.samples},
+    const int levels = int(probe["specular"].size());
+    nlohmann::json roughness = nlohmann::json::array();
+    for (int k = 0; k < levels; ++k) roughness.push_back(double(k) / double(levels - 1));
+    manifest["specular"] = {{"levels", levels}, {"base_size", args.size}, {"samples", args.samples},
                             {"filtered_importance_sampling", !args.no_filtering}, {"roughness", roughness},
                             {"layout", "faces stacked top to bottom: +X, -X, +Y, -Y, +Z, -Z"}};
-    t = Clock::now();
-    const probes::CubeMap irr = args.irradiance_method == "sh"
-                                    ? probes::irradiance_cube_sh(sh, args.irradiance_size)
-                                    : probes::irradiance_cube_mc(map, args.irradiance_size, args.irradiance_samples);
-    stages["irradiance"] = seconds_since(t);
-    if (auto r = probes::write_cube_exr(irr, staged->staged("irradiance-0.exr")); !r) return fail(r.error());
-    probe["irradiance"] = "irradiance-0.exr";
     manifest["irradiance"] = {{"method", args.irradiance_method}, {"size", args.irradiance_size},
                               {"samples", args.irradiance_method == "mc" ? args.irradiance_samples : 0}};
     t = Clock::now();
-    const probes::DfgLut dfg = probes::compute_dfg(args.dfg_size, args.dfg_size);
+    if (auto r = write_dfg(*staged, "", args.dfg_size, manifest); !r) return fail(r.error());
     stages["dfg"] = seconds_since(t);
-    if (auto r = probes::write_dfg_exr(dfg, staged->staged("dfg.exr")); !r) return fail(r.error());
-    manifest["dfg"] = {{"file", "dfg.exr"}, {"width", dfg.width}, {"height", dfg.height},
-                       {"channels", "R = scale, G = bias: specular = prefiltered x (F0 R + G)"}};
   }
   manifest["probes"] = nlohmann::json::array({probe});
   manifest["stats"] = {{"probes", 1}, {"invalid_probes", 0}, {"sh_ringing", ringing},

@@ -328,6 +328,14 @@ Result<void> Builder::visit(int root) {
       if (k.IsObject() && k.Has("lightmap") && k.Get("lightmap").IsBool() && !k.Get("lightmap").Get<bool>()) {
         settings.lightmapped = false;
       }
+      const bool probe = k.IsObject() && k.Has("probe") && k.Get("probe").IsBool() && k.Get("probe").Get<bool>();
+      const bool reflection = k.IsObject() && k.Has("reflection_probe") && k.Get("reflection_probe").IsBool() &&
+                              k.Get("reflection_probe").Get<bool>();
+      if (probe || reflection) {
+        const glm::dvec4 origin = world * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+        scene_.probe_nodes.push_back({node.name.empty() ? "node " + std::to_string(item.node) : node.name, item.node,
+                                      glm::vec3(origin), reflection});
+      }
       double s = number_or(k, "scale", 1.0);
       if (std::isfinite(s) && s > 0.0) {
         settings.scale *= s;

@@ -92,6 +92,15 @@ struct Instance {
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
 
+// A probe placed in the scene: a node with extras.kiln.probe = true (an irradiance probe) or
+// extras.kiln.reflection_probe = true (a reflection probe), at the node's world origin.
+struct ProbeNode {
+  std::string name;
+  int node = -1;
+  glm::vec3 position{0.0f};
+  bool reflection = false;
+};
+
 struct Bounds {
   glm::dvec3 min{std::numeric_limits<double>::infinity()};
   glm::dvec3 max{-std::numeric_limits<double>::infinity()};
@@ -122,6 +131,7 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Image> images;
   std::vector<Light> lights;
+  std::vector<ProbeNode> probe_nodes;
   std::vector<Diagnostic> warnings;
   std::shared_ptr<const GltfSource> gltf;  // null for OBJ
 
