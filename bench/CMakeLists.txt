@@ -2,3 +2,7 @@
 add_executable(bake_bench bake/bake_bench.cpp)
 target_link_libraries(bake_bench PRIVATE kiln::bake kiln::scene embree TBB::tbb)
 kiln_target_defaults(bake_bench)
+
+add_executable(probes_bench probes/probes_bench.cpp)
+target_link_libraries(probes_bench PRIVATE kiln::probes)
+kiln_target_defaults(probes_bench)

@@ -339,7 +339,7 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
     ProbeFileOptions fo;
     fo.specular_samples = args.probe_samples;
     fo.irradiance_size = std::max(4, args.probe_size / 4);
-    fo.irradiance_samples = 512;
+    fo.irradiance_samples = 512;  // when --irradiance-method mc is asked of kiln probes; the bake uses SH
     std::error_code ec;
     fs::create_directories(staged->staged("probes"), ec);
     json list = json::array();
@@ -368,7 +368,7 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
     if (auto r = write_dfg(*staged, "probes/", 128, pm); !r) return fail(r.error());
     pm["grid"] = {grid.x, grid.y, grid.z};
     pm["capture"] = {{"cube_size", args.probe_size}, {"samples_per_texel", capture.samples_per_texel},
-                     {"specular_samples", args.probe_samples}, {"irradiance", "mc"}};
+                     {"specular_samples", args.probe_samples}, {"irradiance", fo.irradiance_method}};
     probe_stats = {{"probes", list.size()}, {"invalid_probes", invalid}, {"moved_probes", moved},
                    {"seconds", seconds_since(t)}};
     pm["stats"] = probe_stats;

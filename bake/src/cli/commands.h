@@ -87,7 +87,7 @@ struct ProbesArgs {
   int samples = 1024;                  // GGX samples per specular texel (cmgen's default)
   bool no_filtering = false;           // plain importance sampling instead of filtered
   int irradiance_size = 32;
-  std::string irradiance_method = "mc";
+  std::string irradiance_method = "sh";        // cmgen's choice: robust under suns (bench/probes)
   int irradiance_samples = 1024;
   std::string sh_window = "none";      // none | auto (Sloan's deringing)
   int dfg_size = 128;

@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 1 << 16));
   probes->add_flag("--no-filtering", probes_args.no_filtering,
                    "Plain importance sampling (no source mip by sample pdf): for comparisons");
-  probes->add_option("--irradiance-method", probes_args.irradiance_method, "mc (cosine-weighted Monte Carlo) or sh (SH9)")
+  probes->add_option("--irradiance-method", probes_args.irradiance_method, "sh (SH9, robust under suns) or mc (cosine-weighted Monte Carlo: exact for soft skies, fireflies under suns)")
       ->capture_default_str()->check(CLI::IsMember({"mc", "sh"}));
   probes->add_option("--irradiance-size", probes_args.irradiance_size, "Face size of the irradiance cube")
       ->capture_default_str()->check(CLI::Range(1, 1024));

@@ -15,7 +15,7 @@ namespace kiln::cli {
 struct ProbeFileOptions {
   int specular_samples = 1024;
   bool filtered = true;               // filtered importance sampling
-  std::string irradiance_method = "mc";
+  std::string irradiance_method = "sh";        // cmgen's choice: robust under suns (bench/probes)
   int irradiance_size = 32;
   int irradiance_samples = 1024;
   std::string sh_window = "none";     // none | auto
