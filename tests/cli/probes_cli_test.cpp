@@ -86,3 +86,27 @@ TEST(CliProbes, BadInputAndOptions) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+TEST(CliProbes, ProbesOfASceneOnAGridBySpacing) {
+  test::TempDir dir;
+  const auto out = dir.path() / "probes";
+  const std::string room = "'" + (test::source_dir() / "examples/pipeline/lit-room.gltf").string() + "'";
+  auto r = run_kiln("probes -q " + room + " --grid 1.5 -o '" + out.string() + "' --size 16 --samples 32");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(out / "probes.json"));
+  // The room is 4 × 2.5 × 4 m: 3 × 2 × 3 probes at 1.5 m, then its two probe nodes.
+  EXPECT_EQ(j["grid"], nlohmann::json({3, 2, 3}));
+  ASSERT_EQ(j["probes"].size(), 20u);
+  EXPECT_TRUE(std::filesystem::exists(out / "dfg.exr"));
+  EXPECT_TRUE(std::filesystem::exists(out / "irradiance-0.exr"));
+  EXPECT_FALSE(std::filesystem::exists(out / "lightmap-0.exr"));  // only the probe files, directly in DIR
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    EXPECT_NE(e.path().filename().string().rfind(".kiln", 0), 0u) << "left behind: " << e.path();
+  EXPECT_EQ(run_kiln("probes " + room + " --env x.hdr -o '" + out.string() + "'").exit_code, 2);  // one or the other
+}
+
+}  // namespace
+}  // namespace kiln

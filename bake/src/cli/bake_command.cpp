@@ -241,14 +241,21 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
     options.punctual_lights.push_back(sun);
   }
 
+  // --probes: NX,NY,NZ, or one number, a spacing in metres (counts follow from the bounds), or "nodes".
   glm::ivec3 grid(0);
+  double spacing = 0.0;
   if (!args.probes.empty() && args.probes != "nodes") {
     int nx = 0, ny = 0, nz = 0;
     char tail = 0;
-    if (std::sscanf(args.probes.c_str(), "%d,%d,%d%c", &nx, &ny, &nz, &tail) != 3 || nx < 1 || ny < 1 || nz < 1 ||
-        std::int64_t(nx) * ny * nz > 100000)
-      return fail({ErrorCode::usage, "--probes takes NX,NY,NZ (each >= 1, at most 100000 probes) or 'nodes'"});
-    grid = {nx, ny, nz};
+    const bool counts = std::sscanf(args.probes.c_str(), "%d,%d,%d%c", &nx, &ny, &nz, &tail) == 3;
+    if (counts && nx >= 1 && ny >= 1 && nz >= 1 && std::int64_t(nx) * ny * nz <= 100000) {
+      grid = {nx, ny, nz};
+    } else if (!counts && std::sscanf(args.probes.c_str(), "%lf%c", &spacing, &tail) == 1 && spacing > 0.0 &&
+               std::isfinite(spacing)) {
+    } else {
+      return fail({ErrorCode::usage, "--probes takes NX,NY,NZ (each >= 1, at most 100000 probes), a spacing in "
+                                     "metres, or 'nodes'"});
+    }
   }
 
   auto t = Clock::now();
@@ -326,6 +333,12 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   stages.push_back({"write", seconds_since(t)});
 
   // Probes: the grid and the scene's probe nodes, captured in the baked scene.
+  if (spacing > 0.0) {
+    const glm::dvec3 size = s.bounds().size();
+    for (int a = 0; a < 3; ++a) grid[a] = std::max(1, int(std::ceil(size[a] / spacing - 1e-9)));
+    if (std::int64_t(grid.x) * grid.y * grid.z > 100000)
+      return fail({ErrorCode::usage, "--probes: a spacing of " + args.probes + " m gives more than 100000 probes"});
+  }
   std::vector<bake::ProbePoint> points = bake::probe_grid(s, grid);
   for (auto& p : bake::probe_nodes(s)) points.push_back(p);
   json probe_stats = nullptr;

@@ -82,6 +82,8 @@ int run_bake(const CommonArgs& common, BakeArgs& args, ProgressReporter& progres
 
 struct ProbesArgs {
   std::string env;                     // equirectangular .hdr/.exr
+  std::string scene;                   // or a scene: bake it, then capture probes on `grid`
+  std::string grid;                    // NX,NY,NZ or a spacing (as kiln bake --probes)
   std::string output;                  // directory
   int size = 256;                      // specular base size (cmgen's default)
   int samples = 1024;                  // GGX samples per specular texel (cmgen's default)

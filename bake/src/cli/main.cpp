@@ -148,7 +148,13 @@ int main(int argc, char** argv) {
   CLI::App* probes = app.add_subcommand(
       "probes", "Probe files of a distant environment map, as Filament's cmgen: SH9 irradiance (and its ringing), "
                 "an irradiance cube, GGX pre-convolved specular levels and the split-sum DFG table");
-  probes->add_option("--env", probes_args.env, "Equirectangular environment map (.hdr or .exr)")->required();
+  auto* env_opt = probes->add_option("--env", probes_args.env, "Equirectangular environment map (.hdr or .exr)");
+  auto* scene_opt = probes->add_option("scene", probes_args.scene,
+                                       "Or a scene: it is baked (kiln bake's defaults) and probes are captured in it");
+  probes->add_option("--grid", probes_args.grid, "With a scene: NX,NY,NZ probes over its bounds, or a spacing in metres")
+      ->needs(scene_opt);
+  env_opt->excludes(scene_opt);
+  probes->require_option(1, 0);
   probes->add_option("-o,--output", probes_args.output, "Output directory")->required();
   probes->add_option("--size", probes_args.size, "Face size of specular level 0 (each level halves it)")
       ->capture_default_str()->check(CLI::Range(8, 4096));
@@ -192,7 +198,13 @@ int main(int argc, char** argv) {
   try {
     if (*info) return kiln::cli::run_info(common, info_args, progress);
     if (*atlas) return kiln::cli::run_atlas(common, atlas_args, progress);
-    if (*probes) return kiln::cli::run_probes(common, probes_args, progress);
+    if (*probes) {
+      if (probes_args.env.empty() && probes_args.scene.empty()) {
+        std::cerr << "kiln: error: probes needs --env FILE or a SCENE (run 'kiln probes --help')" << std::endl;
+        return 2;
+      }
+      return kiln::cli::run_probes(common, probes_args, progress);
+    }
     if (*bake) {
       for (const CLI::Option* opt : bake->get_options())
         if (opt->count() > 0)

@@ -3,6 +3,8 @@
 // specular levels and the split-sum DFG table (DESIGN.md "Output files").
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -22,7 +24,50 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 }  // namespace
 
-int run_probes(const CommonArgs&, const ProbesArgs& args, ProgressReporter& progress) {
+namespace {
+
+// `kiln probes SCENE --grid ...`: the probes need the scene's lightmaps, so bake it into a scratch folder
+// and keep only the probe files, moved into DIR. A probe sees the lightmaps only through its cube texels,
+// so a coarse bake does: 10 texels per metre, 64 samples, 2 bounces (`kiln bake --probes` bakes both at
+// full quality).
+int run_scene_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(args.output, ec);
+  const fs::path scratch = fs::path(args.output) / (".kiln-bake-" + std::to_string(::getpid()));
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(dir, e);
+    }
+  } cleanup{scratch};
+  BakeArgs bake;
+  bake.scene = args.scene;
+  bake.output = scratch.string();
+  bake.probes = args.grid.empty() ? "nodes" : args.grid;
+  bake.atlas.texel_density = 10.0f;
+  bake.samples = 64;
+  bake.bounces = 2;
+  bake.probe_size = std::min(args.size, 512);
+  bake.probe_samples = args.samples;
+  if (int rc = run_bake(common, bake, progress); rc != 0) return rc;
+  if (!fs::exists(scratch / "probes/probes.json"))
+    return fail(bad_input(args.scene, "no probes: give --grid, or add nodes with extras.kiln.probe"));
+  auto staged = StagedDirectory::open(args.output);
+  if (!staged) return fail(staged.error());
+  for (const auto& e : fs::directory_iterator(scratch / "probes", ec)) {
+    fs::rename(e.path(), staged->staged(e.path().filename().string()), ec);
+    if (ec) return fail({ErrorCode::io, (fs::path(args.output) / e.path().filename()).string() + ": cannot write the file"});
+  }
+  if (auto r = staged->commit("probes.json"); !r) return fail(r.error());
+  return 0;
+}
+
+}  // namespace
+
+int run_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress) {
+  if (!args.scene.empty()) return run_scene_probes(common, args, progress);
   const auto start = Clock::now();
   nlohmann::json stages = nlohmann::json::object();
   auto t = Clock::now();
