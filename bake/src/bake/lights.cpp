@@ -2,6 +2,7 @@
 #include "lights.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -45,13 +46,13 @@ glm::vec2 unit_circle(float u) {
 }
 
 // Uniform in the cone of directions within acos(cos_max) of the unit axis (pdf 1/(2π(1 − cos_max))).
-glm::vec3 cone_direction(const glm::vec3& axis, float cos_max, float u1, float u2) {
+// (t, b, axis) orthonormal; the result is unit by construction.
+glm::vec3 cone_direction(const glm::vec3& axis, const glm::vec3& t, const glm::vec3& b, float cos_max, float u1,
+                         float u2) {
   const float cos_t = 1.0f - u1 * (1.0f - cos_max);
   const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
   const glm::vec2 phi = unit_circle(u2);
-  glm::vec3 t, b;
-  orthonormal_basis(axis, t, b);
-  return glm::normalize(sin_t * phi.x * t + sin_t * phi.y * b + cos_t * axis);
+  return sin_t * phi.x * t + sin_t * phi.y * b + cos_t * axis;
 }
 
 }  // namespace
@@ -119,6 +120,14 @@ std::size_t AliasTable::sample(float u, float& remapped) const {
 LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
     : surfaces_(surfaces), options_(options) {
   sun_cos_max_ = std::cos(0.5f * options.sun_angle_degrees * kPi / 180.0f);
+  // The frame of each directional light's cone of directions, once.
+  auto add_frame = [&](const scene::Light& l) {
+    std::array<glm::vec3, 2> f{glm::vec3(1, 0, 0), glm::vec3(0, 0, 1)};
+    if (l.type == scene::LightType::directional) orthonormal_basis(-l.direction, f[0], f[1]);
+    sun_frames_.push_back(f);
+  };
+  for (const auto& l : surfaces.scene().lights) add_frame(l);
+  for (const auto& l : options.punctual_lights) add_frame(l);
 
   // Emissive triangles, weighted by power: area × luminance of the emission (textures averaged at the
   // corners and centre) × the sides that emit.
@@ -227,8 +236,10 @@ glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const
   const scene::Scene& s = surfaces_.scene();
   if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
     const auto sun = samplers.sun(index);
-    for (const auto& light : s.lights) e += estimate_punctual(tracer, sp, light, sun.x, sun.y, rays);
-    for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, sun.x, sun.y, rays);
+    std::size_t k = 0;
+    for (const auto& light : s.lights) e += estimate_punctual(tracer, sp, light, sun_frames_[k++].data(), sun.x, sun.y, rays);
+    for (const auto& light : options_.punctual_lights)
+      e += estimate_punctual(tracer, sp, light, sun_frames_[k++].data(), sun.x, sun.y, rays);
   }
   if (has_emissive_triangles()) {
     const auto pick = samplers.pick_and_roulette(index);
@@ -250,12 +261,13 @@ glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const
 
 glm::vec3 LightSet::estimate_punctual_all(const Tracer& tracer, const SurfacePoint& sp, RayCount& rays) const {
   glm::vec3 e(0.0f);
-  for (const auto& light : surfaces_.scene().lights) e += estimate_punctual(tracer, sp, light, 0.5f, 0.5f, rays);
-  for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, 0.5f, 0.5f, rays);
+  for (const auto& light : surfaces_.scene().lights) e += estimate_punctual(tracer, sp, light, nullptr, 0.5f, 0.5f, rays);
+  for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, nullptr, 0.5f, 0.5f, rays);
   return e;
 }
 
 glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& sp, const scene::Light& light,
+                                      const glm::vec3* frame,
                                       float u1, float u2, RayCount& rays) const {
   glm::vec3 wi;
   float distance = std::numeric_limits<float>::infinity();
@@ -263,7 +275,14 @@ glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& 
   if (light.type == scene::LightType::directional) {
     wi = -light.direction;
     if (sun_cos_max_ < 1.0f) {  // uniform in the sun's cone of directions
-      wi = cone_direction(wi, sun_cos_max_, u1, u2);
+      glm::vec3 t, b;
+      if (frame) {
+        t = frame[0];
+        b = frame[1];
+      } else {
+        orthonormal_basis(wi, t, b);
+      }
+      wi = cone_direction(wi, t, b, sun_cos_max_, u1, u2);
     }
   } else {
     const glm::vec3 to = light.position - sp.position;
@@ -334,7 +353,9 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
     const float dc = std::sqrt(dc2);
     const glm::vec3 axis = to / dc;
     const float cos_max = std::sqrt(std::max(0.0f, 1.0f - r2 / dc2));
-    wi = cone_direction(axis, cos_max, u1, u2);
+    glm::vec3 t, b;
+    orthonormal_basis(axis, t, b);
+    wi = cone_direction(axis, t, b, cos_max, u1, u2);
     // Distance to the near side of the sphere along wi.
     const float proj = glm::dot(to, wi);
     distance = proj - std::sqrt(std::max(0.0f, proj * proj - (dc2 - r2)));

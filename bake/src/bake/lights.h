@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cmath>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -91,7 +92,7 @@ class LightSet {
   std::size_t emissive_triangle_count() const { return emissive_.size(); }
 
  private:
-  glm::vec3 estimate_punctual(const Tracer&, const SurfacePoint&, const scene::Light&, float u1, float u2,
+  glm::vec3 estimate_punctual(const Tracer&, const SurfacePoint&, const scene::Light&, const glm::vec3* frame, float u1, float u2,
                               RayCount& rays) const;
   glm::vec3 estimate_emissive(const Tracer&, const SurfacePoint&, float pick, float u1, float u2,
                               RayCount& rays) const;
@@ -104,6 +105,7 @@ class LightSet {
   const SceneSurfaces& surfaces_;
   const BakeOptions& options_;
   float sun_cos_max_ = 1.0f;
+  std::vector<std::array<glm::vec3, 2>> sun_frames_;  // per punctual light (scene's, then options'): cone frame
 
   struct EmissiveTriangle {
     std::uint32_t instance, triangle;
