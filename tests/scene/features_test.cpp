@@ -129,3 +129,20 @@ TEST(Features, NodeTranslationsReachWorldPositions) {
 
 }  // namespace
 }  // namespace kiln::scene
+
+namespace kiln::scene {
+namespace {
+
+TEST(Features, ProbeNodesFromExtras) {
+  auto s = load_scene(test::source_dir() / "examples/pipeline/lit-room.gltf");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  ASSERT_EQ(s->probe_nodes.size(), 2u);
+  EXPECT_EQ(s->probe_nodes[0].name, "probe_centre");
+  EXPECT_FALSE(s->probe_nodes[0].reflection);
+  EXPECT_EQ(s->probe_nodes[0].position, glm::vec3(0.0f, 1.4f, 0.5f));
+  EXPECT_EQ(s->probe_nodes[1].name, "mirror_probe");
+  EXPECT_TRUE(s->probe_nodes[1].reflection);
+}
+
+}  // namespace
+}  // namespace kiln::scene

@@ -74,6 +74,9 @@ json to_json(const scene::Scene& s, const scene::SceneStats& st, const std::vect
     }
     j["lights"].push_back(lj);
   }
+  j["probes"] = json::array();
+  for (const auto& p : s.probe_nodes)
+    j["probes"].push_back({{"name", p.name}, {"node", p.node}, {"position", vec(p.position)}, {"reflection", p.reflection}});
   j["images"] = json::array();
   for (const auto& img : s.images) {
     j["images"].push_back({{"name", img.name}, {"source", img.source}, {"width", img.width}, {"height", img.height},
@@ -114,6 +117,12 @@ void print_text(std::ostream& out, const scene::Scene& s, const scene::SceneStat
     if (l.type != scene::LightType::directional) out << fmt(" at (%.4g, %.4g, %.4g)", l.position.x, l.position.y, l.position.z);
     if (l.type != scene::LightType::point) out << fmt(" towards (%.3g, %.3g, %.3g)", l.direction.x, l.direction.y, l.direction.z);
     out << "\n";
+  }
+  if (!s.probe_nodes.empty()) {
+    out << "probes      " << s.probe_nodes.size() << " placed in the scene\n";
+    for (const auto& p : s.probe_nodes)
+      out << "  " << (p.reflection ? "reflection probe '" : "probe '") << p.name << "'"
+          << fmt(" at (%.4g, %.4g, %.4g)", p.position.x, p.position.y, p.position.z) << "\n";
   }
   out << "emissive    " << st.emissive_triangles << " triangles, power "
       << fmt("(%.4g, %.4g, %.4g)", st.emitted_power.x, st.emitted_power.y, st.emitted_power.z) << " (RGB, pi L A)\n";
