@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <tbb/parallel_for.h>
 
@@ -15,28 +16,47 @@ namespace kiln::probes {
 
 using sampling::radical_inverse;
 
-glm::dvec2 dfg_entry(double nv, double roughness, int samples) {
-  nv = std::clamp(nv, 1e-4, 1.0);
-  const double alpha = roughness * roughness, a2 = alpha * alpha;
-  const glm::dvec3 v(std::sqrt(1.0 - nv * nv), 0.0, nv);
-  double a = 0.0, b = 0.0;
+namespace {
+
+// The GGX half vectors of a Hammersley set for one α: cos²θ_h = (1 − u) / (1 + (α² − 1) u). They are the
+// same for every n·v of a row, so compute_dfg draws them once per row.
+std::vector<glm::dvec3> ggx_half_vectors(double alpha, int samples) {
+  const double a2 = alpha * alpha;
+  std::vector<glm::dvec3> h(samples);
   for (int i = 0; i < samples; ++i) {
     const double u1 = (i + 0.5) / samples, u2 = radical_inverse(std::uint32_t(i));
-    // GGX half vector: cos²θ_h = (1 − u) / (1 + (α² − 1) u).
     const double cos_h = std::sqrt((1.0 - u1) / (1.0 + (a2 - 1.0) * u1));
     const double sin_h = std::sqrt(std::max(0.0, 1.0 - cos_h * cos_h)), phi = 2.0 * M_PI * u2;
-    const glm::dvec3 h(sin_h * std::cos(phi), sin_h * std::sin(phi), cos_h);
+    h[i] = {sin_h * std::cos(phi), sin_h * std::sin(phi), cos_h};
+  }
+  return h;
+}
+
+glm::dvec2 dfg_from_half_vectors(double nv, double alpha, const std::vector<glm::dvec3>& halves) {
+  nv = std::clamp(nv, 1e-4, 1.0);
+  const double a2 = alpha * alpha;
+  const glm::dvec3 v(std::sqrt(1.0 - nv * nv), 0.0, nv);
+  const double view_term = std::sqrt(nv * nv * (1.0 - a2) + a2);
+  double a = 0.0, b = 0.0;
+  for (const glm::dvec3& h : halves) {
     const double vh = glm::dot(v, h);
-    const glm::dvec3 l = 2.0 * vh * h - v;
-    const double nl = l.z;
+    const double nl = 2.0 * vh * h.z - v.z;  // (2 (v·h) h − v)·n
     if (nl <= 0.0 || vh <= 0.0) continue;
-    const double vis = 0.5 / (nl * std::sqrt(nv * nv * (1.0 - a2) + a2) + nv * std::sqrt(nl * nl * (1.0 - a2) + a2));
-    const double weight = 4.0 * vis * nl * vh / cos_h;
-    const double fc = std::pow(1.0 - vh, 5.0);
+    const double vis = 0.5 / (nl * view_term + nv * std::sqrt(nl * nl * (1.0 - a2) + a2));
+    const double weight = 4.0 * vis * nl * vh / h.z;
+    const double x = 1.0 - vh, x2 = x * x;
+    const double fc = x2 * x2 * x;  // (1 − v·h)⁵
     a += (1.0 - fc) * weight;
     b += fc * weight;
   }
-  return glm::dvec2(a, b) / double(samples);
+  return glm::dvec2(a, b) / double(halves.size());
+}
+
+}  // namespace
+
+glm::dvec2 dfg_entry(double nv, double roughness, int samples) {
+  const double alpha = roughness * roughness;
+  return dfg_from_half_vectors(nv, alpha, ggx_half_vectors(alpha, samples));
 }
 
 DfgLut compute_dfg(int width, int height, int samples) {
@@ -45,10 +65,10 @@ DfgLut compute_dfg(int width, int height, int samples) {
   lut.height = height;
   lut.texels.resize(std::size_t(width) * height);
   tbb::parallel_for(0, height, [&](int j) {
-    const double roughness = (j + 0.5) / height;
-    for (int i = 0; i < width; ++i) {
-      lut.texels[std::size_t(j) * width + i] = glm::vec2(dfg_entry((i + 0.5) / width, roughness, samples));
-    }
+    const double roughness = (j + 0.5) / height, alpha = roughness * roughness;
+    const std::vector<glm::dvec3> halves = ggx_half_vectors(alpha, samples);
+    for (int i = 0; i < width; ++i)
+      lut.texels[std::size_t(j) * width + i] = glm::vec2(dfg_from_half_vectors((i + 0.5) / width, alpha, halves));
   });
   return lut;
 }
