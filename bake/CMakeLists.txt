@@ -39,8 +39,9 @@ add_executable(kiln
   src/cli/info_command.cpp
   src/cli/output.cpp
   src/cli/probe_files.cpp
-  src/cli/probes_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes CLI11::CLI11 nlohmann_json::nlohmann_json
+  src/cli/probes_command.cpp
+  src/cli/view_command.cpp)
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11 nlohmann_json::nlohmann_json
                                    OpenImageIO::OpenImageIO)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)

@@ -5,18 +5,21 @@ include(GoogleTest)
 
 get_filename_component(KILN_SHARED_SCENES "${PROJECT_SOURCE_DIR}/../shared/scenes" ABSOLUTE)
 
-# kiln_add_test(NAME SOURCES... [LIBS ...]): one GoogleTest executable, its tests discovered one by one.
+# kiln_add_test(NAME SOURCES... [LIBS ...] [PROPERTIES ...]): one GoogleTest executable, its tests
+# discovered one by one (with the given ctest properties).
 function(kiln_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     KILN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KILN_SHARED_SCENES="${KILN_SHARED_SCENES}"
-    KILN_EXE="$<TARGET_FILE:kiln>")
+    KILN_EXE="$<TARGET_FILE:kiln>"
+    KILN_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    KILN_RUNTIME_BAKES="${PROJECT_BINARY_DIR}/runtime-bakes")
   kiln_target_defaults(${name})
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 120
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 120 ${ARG_PROPERTIES}
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -31,6 +34,17 @@ kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/
 kiln_add_test(bake_test SOURCES bake/analytic_test.cpp bake/leak_seam_test.cpp bake/lights_test.cpp bake/post_test.cpp bake/probe_test.cpp LIBS kiln::bake)
 kiln_add_test(cli_test SOURCES cli/cli_test.cpp cli/bake_cli_test.cpp cli/probes_cli_test.cpp LIBS nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
 add_dependencies(cli_test kiln)
+
+# The runtime renders bakes made once per ctest run by the runtime_bakes fixture.
+add_test(NAME runtime_bakes
+  COMMAND ${CMAKE_COMMAND} -DKILN=$<TARGET_FILE:kiln> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${PROJECT_BINARY_DIR}/runtime-bakes -DSHARED=${KILN_SHARED_SCENES}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/runtime_bakes.cmake)
+set_tests_properties(runtime_bakes PROPERTIES FIXTURES_SETUP runtime_bakes TIMEOUT 300)
+kiln_add_test(runtime_test SOURCES runtime/view_test.cpp
+  LIBS kiln::runtime kiln::scene OpenImageIO::OpenImageIO OpenEXR::OpenEXR
+  PROPERTIES FIXTURES_REQUIRED runtime_bakes)
+add_dependencies(runtime_test kiln)
 
 # The installed package works for a consumer: install into the build tree, then configure, build and run
 # examples/consumer against it (incremental: a second run only rebuilds what changed).

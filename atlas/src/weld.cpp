@@ -5,6 +5,7 @@
 // three or more triangles meet, duplicate faces, inconsistent winding — are added on their own copies of
 // their vertices, so they become charts of their own borders instead of breaking the mesh.
 #include <cmath>
+#include <mutex>
 #include <unordered_map>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -28,9 +29,14 @@ struct CellHash {
 }  // namespace
 
 WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
-  // OpenMesh reports refused faces on its error stream; kiln handles them, so keep stderr clean.
-  omerr().disable();
-  omlog().disable();
+  // OpenMesh reports refused faces on its error stream; kiln handles them, so keep stderr clean. Its
+  // omerr()/omlog() connect std::cerr/clog on first use without a lock, and weld() runs on several threads
+  // at once: two first calls racing leak a stream target (LeakSanitizer caught it). Silence them once.
+  static std::once_flag silenced;
+  std::call_once(silenced, [] {
+    omerr().disable();
+    omlog().disable();
+  });
 
   WeldedMesh out;
   const std::size_t nt = input.indices.size() / 3;

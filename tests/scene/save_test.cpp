@@ -52,6 +52,45 @@ TEST(Save, ObjSceneBecomesAGltfDocument) {
   EXPECT_EQ(back->triangle_count(), 2u);
 }
 
+TEST(Save, LightmapUvsAndPageLoadBack) {
+  // What the runtime reads from a baked scene.glb: TEXCOORD_1 and extras.kiln.page per primitive.
+  test::TempDir dir;
+  auto scene = load_scene(test::source_dir() / "tests/data/accessors/float_uint32.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const Instance& inst = scene->instances[0];
+  InstanceUpdate u;
+  u.instance = 0;
+  for (std::uint32_t v = 0; v < inst.positions.size(); ++v) {
+    u.vertex_ref.push_back(v);
+    u.uv1.push_back(glm::vec2(0.125f * float(v), 0.5f));
+  }
+  u.indices = inst.indices;
+  u.page = 3;
+  const auto out = dir.path() / "lightmapped.glb";
+  ASSERT_TRUE(save_glb(*scene, {&u, 1}, out).ok());
+  auto back = load_scene(out);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_EQ(back->instances.size(), 1u);
+  EXPECT_EQ(back->instances[0].lightmap_page, 3);
+  ASSERT_EQ(back->instances[0].uv1.size(), inst.positions.size());
+  for (std::size_t v = 0; v < inst.positions.size(); ++v) EXPECT_EQ(back->instances[0].uv1[v], u.uv1[v]);
+  EXPECT_EQ(scene->instances[0].lightmap_page, -1) << "a scene that was never baked has no page";
+}
+
+TEST(Save, CamerasLoadInWorldSpace) {
+  // The Cornell box's camera: at (0.278, 0.273, −0.8), turned 180° about +Y, so looking down +Z.
+  auto scene = load_scene(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  ASSERT_EQ(scene->cameras.size(), 1u);
+  const Camera& c = scene->cameras[0];
+  EXPECT_NEAR(c.position.x, 0.278f, 1e-6f);
+  EXPECT_NEAR(c.position.y, 0.273f, 1e-6f);
+  EXPECT_NEAR(c.position.z, -0.8f, 1e-6f);
+  EXPECT_NEAR(c.forward.z, 1.0f, 1e-6f);
+  EXPECT_NEAR(c.up.y, 1.0f, 1e-6f);
+  EXPECT_NEAR(c.yfov, 0.6860478808f, 1e-6f);
+}
+
 TEST(Save, UnwritableOutputIsAnIoError) {
   auto scene = load_scene(test::source_dir() / "tests/data/accessors/float_uint32.gltf");
   ASSERT_TRUE(scene.ok());

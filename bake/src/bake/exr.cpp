@@ -1,4 +1,4 @@
-// Lightmap pages as OpenEXR files: half float, ZIP, E in RGB and the direct/indirect/ao layers.
+// Lightmap pages as OpenEXR files: half float, ZIP, E in RGB and the direct/indirect/ao/state layers.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -50,6 +50,9 @@ Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& p
     for (int c = 0; c < 3; ++c)
       add(std::string("indirect.") + rgb[c], [&](std::size_t i) { return page.indirect[i][c]; });
   if (page.ao.size() == n) add("ao.Y", [&](std::size_t i) { return page.ao[i]; });
+  // The texel states (0 empty, 1 valid, 2 invalid: inside geometry, 3 dilated padding) as small integers,
+  // exact in half: the runtime's debug view paints invalid texels red from it.
+  if (page.state.size() == n) add("state.Y", [&](std::size_t i) { return float(page.state[i]); });
 
   try {
     Imf::Header header(page.width, page.height);

@@ -400,7 +400,8 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   manifest["atlas"].erase("seconds");
   manifest["pages"] = pages;
   if (!probe_stats.is_null()) manifest["probes"] = {{"file", "probes/probes.json"}, {"stats", probe_stats}};
-  manifest["layers"] = options.ao_distance > 0 ? json{"direct", "indirect", "ao"} : json{"direct", "indirect"};
+  manifest["layers"] =
+      options.ao_distance > 0 ? json{"direct", "indirect", "ao", "state"} : json{"direct", "indirect", "state"};
   json stage_json = json::object();
   for (const auto& [name, secs] : stages) stage_json[name] = secs;
   const double wall = seconds_since(start);

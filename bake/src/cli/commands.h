@@ -98,6 +98,26 @@ struct ProbesArgs {
 
 int run_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress);
 
+struct ViewArgs {
+  std::string bake_dir;
+  bool headless = false;
+  std::string size = "960x540";        // WxH
+  std::vector<float> camera;           // ex,ey,ez,tx,ty,tz,fov_deg; empty: the scene's first camera or framing
+  std::string output;                  // PNG (headless: required; windowed: a screenshot of the last frame)
+  std::string mode = "lit";
+  std::vector<std::string> lights;     // "x,y,z,r,g,b,range" dynamic point lights
+  float exposure = 0.0f;               // > 0: a fixed exposure scale instead of key / log-average
+  float key = 0.18f;
+  float white = 4.0f;
+  bool no_tonemap = false;
+  bool no_specular = false;
+  bool bloom = false;
+  int frames = 0;                      // windowed: close after this many frames (0: when the user quits)
+  std::string hdr_output;              // headless: also the linear HDR frame as EXR
+};
+
+int run_view(const CommonArgs& common, const ViewArgs& args);
+
 // Prints "kiln: error: <message>" as one line on stderr and returns the exit code of `code`.
 int fail(const Error& error);
 

@@ -175,6 +175,35 @@ int main(int argc, char** argv) {
   probes->add_flag("--sh-only", probes_args.sh_only, "Only probes.json with the SH coefficients");
   probes->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
+  kiln::cli::ViewArgs view_args;
+  CLI::App* view = app.add_subcommand(
+      "view", "Preview a bake with deferred shading (OpenGL 4.5): in a window, or headless to a PNG "
+              "(EGL; Mesa's llvmpipe needs no GPU and no display)");
+  view->add_option("bakedir", view_args.bake_dir, "Output directory of kiln bake")->required();
+  view->add_flag("--headless", view_args.headless, "Render one frame without a window and write it with -o");
+  view->add_option("--size", view_args.size, "Frame size WxH")->capture_default_str();
+  view->add_option("--camera", view_args.camera,
+                   "ex,ey,ez,tx,ty,tz,fov_deg: eye, target and vertical field of view (default: the scene's first "
+                   "camera, else framing the bounds)")
+      ->delimiter(',')->expected(7);
+  view->add_option("-o,--output", view_args.output, "PNG to write (headless), or a screenshot of the last frame (windowed)");
+  view->add_option("--mode", view_args.mode, "lit, lightmap, albedo, normals, charts, probes or invalid")
+      ->capture_default_str()->check(CLI::IsMember({"lit", "lightmap", "albedo", "normals", "charts", "probes", "invalid"}));
+  view->add_option("--light", view_args.lights, "A dynamic point light x,y,z,r,g,b,range (intensity in candela-like units); repeatable");
+  view->add_option("--exposure", view_args.exposure, "A fixed exposure scale instead of key / log-average luminance")
+      ->check(CLI::PositiveNumber);
+  view->add_option("--key", view_args.key, "Key value: the grey the log-average luminance maps to")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  view->add_option("--white", view_args.white, "Reinhard white point (exposed luminance that maps to white)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  view->add_flag("--no-tonemap", view_args.no_tonemap, "Linear output: HDR x exposure, clamped, sRGB-encoded");
+  view->add_flag("--no-specular", view_args.no_specular, "Diffuse only: albedo/pi x E");
+  view->add_flag("--bloom", view_args.bloom, "Add bloom (threshold, blur at quarter resolution, add back)");
+  view->add_option("--frames", view_args.frames, "Windowed: close after this many frames (0: when you quit)")
+      ->check(CLI::Range(0, 1 << 30));
+  view->add_option("--hdr-output", view_args.hdr_output, "Headless: also write the linear HDR frame as OpenEXR");
+  view->add_flag("-q,--quiet", common.quiet, "No info lines (warnings and errors still print)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -205,6 +234,7 @@ int main(int argc, char** argv) {
       }
       return kiln::cli::run_probes(common, probes_args, progress);
     }
+    if (*view) return kiln::cli::run_view(common, view_args);
     if (*bake) {
       for (const CLI::Option* opt : bake->get_options())
         if (opt->count() > 0)

@@ -142,6 +142,7 @@ class Builder {
   Result<void> build_materials();
   Result<void> visit(int root);
   Result<void> add_node(int index, const glm::dmat4& world, const NodeSettings& settings);
+  void add_camera(int index, const glm::dmat4& world);
   Result<void> add_primitive(int node, int mesh, int p, const glm::dmat4& world, const NodeSettings& settings);
   Result<void> add_light(int node, const glm::dmat4& world);
   int default_material();
@@ -363,7 +364,37 @@ Result<void> Builder::add_node(int index, const glm::dmat4& world, const NodeSet
       if (auto r = add_primitive(index, node.mesh, int(p), world, settings); !r) return r;
     }
   }
+  if (node.camera >= 0) add_camera(index, world);
   return add_light(index, world);
+}
+
+void Builder::add_camera(int index, const glm::dmat4& world) {
+  const auto& node = m_.nodes[index];
+  if (std::size_t(node.camera) >= m_.cameras.size()) {
+    warn("invalid_value", "node " + std::to_string(index) + " refers to camera " + std::to_string(node.camera) +
+                              ", which does not exist; ignored");
+    return;
+  }
+  const auto& gc = m_.cameras[std::size_t(node.camera)];
+  if (gc.type != "perspective") return;
+  Camera cam;
+  cam.name = gc.name.empty() ? node.name : gc.name;
+  cam.node = index;
+  cam.position = glm::vec3(world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
+  const glm::dvec3 f = glm::dmat3(world) * glm::dvec3(0.0, 0.0, -1.0);
+  const glm::dvec3 u = glm::dmat3(world) * glm::dvec3(0.0, 1.0, 0.0);
+  const glm::dvec3 side = glm::cross(f, u);
+  const double yfov = gc.perspective.yfov;
+  if (!(glm::length(f) > 0.0) || !(glm::length(side) > 0.0) || !(yfov > 0.0 && yfov < M_PI)) {
+    warn("invalid_value", "camera " + std::to_string(node.camera) + " on node " + std::to_string(index) +
+                              " has a degenerate transform or field of view; ignored");
+    return;
+  }
+  cam.forward = glm::vec3(glm::normalize(f));
+  cam.up = glm::vec3(glm::normalize(glm::cross(side, f)));
+  cam.yfov = float(yfov);
+  if (gc.perspective.znear > 0.0) cam.znear = float(gc.perspective.znear);
+  scene_.cameras.push_back(cam);
 }
 
 Result<void> Builder::add_light(int index, const glm::dmat4& world) {
@@ -463,6 +494,8 @@ Result<void> Builder::add_primitive(int node_index, int mesh_index, int p, const
   if (!normals) return normals.error();
   auto uvs = open_optional("TEXCOORD_0", TINYGLTF_TYPE_VEC2);
   if (!uvs) return uvs.error();
+  auto uvs1 = open_optional("TEXCOORD_1", TINYGLTF_TYPE_VEC2);
+  if (!uvs1) return uvs1.error();
 
   // Element indices, in drawing order.
   std::vector<std::uint32_t> order;
@@ -563,18 +596,24 @@ Result<void> Builder::add_primitive(int node_index, int mesh_index, int p, const
       inst.normals.clear();
     }
   }
-  if (*uvs) {
-    const Accessor& ua = **uvs;
-    inst.uv0.resize(n);
+  auto read_uvs = [&](const std::optional<Accessor>& acc, const char* semantic, std::vector<glm::vec2>& out) {
+    if (!acc) return;
+    out.resize(n);
     bool ok = true;
     for (std::size_t i = 0; i < n && ok; ++i) {
-      inst.uv0[i] = glm::vec2(ua.get_float(i, 0), ua.get_float(i, 1));
-      ok = std::isfinite(inst.uv0[i].x) && std::isfinite(inst.uv0[i].y);
+      out[i] = glm::vec2(acc->get_float(i, 0), acc->get_float(i, 1));
+      ok = std::isfinite(out[i].x) && std::isfinite(out[i].y);
     }
     if (!ok) {
-      warn("invalid_value", where + ": TEXCOORD_0 holds non-finite values; ignored");
-      inst.uv0.clear();
+      warn("invalid_value", where + ": " + semantic + " holds non-finite values; ignored");
+      out.clear();
     }
+  };
+  read_uvs(*uvs, "TEXCOORD_0", inst.uv0);
+  read_uvs(*uvs1, "TEXCOORD_1", inst.uv1);
+  if (prim.extras.IsObject() && prim.extras.Has("kiln")) {
+    const double page = number_or(prim.extras.Get("kiln"), "page", -1.0);
+    if (page >= 0.0 && page < 65536.0 && page == std::floor(page)) inst.lightmap_page = int(page);
   }
 
   if (prim.material >= 0) {

@@ -84,10 +84,12 @@ struct Instance {
   std::vector<glm::vec3> positions;     // world space, metres; one per vertex of the source primitive
   std::vector<glm::vec3> normals;       // world space, unit; empty when the source has none
   std::vector<glm::vec2> uv0;           // TEXCOORD_0; empty when the source has none
+  std::vector<glm::vec2> uv1;           // TEXCOORD_1 (lightmap UVs in a baked scene.glb); often empty
   std::vector<std::uint32_t> indices;   // triangle list (strips and fans expanded), CCW front faces
   bool lightmapped = true;       // false when extras.kiln.lightmap is false on the node or an ancestor
   float lightmap_scale = 1.0f;   // extras.kiln.scale: texel density multiplier (product over ancestors)
   bool mirrored = false;         // det(local_to_world) < 0: the winding was reversed when loading
+  int lightmap_page = -1;        // the primitive's extras.kiln.page (set by the bake); -1 when absent
 
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
@@ -99,6 +101,17 @@ struct ProbeNode {
   int node = -1;
   glm::vec3 position{0.0f};
   bool reflection = false;
+};
+
+// A glTF perspective camera in world space (it looks down the node's −Z, +Y up).
+struct Camera {
+  std::string name;
+  int node = -1;
+  glm::vec3 position{0.0f};
+  glm::vec3 forward{0.0f, 0.0f, -1.0f};  // unit
+  glm::vec3 up{0.0f, 1.0f, 0.0f};        // unit, orthogonal to forward
+  float yfov = 0.8f;                     // vertical field of view, radians
+  float znear = 0.01f;
 };
 
 struct Bounds {
@@ -132,6 +145,7 @@ struct Scene {
   std::vector<Image> images;
   std::vector<Light> lights;
   std::vector<ProbeNode> probe_nodes;
+  std::vector<Camera> cameras;   // perspective cameras in node order (orthographic ones are skipped)
   std::vector<Diagnostic> warnings;
   std::shared_ptr<const GltfSource> gltf;  // null for OBJ
 

@@ -1,0 +1,21 @@
+# cmake -DOUTPUT=file.cpp -DSHADERS="a.glsl|b.frag|..." -P embed_shaders.cmake
+# Writes a C++ file defining kiln::runtime::shaders::<name>_<ext> (const char*) for each shader, so the
+# kiln executable carries its GLSL and needs no files beside it at run time.
+set(body "// Generated from runtime/shaders/ by runtime/cmake/embed_shaders.cmake. Do not edit.\n")
+string(APPEND body "#include \"shaders.h\"\n\nnamespace kiln::runtime::shaders {\n\n")
+string(REPLACE "|" ";" SHADERS "${SHADERS}")
+foreach(path IN LISTS SHADERS)
+  get_filename_component(name "${path}" NAME)
+  string(REPLACE "." "_" symbol "${name}")
+  file(READ "${path}" text)
+  string(APPEND body "const char* const ${symbol} = R\"glsl(${text})glsl\";\n\n")
+endforeach()
+string(APPEND body "}  // namespace kiln::runtime::shaders\n")
+if(EXISTS "${OUTPUT}")
+  file(READ "${OUTPUT}" old)
+else()
+  set(old "")
+endif()
+if(NOT old STREQUAL body)
+  file(WRITE "${OUTPUT}" "${body}")
+endif()

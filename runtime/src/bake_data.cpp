@@ -1,0 +1,229 @@
+// load_bake(): bake.json, scene.glb, lightmap pages and probes of a bake directory (bake_data.h).
+#include "kiln/runtime/bake_data.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <nlohmann/json.hpp>
+
+#include "kiln/scene/load.h"
+
+namespace kiln::runtime {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The named channels of an EXR file as floats, channel by channel; a missing channel reads as `fallback`
+// when one is given, else it is an error.
+struct ExrImage {
+  int width = 0, height = 0;
+  std::vector<std::vector<float>> channels;
+};
+
+Result<ExrImage> read_exr(const fs::path& path, const std::vector<std::string>& names,
+                          const std::vector<float>& fallback) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return bad_input(file, "missing (the bake directory is incomplete)");
+  try {
+    Imf::InputFile in(file.c_str());
+    const Imath::Box2i dw = in.header().dataWindow();
+    ExrImage img;
+    img.width = dw.max.x - dw.min.x + 1;
+    img.height = dw.max.y - dw.min.y + 1;
+    if (img.width <= 0 || img.height <= 0 || img.width > 65536 || img.height > 65536)
+      return bad_input(file, "has an invalid data window");
+    const std::size_t n = std::size_t(img.width) * img.height;
+    Imf::FrameBuffer fb;
+    img.channels.resize(names.size());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      const bool present = in.header().channels().findChannel(names[c]) != nullptr;
+      if (!present && c >= fallback.size()) return bad_input(file, "has no channel " + names[c]);
+      img.channels[c].assign(n, present ? 0.0f : fallback[c]);
+      if (!present) continue;
+      char* base = reinterpret_cast<char*>(img.channels[c].data()) -
+                   (std::ptrdiff_t(dw.min.x) + std::ptrdiff_t(dw.min.y) * img.width) * std::ptrdiff_t(sizeof(float));
+      fb.insert(names[c], Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * std::size_t(img.width)));
+    }
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    for (auto& ch : img.channels)
+      for (float& v : ch)
+        if (!std::isfinite(v)) return bad_input(file, "holds a value that is not finite");
+    return img;
+  } catch (const std::exception& e) {
+    return bad_input(file, std::string("cannot read it as OpenEXR: ") + e.what());
+  }
+}
+
+Result<json> read_json(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return bad_input(path.string(), "cannot be opened");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json j = json::parse(ss.str(), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return bad_input(path.string(), "is not a JSON object");
+  return j;
+}
+
+bool read_vec3(const json& j, glm::vec3& out) {
+  if (!j.is_array() || j.size() != 3) return false;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) return false;
+    out[i] = j[i].get<float>();
+    if (!std::isfinite(out[i])) return false;
+  }
+  return true;
+}
+
+Result<CubeLevel> read_cube(const fs::path& path) {
+  auto img = read_exr(path, {"R", "G", "B"}, {});
+  if (!img) return img.error();
+  if (img->height != 6 * img->width)
+    return bad_input(path.string(), "is " + std::to_string(img->width) + "x" + std::to_string(img->height) +
+                                        ", not a cube map of six stacked faces (width x 6 width)");
+  CubeLevel level;
+  level.size = img->width;
+  level.texels.resize(std::size_t(img->width) * img->height);
+  for (std::size_t i = 0; i < level.texels.size(); ++i)
+    level.texels[i] = {img->channels[0][i], img->channels[1][i], img->channels[2][i]};
+  return level;
+}
+
+Result<void> load_probes(const fs::path& dir, const json& manifest, BakeData& out) {
+  const fs::path file = dir / manifest.value("file", std::string("probes/probes.json"));
+  auto pj = read_json(file);
+  if (!pj) return pj.error();
+  const fs::path pdir = file.parent_path();
+  const std::string where = file.string();
+  if (!pj->contains("probes") || !(*pj)["probes"].is_array()) return bad_input(where, "has no \"probes\" array");
+  int cube_size = -1;
+  std::size_t levels = 0;
+  for (const auto& e : (*pj)["probes"]) {
+    Probe p;
+    const std::string id = "probe " + std::to_string(out.probes.size());
+    if (!e.is_object() || !read_vec3(e.value("position", json()), p.position))
+      return bad_input(where, id + " has no valid position");
+    p.valid = e.value("valid", false);
+    p.reflection = e.value("reflection", false);
+    p.name = e.value("name", std::string());
+    if (p.valid) {
+      const json sh = e.value("sh", json());
+      if (!sh.is_array() || sh.size() != 9) return bad_input(where, id + " needs 9 SH coefficients");
+      for (int k = 0; k < 9; ++k)
+        if (!read_vec3(sh[k], p.sh[k])) return bad_input(where, id + " has an SH coefficient that is not 3 numbers");
+      const json spec = e.value("specular", json::array());
+      for (const auto& name : spec) {
+        if (!name.is_string()) return bad_input(where, id + ": specular lists a name that is not a string");
+        auto level = read_cube(pdir / name.get<std::string>());
+        if (!level) return level.error();
+        const int expect = p.specular.empty() ? level->size : std::max(1, p.specular[0].size >> p.specular.size());
+        if (level->size != expect)
+          return bad_input((pdir / name.get<std::string>()).string(),
+                           "is level " + std::to_string(p.specular.size()) + " of a chain that starts at " +
+                               std::to_string(p.specular[0].size) + " but its faces are " +
+                               std::to_string(level->size) + " wide");
+        p.specular.push_back(std::move(*level));
+      }
+      if (!p.specular.empty()) {
+        if (cube_size < 0) {
+          cube_size = p.specular[0].size;
+          levels = p.specular.size();
+        } else if (cube_size != p.specular[0].size || levels != p.specular.size()) {
+          return bad_input(where, id + "'s specular cube differs in size or levels from the first probe's");
+        }
+      }
+    }
+    out.probes.push_back(std::move(p));
+  }
+  if (pj->contains("dfg")) {
+    const fs::path dfg_file = pdir / (*pj)["dfg"].value("file", std::string("dfg.exr"));
+    auto img = read_exr(dfg_file, {"R", "G"}, {});
+    if (!img) return img.error();
+    out.dfg.width = img->width;
+    out.dfg.height = img->height;
+    out.dfg.texels.resize(std::size_t(img->width) * img->height);
+    for (std::size_t i = 0; i < out.dfg.texels.size(); ++i)
+      out.dfg.texels[i] = {img->channels[0][i], img->channels[1][i]};
+  }
+  return {};
+}
+
+}  // namespace
+
+glm::vec3 sh_irradiance(const std::array<glm::vec3, 9>& c, const glm::vec3& n) {
+  constexpr float kPi = 3.14159265358979f;
+  const float a0 = kPi, a1 = 2.0f * kPi / 3.0f, a2 = kPi / 4.0f;
+  const float x = n.x, y = n.y, z = n.z;
+  return a0 * 0.282095f * c[0] + a1 * 0.488603f * (y * c[1] + z * c[2] + x * c[3]) +
+         a2 * (1.092548f * (x * y * c[4] + y * z * c[5] + x * z * c[7]) + 0.315392f * (3.0f * z * z - 1.0f) * c[6] +
+               0.546274f * (x * x - y * y) * c[8]);
+}
+
+Result<BakeData> load_bake(const fs::path& dir) {
+  BakeData out;
+  out.dir = dir;
+  std::error_code ec;
+  const fs::path manifest_file = dir / "bake.json";
+  if (!fs::is_directory(dir, ec)) return bad_input(dir.string(), "is not a directory (expected the output of kiln bake)");
+  if (!fs::is_regular_file(manifest_file, ec))
+    return bad_input(dir.string(), "is not a bake directory: it has no bake.json (run kiln bake SCENE -o DIR first)");
+  auto manifest = read_json(manifest_file);
+  if (!manifest) return manifest.error();
+  const std::string mf = manifest_file.string();
+  if (!manifest->contains("pages") || !(*manifest)["pages"].is_array() || (*manifest)["pages"].empty())
+    return bad_input(mf, "has no \"pages\" list");
+
+  const fs::path scene_file = dir / manifest->value("scene", std::string("scene.glb"));
+  if (!fs::is_regular_file(scene_file, ec)) return bad_input(scene_file.string(), "missing (the bake directory is incomplete)");
+  auto scene = scene::load_scene(scene_file);
+  if (!scene) return scene.error();
+  out.scene = std::move(*scene);
+
+  for (const auto& pj : (*manifest)["pages"]) {
+    const std::size_t index = out.pages.size();
+    if (!pj.is_object() || !pj.contains("file") || !pj["file"].is_string())
+      return bad_input(mf, "page " + std::to_string(index) + " names no file");
+    if (pj.value("page", -1) != int(index)) return bad_input(mf, "pages are not listed in order 0, 1, ...");
+    LightmapPage page;
+    page.file = dir / pj["file"].get<std::string>();
+    auto img = read_exr(page.file, {"R", "G", "B", "state.Y"}, {0.0f, 0.0f, 0.0f, 1.0f});
+    if (!img) return img.error();
+    const int w = pj.value("width", 0), h = pj.value("height", 0);
+    if (img->width != w || img->height != h)
+      return bad_input(page.file.string(), "is " + std::to_string(img->width) + "x" + std::to_string(img->height) +
+                                               " but bake.json says " + std::to_string(w) + "x" + std::to_string(h) +
+                                               ": the bake directory is mixed from two bakes");
+    page.width = w;
+    page.height = h;
+    page.texels.resize(std::size_t(w) * h);
+    for (std::size_t i = 0; i < page.texels.size(); ++i)
+      page.texels[i] = {img->channels[0][i], img->channels[1][i], img->channels[2][i], img->channels[3][i]};
+    out.pages.push_back(std::move(page));
+  }
+  for (const auto& inst : out.scene.instances) {
+    if (inst.lightmap_page >= int(out.pages.size()))
+      return bad_input(scene_file.string(), inst.name + " lives on lightmap page " + std::to_string(inst.lightmap_page) +
+                                                " but bake.json lists " + std::to_string(out.pages.size()) +
+                                                " page(s): the bake directory is mixed from two bakes");
+    if (inst.lightmap_page >= 0 && inst.uv1.size() != inst.positions.size())
+      return bad_input(scene_file.string(), inst.name + " has a lightmap page but no TEXCOORD_1");
+  }
+
+  const json settings = manifest->value("settings", json::object());
+  if (settings.contains("sky")) read_vec3(settings["sky"], out.sky);
+  out.texel_density = settings.value("texel_density", 0.0);
+  if (manifest->contains("probes") && (*manifest)["probes"].is_object()) {
+    if (auto r = load_probes(dir, (*manifest)["probes"], out); !r) return r.error();
+  }
+  return out;
+}
+
+}  // namespace kiln::runtime

@@ -1,0 +1,22 @@
+# The bakes the runtime tests render (a ctest fixture): the example Cornell box with a 2×2×2 probe grid,
+# and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
+# golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
+#   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+endfunction()
+
+run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-box"
+    --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
+set(living_room "${SHARED}/living-room-godot/living_room.glb")
+if(EXISTS "${living_room}")
+  run("${KILN}" bake "${living_room}" -o "${OUT}/living-room"
+      --texel-density 10 --samples 32 --bounces 2 --seed 1 --sky 0.6,0.7,1.0 --sun=-0.4,-0.6,-0.7,20 --sun-angle 0.53
+      --probes 3,2,3 --probe-size 16 --probe-samples 64 --quiet)
+else()
+  file(REMOVE_RECURSE "${OUT}/living-room")
+  message(STATUS "runtime bakes: ${living_room} is absent (no ../shared beside the checkout): the living room tests skip")
+endif()

@@ -1,0 +1,458 @@
+// kiln::runtime on Mesa llvmpipe (headless EGL): golden images of the baked Cornell box and living room in
+// every mode, a pixel test of the lit colour against albedo/π × E read from the lightmap EXR, tone
+// mapping and exposure, KHR_debug errors, bad bake directories, and a windowed run under xvfb-run.
+//
+// Golden images live in tests/data/golden/. KILN_UPDATE_GOLDEN=1 rewrites them from the current renders;
+// on a mismatch the render and a difference image go to <build>/golden-diff/ and the message names them.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenImageIO/imageio.h>
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include "cli/exr_util.h"
+#include "kiln/runtime/view.h"
+#include "kiln/scene/load.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+using namespace kiln;
+
+namespace {
+
+fs::path bakes_dir() { return KILN_RUNTIME_BAKES; }
+fs::path golden_dir() { return test::source_dir() / "tests" / "data" / "golden"; }
+fs::path diff_dir() { return fs::path(KILN_BINARY_DIR) / "golden-diff"; }
+
+struct Rgb8 {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;
+};
+
+bool read_png(const fs::path& path, Rgb8& out) {
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) return false;
+  const auto& spec = in->spec();
+  out.width = spec.width;
+  out.height = spec.height;
+  std::vector<unsigned char> all(std::size_t(spec.width) * spec.height * std::size_t(spec.nchannels));
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, all.data())) return false;
+  out.rgb.resize(std::size_t(spec.width) * spec.height * 3);
+  for (std::size_t i = 0; i < std::size_t(spec.width) * spec.height; ++i)
+    for (int c = 0; c < 3; ++c)
+      out.rgb[3 * i + std::size_t(c)] = all[i * std::size_t(spec.nchannels) + std::size_t(std::min(c, spec.nchannels - 1))];
+  return true;
+}
+
+void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
+  fs::create_directories(path.parent_path());
+  auto out = OIIO::ImageOutput::create(path.string());
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path.string(), OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rgb.data()));
+  out->close();
+}
+
+std::vector<unsigned char> rgb_of(const runtime::Frame& f) {
+  std::vector<unsigned char> rgb(std::size_t(f.width) * f.height * 3);
+  for (std::size_t i = 0; i < std::size_t(f.width) * f.height; ++i)
+    for (int c = 0; c < 3; ++c) rgb[3 * i + std::size_t(c)] = f.srgb[4 * i + std::size_t(c)];
+  return rgb;
+}
+
+// Golden comparison. Tolerances: the mean absolute difference ≤ 1.5/255 and at most 0.5% of the pixels
+// off by more than 24/255 — room for rounding in another build of Mesa or of kiln (Release against the
+// sanitizer build's RelWithDebInfo), none for a changed picture.
+void expect_golden(const runtime::Frame& f, const std::string& name) {
+  const std::vector<unsigned char> actual = rgb_of(f);
+  const fs::path golden = golden_dir() / (name + ".png");
+  if (std::getenv("KILN_UPDATE_GOLDEN")) {
+    write_png(golden, f.width, f.height, actual);
+    std::printf("updated %s\n", golden.string().c_str());
+    return;
+  }
+  Rgb8 g;
+  ASSERT_TRUE(read_png(golden, g)) << "no golden image " << golden << " (run with KILN_UPDATE_GOLDEN=1 to create it)";
+  ASSERT_EQ(g.width, f.width);
+  ASSERT_EQ(g.height, f.height);
+  double sum = 0.0;
+  std::size_t far = 0;
+  std::vector<unsigned char> diff(actual.size());
+  for (std::size_t i = 0; i < actual.size() / 3; ++i) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int d = std::abs(int(actual[3 * i + std::size_t(c)]) - int(g.rgb[3 * i + std::size_t(c)]));
+      sum += d;
+      worst = std::max(worst, d);
+      diff[3 * i + std::size_t(c)] = (unsigned char)std::min(255, 8 * d);
+    }
+    far += worst > 24;
+  }
+  const double mean = sum / double(actual.size());
+  const double far_fraction = double(far) / double(actual.size() / 3);
+  if (mean > 1.5 || far_fraction > 0.005) {
+    write_png(diff_dir() / (name + "-actual.png"), f.width, f.height, actual);
+    write_png(diff_dir() / (name + "-diff.png"), f.width, f.height, diff);
+    ADD_FAILURE() << name << ": differs from " << golden << ": mean |difference| " << mean << "/255, "
+                  << 100.0 * far_fraction << "% of pixels off by more than 24/255; see "
+                  << (diff_dir() / (name + "-actual.png")) << " and " << (diff_dir() / (name + "-diff.png"));
+  }
+}
+
+const runtime::BakeData& cornell() {
+  static const runtime::BakeData data = [] {
+    auto b = runtime::load_bake(bakes_dir() / "cornell-box");
+    if (!b) throw std::runtime_error(b.error().message);
+    return std::move(*b);
+  }();
+  return data;
+}
+
+// A view into the living room from its garden side, through the windows to the table.
+runtime::ViewCamera living_room_camera() { return {{3.5f, 1.4f, -2.0f}, {-2.0f, 0.8f, 3.0f}, 75.0f}; }
+
+class GoldenCornell : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GoldenCornell, MatchesWithoutGlErrors) {
+  runtime::ViewOptions o;
+  o.mode = *runtime::parse_mode(GetParam());
+  o.width = 320;
+  o.height = 240;
+  auto f = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_EQ(f->gl_errors, 0) << "KHR_debug reported errors";
+  EXPECT_NE(f->renderer.find("llvmpipe"), std::string::npos) << "rendered on " << f->renderer;
+  expect_golden(*f, "cornell-" + GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, GoldenCornell, ::testing::ValuesIn(runtime::mode_names()),
+                         [](const auto& info) { return info.param; });
+
+class GoldenLivingRoom : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GoldenLivingRoom, MatchesWithoutGlErrors) {
+  KILN_REQUIRE_SHARED_SCENES();
+  static const runtime::BakeData data = [] {
+    auto b = runtime::load_bake(bakes_dir() / "living-room");
+    if (!b) throw std::runtime_error(b.error().message);
+    return std::move(*b);
+  }();
+  runtime::ViewOptions o;
+  o.mode = *runtime::parse_mode(GetParam());
+  o.width = 320;
+  o.height = 180;
+  o.camera = living_room_camera();
+  auto f = runtime::render_headless(data, o);
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_EQ(f->gl_errors, 0) << "KHR_debug reported errors";
+  expect_golden(*f, "living-room-" + GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, GoldenLivingRoom, ::testing::ValuesIn(runtime::mode_names()),
+                         [](const auto& info) { return info.param; });
+
+// --- the pixel test ----------------------------------------------------------------------------------------
+
+struct Hit {
+  int instance = -1;
+  float t = 1e30f;
+  glm::vec3 bary{0.0f};
+  int triangle = -1;
+};
+
+Hit trace(const scene::Scene& s, const glm::vec3& o, const glm::vec3& d) {
+  Hit best;
+  for (std::size_t i = 0; i < s.instances.size(); ++i) {
+    const auto& inst = s.instances[i];
+    for (std::size_t t = 0; t < inst.triangle_count(); ++t) {
+      const glm::vec3 a = inst.positions[inst.indices[3 * t]], b = inst.positions[inst.indices[3 * t + 1]],
+                      c = inst.positions[inst.indices[3 * t + 2]];
+      const glm::vec3 e1 = b - a, e2 = c - a, p = glm::cross(d, e2);
+      const float det = glm::dot(e1, p);
+      if (std::abs(det) < 1e-12f) continue;
+      const glm::vec3 q = o - a;
+      const float u = glm::dot(q, p) / det;
+      const glm::vec3 r = glm::cross(q, e1);
+      const float v = glm::dot(d, r) / det, tt = glm::dot(e2, r) / det;
+      if (u < 0.0f || v < 0.0f || u + v > 1.0f || tt <= 0.0f || tt >= best.t) continue;
+      best = {int(i), tt, {1.0f - u - v, u, v}, int(t)};
+    }
+  }
+  return best;
+}
+
+// The linear value of the sRGB8 code nearest to `linear`, moved by `step` codes.
+float srgb8_code_step(float linear, int step) {
+  const float c = std::clamp(linear, 0.0f, 1.0f);
+  const float e = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  const float q = std::clamp(std::round(e * 255.0f) + float(step), 0.0f, 255.0f) / 255.0f;
+  return q <= 0.04045f ? q / 12.92f : std::pow((q + 0.055f) / 1.055f, 2.4f);
+}
+
+TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
+  const runtime::BakeData& bake = cornell();
+  // The bake's own scene.glb and lightmap EXR, read here independently of the runtime.
+  auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");
+  ASSERT_TRUE(s) << s.error().message;
+  int lw = 0, lh = 0;
+  const fs::path exr = bakes_dir() / "cornell-box" / "lightmap-0.exr";
+  std::vector<float> E[3] = {test::read_exr_channel(exr, "R", lw, lh), test::read_exr_channel(exr, "G", lw, lh),
+                             test::read_exr_channel(exr, "B", lw, lh)};
+  const std::vector<float> state = test::read_exr_channel(exr, "state.Y", lw, lh);
+
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.tonemap = false;
+  o.exposure = 1.0f;
+  o.specular = false;
+  o.camera = runtime::ViewCamera{{0.278f, 0.273f, -0.3f}, {0.278f, 0.273f, 0.5f}, 60.0f};
+  auto f = runtime::render_headless(bake, o);
+  ASSERT_TRUE(f) << f.error().message;
+  ASSERT_EQ(f->gl_errors, 0);
+
+  const glm::mat4 view = glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::mat4 proj = glm::perspective(glm::radians(o.camera->fov_degrees), float(o.width) / o.height, 0.01f, 10.0f);
+  const glm::mat4 inv = glm::inverse(proj * view);
+  int checked = 0;
+  double worst = 0.0;
+  for (int y = 4; y < o.height - 4; y += 5) {
+    for (int x = 4; x < o.width - 4; x += 5) {
+      const glm::vec2 ndc((x + 0.5f) / o.width * 2.0f - 1.0f, 1.0f - (y + 0.5f) / o.height * 2.0f);
+      const glm::vec4 far = inv * glm::vec4(ndc, 1.0f, 1.0f);
+      const glm::vec3 dir = glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
+      const Hit h = trace(*s, o.camera->eye, dir);
+      if (h.instance < 0) continue;
+      const auto& inst = s->instances[std::size_t(h.instance)];
+      if (inst.lightmap_page != 0 || inst.uv1.empty()) continue;
+      const auto& mat = s->materials[std::size_t(inst.material)];
+      if (mat.emits()) continue;
+      // Keep pixels well inside their triangle, so the GPU's pixel centre hits the same one.
+      if (std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
+      glm::vec2 uv(0.0f);
+      for (int k = 0; k < 3; ++k) uv += h.bary[k] * inst.uv1[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      // Bilinear, as GL samples a texture: texel centres at (i + 0.5) / W, clamped to the edge.
+      const float fx = uv.x * lw - 0.5f, fy = uv.y * lh - 0.5f;
+      const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+      const float ax = fx - x0, ay = fy - y0;
+      glm::vec3 e(0.0f);
+      bool all_valid = true;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int tx = std::clamp(x0 + dx, 0, lw - 1), ty = std::clamp(y0 + dy, 0, lh - 1);
+          const std::size_t ti = std::size_t(ty) * lw + tx;
+          const float w = (dx ? ax : 1.0f - ax) * (dy ? ay : 1.0f - ay);
+          e += w * glm::vec3(E[0][ti], E[1][ti], E[2][ti]);
+          all_valid &= state[ti] == 1.0f;
+        }
+      if (!all_valid) continue;
+      // The G-buffer keeps albedo as sRGB8: the GPU's conversion lands within one code of the exact
+      // value, so the expected colour is a range of albedo ± one code; beyond it, the half-float lightmap
+      // texture, G-buffer and HDR target (2^-11 each) and GL's 8-bit bilinear weights: 0.5% relative.
+      const glm::vec3 albedo = glm::vec3(mat.base_color) * (1.0f - mat.metallic);
+      const glm::vec3 got = f->hdr[std::size_t(y) * o.width + std::size_t(x)];
+      for (int c = 0; c < 3; ++c) {
+        const float lo = srgb8_code_step(albedo[c], -1), hi = srgb8_code_step(albedo[c], +1);
+        const double expected = albedo[c] / 3.14159265 * e[c];
+        const double min = lo / 3.14159265 * e[c] * (1.0 - 0.005) - 1e-6, max = hi / 3.14159265 * e[c] * (1.0 + 0.005) + 1e-6;
+        EXPECT_TRUE(got[c] >= min && got[c] <= max)
+            << "pixel (" << x << ", " << y << ") on " << inst.name << " channel " << c << ": " << got[c]
+            << " not in [" << min << ", " << max << "] (albedo/pi x E = " << expected << ")";
+        worst = std::max(worst, std::abs(double(got[c]) - expected) / std::max(1e-6, expected));
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 200) << "too few wall pixels were checked";
+  std::printf("checked %d pixels, worst relative difference %.4f\n", checked, worst);
+}
+
+// With tone mapping off and a fixed exposure, the output is sRGB(HDR × exposure); with automatic
+// exposure the log-average luminance is that of the frame's lit pixels (reduced on the GPU from a 256²
+// downsample, so within a few percent of the exact figure computed here from the HDR readback).
+TEST(RuntimeToneMap, ExposureAndLogAverage) {
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.tonemap = false;
+  o.exposure = 2.0f;
+  auto f = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(f) << f.error().message;
+  int compared = 0;
+  double log_sum = 0.0;
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < f->hdr.size(); ++i) {
+    const glm::vec3 c = f->hdr[i];
+    for (int k = 0; k < 3; ++k) {
+      const float v = std::clamp(2.0f * c[k], 0.0f, 1.0f);
+      const float e = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+      EXPECT_NEAR(f->srgb[4 * i + std::size_t(k)], e * 255.0f, 1.0);
+      ++compared;
+    }
+    const float L = 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z;
+    if (c != glm::vec3(0.0f)) {
+      log_sum += std::log(double(L) + 1e-4);
+      ++lit;
+    }
+  }
+  ASSERT_GT(lit, 0u);
+  const double exact = std::exp(log_sum / double(lit));
+  EXPECT_NEAR(f->log_average_luminance, exact, 0.05 * exact);
+
+  // Reinhard with a white point never exceeds 1 below the white point and maps the log-average to
+  // key / (1 + key) (before sRGB encoding) for a grey pixel.
+  runtime::ViewOptions t;
+  t.width = 160;
+  t.height = 120;
+  auto g = runtime::render_headless(cornell(), t);
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_EQ(g->gl_errors, 0);
+  std::size_t saturated = 0;
+  for (std::size_t i = 0; i < g->hdr.size(); ++i) saturated += g->srgb[4 * i + 1] == 255;
+  EXPECT_LT(saturated, g->hdr.size() / 50) << "tone mapping should keep all but the light itself below white";
+  EXPECT_GT(compared, 0);
+}
+
+// The invalid view paints texels whose state is 2 (inside geometry) red. Real invalid texels hide inside
+// geometry, so this marks every texel of a copy of the Cornell bake invalid and looks for the red.
+TEST(RuntimeInvalid, InvalidTexelsShowRed) {
+  test::TempDir dir;
+  const fs::path src = bakes_dir() / "cornell-box", copy = dir.path() / "bake";
+  fs::create_directories(copy);
+  for (const char* f : {"bake.json", "scene.glb"}) fs::copy_file(src / f, copy / f);
+  fs::copy(src / "probes", copy / "probes", fs::copy_options::recursive);
+  {
+    Imf::InputFile in((src / "lightmap-0.exr").string().c_str());
+    const auto dw = in.header().dataWindow();
+    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    std::vector<std::string> names;
+    for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it) names.push_back(it.name());
+    std::vector<std::vector<float>> data(names.size(), std::vector<float>(std::size_t(w) * h));
+    Imf::FrameBuffer fb;
+    for (std::size_t c = 0; c < names.size(); ++c)
+      fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(data[c].data()), sizeof(float), sizeof(float) * w));
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    for (std::size_t c = 0; c < names.size(); ++c)
+      if (names[c] == "state.Y")
+        for (float& v : data[c]) v = v == 1.0f ? 2.0f : v;
+    Imf::Header header(w, h);
+    for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    Imf::OutputFile out((copy / "lightmap-0.exr").string().c_str(), header);
+    out.setFrameBuffer(fb);
+    out.writePixels(h);
+  }
+  auto bake = runtime::load_bake(copy);
+  ASSERT_TRUE(bake) << bake.error().message;
+  auto count_red = [](const runtime::Frame& f) {
+    std::size_t red = 0;
+    for (std::size_t i = 0; i < f.hdr.size(); ++i)
+      red += f.srgb[4 * i] == 255 && f.srgb[4 * i + 1] == 0 && f.srgb[4 * i + 2] == 0;
+    return red;
+  };
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.mode = runtime::ViewMode::invalid;
+  auto marked = runtime::render_headless(*bake, o);
+  ASSERT_TRUE(marked) << marked.error().message;
+  EXPECT_GT(count_red(*marked), marked->hdr.size() / 2) << "most of the frame is lightmapped wall, all of it invalid";
+  auto clean = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(clean) << clean.error().message;
+  EXPECT_LT(count_red(*clean), clean->hdr.size() / 200) << "the real bake's invalid texels hide under the blocks";
+  o.mode = runtime::ViewMode::lit;
+  auto lit = runtime::render_headless(*bake, o);
+  ASSERT_TRUE(lit) << lit.error().message;
+  EXPECT_EQ(count_red(*lit), 0u) << "only the invalid view paints them";
+}
+
+TEST(RuntimeLoad, BadBakeDirectoriesFailWithOneLineNamingTheFile) {
+  test::TempDir dir;
+  auto missing = runtime::load_bake(dir.path() / "nowhere");
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::bad_input);
+  EXPECT_NE(missing.error().message.find("nowhere"), std::string::npos);
+
+  auto empty = runtime::load_bake(dir.path());
+  ASSERT_FALSE(empty);
+  EXPECT_NE(empty.error().message.find("bake.json"), std::string::npos);
+
+  // A copy of the Cornell bake whose lightmap comes from another bake (a different page size).
+  const fs::path src = bakes_dir() / "cornell-box";
+  const fs::path mixed = dir.path() / "mixed";
+  fs::create_directories(mixed);
+  for (const char* f : {"bake.json", "scene.glb"}) fs::copy_file(src / f, mixed / f);
+  {
+    std::ifstream in(src / "bake.json");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string key = "\"width\": ";
+    const auto at = text.find(key, text.find("\"pages\": ["));
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + key.size(), "1");  // e.g. 116 → 1116
+    std::ofstream(mixed / "bake.json") << text;
+  }
+  fs::copy_file(src / "lightmap-0.exr", mixed / "lightmap-0.exr");
+  auto bad = runtime::load_bake(mixed);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::bad_input);
+  EXPECT_NE(bad.error().message.find("lightmap-0.exr"), std::string::npos) << bad.error().message;
+  EXPECT_EQ(bad.error().message.find('\n'), std::string::npos);
+
+  fs::remove(mixed / "lightmap-0.exr");
+  fs::copy_file(src / "bake.json", mixed / "bake.json", fs::copy_options::overwrite_existing);
+  auto gone = runtime::load_bake(mixed);
+  ASSERT_FALSE(gone);
+  EXPECT_NE(gone.error().message.find("lightmap-0.exr"), std::string::npos) << gone.error().message;
+
+  // The command line: exit code 3 and one line.
+  const auto r = test::run_kiln("view '" + mixed.string() + "' --headless -o '" + (dir.path() / "x.png").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "x.png"));
+}
+
+TEST(RuntimeCli, HeadlessWritesThePngAndHelpWorks) {
+  test::TempDir dir;
+  const fs::path png = dir.path() / "shot.png";
+  const auto r = test::run_kiln("view '" + (bakes_dir() / "cornell-box").string() + "' --headless --size 200x150 --mode albedo -o '" +
+                                png.string() + "' --camera 0.278,0.273,-0.8,0.278,0.273,0,40");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Rgb8 img;
+  ASSERT_TRUE(read_png(png, img));
+  EXPECT_EQ(img.width, 200);
+  EXPECT_EQ(img.height, 150);
+  EXPECT_EQ(test::run_kiln("view --help").exit_code, 0);
+  EXPECT_EQ(test::run_kiln("view '" + dir.path().string() + "' --headless").exit_code, 2);
+  EXPECT_EQ(test::run_kiln("view x --headless -o y.png --size 12").exit_code, 2);
+}
+
+TEST(RuntimeWindow, RendersUnderXvfbAndSavesAScreenshot) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
+  test::TempDir dir;
+  const fs::path png = dir.path() / "window.png";
+  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' '" + std::string(KILN_EXE) + "' view '" +
+                          (bakes_dir() / "cornell-box").string() + "' --frames 5 --size 640x360 -o '" + png.string() +
+                          "' 2>'" + (dir.path() / "err").string() + "'";
+  const int status = std::system(cmd.c_str());
+  const std::string err = test::read_text(dir.path() / "err");
+  ASSERT_EQ(status, 0) << err;
+  EXPECT_EQ(err.find("OpenGL error"), std::string::npos) << err;
+  Rgb8 img;
+  ASSERT_TRUE(read_png(png, img)) << err;
+  EXPECT_EQ(img.width, 640);
+  EXPECT_EQ(img.height, 360);
+  // A rendered Cornell box: the red and the green wall both show.
+  std::size_t red = 0, green = 0;
+  for (std::size_t i = 0; i < img.rgb.size() / 3; ++i) {
+    const int r = img.rgb[3 * i], g = img.rgb[3 * i + 1], b = img.rgb[3 * i + 2];
+    red += 10 * r > 15 * g && 10 * r > 15 * b && r > 60;
+    green += 10 * g > 13 * r && 10 * g > 13 * b && g > 60;
+  }
+  EXPECT_GT(red, 640u * 360u / 50u);
+  EXPECT_GT(green, 640u * 360u / 50u);
+}
+
+}  // namespace
