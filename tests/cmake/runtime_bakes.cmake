@@ -1,5 +1,5 @@
 # The bakes the runtime tests render (a ctest fixture): the example Cornell box with a 2×2×2 probe grid,
-# and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
+# the same with its tall block lit by the probes instead of the lightmap, and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
 # golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
 #   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
 function(run)
@@ -11,6 +11,17 @@ endfunction()
 
 run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-box"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
+# A variant whose tall block is left out of the lightmaps (extras.kiln.lightmap = false): probes light it.
+file(READ "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" doc)
+string(JSON name GET "${doc}" nodes 3 name)
+if(NOT name STREQUAL "tall_block")
+  message(FATAL_ERROR "examples/cornell-box: node 3 is ${name}, not tall_block")
+endif()
+string(JSON doc SET "${doc}" nodes 3 extras "{\"kiln\": {\"lightmap\": false}}")
+file(WRITE "${OUT}/cornell-probe-lit.gltf" "${doc}")
+run("${KILN}" bake "${OUT}/cornell-probe-lit.gltf" -o "${OUT}/cornell-probe-lit"
+    --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
+
 set(living_room "${SHARED}/living-room-godot/living_room.glb")
 if(EXISTS "${living_room}")
   run("${KILN}" bake "${living_room}" -o "${OUT}/living-room"

@@ -5,6 +5,7 @@
 // Golden images live in tests/data/golden/. KILN_UPDATE_GOLDEN=1 rewrites them from the current renders;
 // on a mismatch the render and a difference image go to <build>/golden-diff/ and the message names them.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 
@@ -268,6 +269,76 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
   }
   EXPECT_GT(checked, 200) << "too few wall pixels were checked";
   std::printf("checked %d pixels, worst relative difference %.4f\n", checked, worst);
+}
+
+// A node with extras.kiln.lightmap = false is lit by the probes: E(n) from the SH9 of the four nearest
+// valid probes (to the instance's centre), blended by inverse squared distance.
+TEST(RuntimePixel, ExcludedNodeIsLitByTheNearestProbesSh) {
+  auto bake = runtime::load_bake(bakes_dir() / "cornell-probe-lit");
+  ASSERT_TRUE(bake) << bake.error().message;
+  const scene::Scene& s = bake->scene;
+  int block = -1;
+  for (std::size_t i = 0; i < s.instances.size(); ++i)
+    if (s.instances[i].name.rfind("tall_block", 0) == 0) block = int(i);
+  ASSERT_GE(block, 0);
+  const auto& inst = s.instances[std::size_t(block)];
+  ASSERT_EQ(inst.lightmap_page, -1);
+  ASSERT_FALSE(inst.lightmapped);
+
+  // The blend, from probes.json as the bake wrote it.
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const auto& p : inst.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const glm::vec3 centre = 0.5f * (lo + hi);
+  std::vector<std::pair<float, const runtime::Probe*>> near;
+  for (const auto& p : bake->probes)
+    if (p.valid) near.push_back({glm::length(p.position - centre), &p});
+  ASSERT_GE(near.size(), 4u);
+  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::array<glm::vec3, 9> sh{};
+  float total = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    const float w = 1.0f / (near[k].first * near[k].first);
+    for (int c = 0; c < 9; ++c) sh[c] += w * near[k].second->sh[c];
+    total += w;
+  }
+  for (auto& c : sh) c /= total;
+
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.tonemap = false;
+  o.exposure = 1.0f;
+  o.specular = false;
+  o.camera = runtime::ViewCamera{{0.278f, 0.273f, -0.3f}, {0.278f, 0.273f, 0.5f}, 60.0f};
+  auto f = runtime::render_headless(*bake, o);
+  ASSERT_TRUE(f) << f.error().message;
+  ASSERT_EQ(f->gl_errors, 0);
+  const glm::mat4 inv = glm::inverse(glm::perspective(glm::radians(60.0f), 160.0f / 120.0f, 0.01f, 10.0f) *
+                                     glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f)));
+  const auto& mat = s.materials[std::size_t(inst.material)];
+  const glm::vec3 albedo = glm::vec3(mat.base_color) * (1.0f - mat.metallic);
+  int checked = 0;
+  for (int y = 2; y < o.height - 2; y += 3)
+    for (int x = 2; x < o.width - 2; x += 3) {
+      const glm::vec2 ndc((x + 0.5f) / o.width * 2.0f - 1.0f, 1.0f - (y + 0.5f) / o.height * 2.0f);
+      const glm::vec4 far = inv * glm::vec4(ndc, 1.0f, 1.0f);
+      const glm::vec3 dir = glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
+      const Hit h = trace(s, o.camera->eye, dir);
+      if (h.instance != block || std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
+      glm::vec3 n(0.0f);
+      for (int k = 0; k < 3; ++k) n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      n = glm::normalize(n);
+      const glm::vec3 E = glm::max(runtime::sh_irradiance(sh, n), glm::vec3(0.0f));
+      const glm::vec3 got = f->hdr[std::size_t(y) * o.width + std::size_t(x)];
+      for (int c = 0; c < 3; ++c) {
+        const double min = srgb8_code_step(albedo[c], -1) / 3.14159265 * E[c] * 0.99 - 1e-6;
+        const double max = srgb8_code_step(albedo[c], +1) / 3.14159265 * E[c] * 1.01 + 1e-6;
+        EXPECT_TRUE(got[c] >= min && got[c] <= max) << "pixel (" << x << ", " << y << ") channel " << c << ": " << got[c]
+                                                    << " not in [" << min << ", " << max << "]";
+      }
+      ++checked;
+    }
+  EXPECT_GT(checked, 100) << "too few pixels of the tall block were checked";
 }
 
 // With tone mapping off and a fixed exposure, the output is sRGB(HDR × exposure); with automatic
