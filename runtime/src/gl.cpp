@@ -64,13 +64,20 @@ Result<Program> link_program(std::initializer_list<Stage> stages) {
     }
     glAttachShader(program, sh);
     shaders.push_back(sh);
-    names += (names.empty() ? "" : "+") + std::string(s.name);
+    if (!names.empty()) names += '+';
+    names += s.name;
   }
   glLinkProgram(program);
   for (GLuint sh : shaders) glDeleteShader(sh);
   GLint ok = 0;
   glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) return Error{ErrorCode::internal, "shaders " + names + " do not link: " + info_log(program, glGetProgramiv, glGetProgramInfoLog)};
+  if (!ok) {
+    std::string message = "shaders ";  // built up in steps: GCC 12 warns (-Wrestrict) on "literal" + string&&
+    message += names;
+    message += " do not link: ";
+    message += info_log(program, glGetProgramiv, glGetProgramInfoLog);
+    return Error{ErrorCode::internal, message};
+  }
   return program;
 }
 

@@ -193,6 +193,28 @@ float srgb8_code_step(float linear, int step) {
   return q <= 0.04045f ? q / 12.92f : std::pow((q + 0.055f) / 1.055f, 2.4f);
 }
 
+// A linear view into the Cornell box for measuring: no tone mapping, exposure 1, diffuse only.
+runtime::ViewOptions measuring_view() {
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.tonemap = false;
+  o.exposure = 1.0f;
+  o.specular = false;
+  o.camera = runtime::ViewCamera{{0.278f, 0.273f, -0.3f}, {0.278f, 0.273f, 0.5f}, 60.0f};
+  return o;
+}
+
+// The world-space direction through the centre of pixel (x, y) (row 0 at the top) of the view, with
+// the renderer's camera conventions (+Y up, GL projection).
+glm::vec3 pixel_ray(const runtime::ViewOptions& o, int x, int y) {
+  const glm::mat4 view = glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::mat4 proj = glm::perspective(glm::radians(o.camera->fov_degrees), float(o.width) / o.height, 0.01f, 10.0f);
+  const glm::vec2 ndc((x + 0.5f) / o.width * 2.0f - 1.0f, 1.0f - (y + 0.5f) / o.height * 2.0f);
+  const glm::vec4 far = glm::inverse(proj * view) * glm::vec4(ndc, 1.0f, 1.0f);
+  return glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
+}
+
 TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
   const runtime::BakeData& bake = cornell();
   // The bake's own scene.glb and lightmap EXR, read here independently of the runtime.
@@ -204,28 +226,16 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
                              test::read_exr_channel(exr, "B", lw, lh)};
   const std::vector<float> state = test::read_exr_channel(exr, "state.Y", lw, lh);
 
-  runtime::ViewOptions o;
-  o.width = 160;
-  o.height = 120;
-  o.tonemap = false;
-  o.exposure = 1.0f;
-  o.specular = false;
-  o.camera = runtime::ViewCamera{{0.278f, 0.273f, -0.3f}, {0.278f, 0.273f, 0.5f}, 60.0f};
+  const runtime::ViewOptions o = measuring_view();
   auto f = runtime::render_headless(bake, o);
   ASSERT_TRUE(f) << f.error().message;
   ASSERT_EQ(f->gl_errors, 0);
 
-  const glm::mat4 view = glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f));
-  const glm::mat4 proj = glm::perspective(glm::radians(o.camera->fov_degrees), float(o.width) / o.height, 0.01f, 10.0f);
-  const glm::mat4 inv = glm::inverse(proj * view);
   int checked = 0;
   double worst = 0.0;
   for (int y = 4; y < o.height - 4; y += 5) {
     for (int x = 4; x < o.width - 4; x += 5) {
-      const glm::vec2 ndc((x + 0.5f) / o.width * 2.0f - 1.0f, 1.0f - (y + 0.5f) / o.height * 2.0f);
-      const glm::vec4 far = inv * glm::vec4(ndc, 1.0f, 1.0f);
-      const glm::vec3 dir = glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
-      const Hit h = trace(*s, o.camera->eye, dir);
+      const Hit h = trace(*s, o.camera->eye, pixel_ray(o, x, y));
       if (h.instance < 0) continue;
       const auto& inst = s->instances[std::size_t(h.instance)];
       if (inst.lightmap_page != 0 || inst.uv1.empty()) continue;
@@ -303,27 +313,16 @@ TEST(RuntimePixel, ExcludedNodeIsLitByTheNearestProbesSh) {
   }
   for (auto& c : sh) c /= total;
 
-  runtime::ViewOptions o;
-  o.width = 160;
-  o.height = 120;
-  o.tonemap = false;
-  o.exposure = 1.0f;
-  o.specular = false;
-  o.camera = runtime::ViewCamera{{0.278f, 0.273f, -0.3f}, {0.278f, 0.273f, 0.5f}, 60.0f};
+  const runtime::ViewOptions o = measuring_view();
   auto f = runtime::render_headless(*bake, o);
   ASSERT_TRUE(f) << f.error().message;
   ASSERT_EQ(f->gl_errors, 0);
-  const glm::mat4 inv = glm::inverse(glm::perspective(glm::radians(60.0f), 160.0f / 120.0f, 0.01f, 10.0f) *
-                                     glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f)));
   const auto& mat = s.materials[std::size_t(inst.material)];
   const glm::vec3 albedo = glm::vec3(mat.base_color) * (1.0f - mat.metallic);
   int checked = 0;
   for (int y = 2; y < o.height - 2; y += 3)
     for (int x = 2; x < o.width - 2; x += 3) {
-      const glm::vec2 ndc((x + 0.5f) / o.width * 2.0f - 1.0f, 1.0f - (y + 0.5f) / o.height * 2.0f);
-      const glm::vec4 far = inv * glm::vec4(ndc, 1.0f, 1.0f);
-      const glm::vec3 dir = glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
-      const Hit h = trace(s, o.camera->eye, dir);
+      const Hit h = trace(s, o.camera->eye, pixel_ray(o, x, y));
       if (h.instance != block || std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
       glm::vec3 n(0.0f);
       for (int k = 0; k < 3; ++k) n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
