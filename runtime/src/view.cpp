@@ -59,6 +59,7 @@ struct WindowState {
   ViewCamera initial;
   double last_x = 0.0, last_y = 0.0;
   float scene_size = 1.0f;
+  bool carry = false;  // the last light dropped follows the camera
 };
 
 void on_key(GLFWwindow* w, int key, int, int action, int) {
@@ -74,7 +75,9 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
     l.range = 0.5f * s->scene_size;
     l.intensity = glm::vec3(0.05f * s->scene_size * s->scene_size);
     s->options.lights.push_back(l);
+    s->carry = false;
   }
+  if (key == GLFW_KEY_G && !s->options.lights.empty()) s->carry = !s->carry;
   if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(w, GLFW_TRUE);
 }
 
@@ -135,6 +138,9 @@ Result<Frame> run_window(const BakeData& bake, const ViewOptions& options, int f
     if (glfwGetKey(win, GLFW_KEY_E) == GLFW_PRESS) c.eye.y += speed;
     if (glfwGetKey(win, GLFW_KEY_Q) == GLFW_PRESS) c.eye.y -= speed;
 
+    if (state.carry && !state.options.lights.empty())
+      state.options.lights.back().position = c.eye + c.forward() * (0.1f * state.scene_size);
+
     int w = 0, h = 0;
     glfwGetFramebufferSize(win, &w, &h);
     state.options.width = std::max(w, 1);
@@ -152,7 +158,7 @@ Result<Frame> run_window(const BakeData& bake, const ViewOptions& options, int f
 
     smoothed_ms = frame == 1 ? dt * 1e3 : 0.9 * smoothed_ms + 0.1 * dt * 1e3;
     char title[160];
-    std::snprintf(title, sizeof title, "kiln view — %s — %.1f ms (%.0f fps) — keys 1-7 modes, B bloom, T tone map, L light",
+    std::snprintf(title, sizeof title, "kiln view — %s — %.1f ms (%.0f fps) — keys 1-7 modes, B bloom, T tone map, L light, G carry it",
                   to_string(state.options.mode), smoothed_ms, smoothed_ms > 0.0 ? 1e3 / smoothed_ms : 0.0);
     glfwSetWindowTitle(win, title);
     if (last_frame) break;

@@ -281,6 +281,77 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
   std::printf("checked %d pixels, worst relative difference %.4f\n", checked, worst);
 }
 
+// Dynamic point lights, culled per 16×16 tile: 300 small lights scattered in the box add exactly
+// albedo/π × Σ I·window²/d²·cosθ to each wall pixel (the analytic point light over a plane, with glTF's
+// range window; dynamic lights cast no shadows). A light the tile culling dropped wrongly would show.
+TEST(RuntimePixel, TiledPointLightsAddTheirAnalyticIrradiance) {
+  const runtime::BakeData& bake = cornell();
+  auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");
+  ASSERT_TRUE(s) << s.error().message;
+  runtime::ViewOptions o = measuring_view();
+  auto without = runtime::render_headless(bake, o);
+  ASSERT_TRUE(without) << without.error().message;
+  std::uint32_t state = 12345u;
+  auto rnd = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1u << 24);
+  };
+  for (int i = 0; i < 300; ++i) {
+    runtime::PointLight l;
+    l.position = {0.05f + 0.45f * rnd(), 0.05f + 0.45f * rnd(), 0.05f + 0.45f * rnd()};
+    l.intensity = glm::vec3(0.002f * rnd(), 0.002f * rnd(), 0.002f * rnd());
+    l.range = 0.08f + 0.12f * rnd();
+    o.lights.push_back(l);
+  }
+  auto with = runtime::render_headless(bake, o);
+  ASSERT_TRUE(with) << with.error().message;
+  ASSERT_EQ(with->gl_errors, 0);
+  int checked = 0, lit = 0;
+  for (int y = 2; y < o.height - 2; y += 3)
+    for (int x = 2; x < o.width - 2; x += 3) {
+      const glm::vec3 dir = pixel_ray(o, x, y);
+      const Hit h = trace(*s, o.camera->eye, dir);
+      if (h.instance < 0 || std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
+      const auto& inst = s->instances[std::size_t(h.instance)];
+      const auto& mat = s->materials[std::size_t(inst.material)];
+      if (mat.emits()) continue;
+      const glm::vec3 P = o.camera->eye + h.t * dir;
+      glm::vec3 n(0.0f);
+      for (int k = 0; k < 3; ++k) n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      n = glm::normalize(n);
+      if (glm::dot(n, dir) > 0.0f) n = -n;  // the side the camera sees
+      glm::vec3 E(0.0f);
+      bool steep = false;
+      for (const auto& l : o.lights) {
+        const glm::vec3 L = l.position - P;
+        const float d = glm::length(L), cos_t = glm::dot(n, L / d);
+        if (cos_t <= 0.0f || d >= l.range) continue;
+        // Within 4 cm of a light, 1/d² changes by percents over the few tenths of a millimetre by which
+        // the GPU's position (rebuilt from a 32-bit depth) and this ray's may differ: not a fair pixel.
+        steep |= d < 0.04f;
+        const float r = d / l.range, window = std::clamp(1.0f - r * r * r * r, 0.0f, 1.0f);
+        E += l.intensity * window * window / (d * d) * cos_t;
+      }
+      if (steep) continue;
+      const glm::vec3 albedo = glm::vec3(mat.base_color) * (1.0f - mat.metallic);
+      const std::size_t i = std::size_t(y) * o.width + std::size_t(x);
+      const glm::vec3 added = with->hdr[i] - without->hdr[i];
+      for (int c = 0; c < 3; ++c) {
+        // The albedo within one sRGB8 code, 0.5% beyond, and the half-float rounding of both frames.
+        const double half = 1e-3 * (with->hdr[i][c] + without->hdr[i][c]);
+        const double min = srgb8_code_step(albedo[c], -1) / 3.14159265 * E[c] * 0.995 - half - 1e-6;
+        const double max = srgb8_code_step(albedo[c], +1) / 3.14159265 * E[c] * 1.005 + half + 1e-6;
+        EXPECT_TRUE(added[c] >= min && added[c] <= max)
+            << "pixel (" << x << ", " << y << ") on " << inst.name << " channel " << c << ": the lights added "
+            << added[c] << ", expected [" << min << ", " << max << "]";
+      }
+      ++checked;
+      lit += E.x + E.y + E.z > 0.0f;
+    }
+  EXPECT_GT(checked, 500);
+  EXPECT_GT(lit, 200) << "the lights should reach a good part of the walls";
+}
+
 // A node with extras.kiln.lightmap = false is lit by the probes: E(n) from the SH9 of the four nearest
 // valid probes (to the instance's centre), blended by inverse squared distance.
 TEST(RuntimePixel, ExcludedNodeIsLitByTheNearestProbesSh) {
@@ -437,6 +508,33 @@ TEST(RuntimeInvalid, InvalidTexelsShowRed) {
   auto lit = runtime::render_headless(*bake, o);
   ASSERT_TRUE(lit) << lit.error().message;
   EXPECT_EQ(count_red(*lit), 0u) << "only the invalid view paints them";
+}
+
+// Bloom adds blurred light above the threshold: nothing when no pixel exceeds it, a glow around the
+// ceiling light (and only brighter pixels, never darker) when the light does.
+TEST(RuntimeToneMap, BloomAddsLightAboveTheThresholdOnly) {
+  runtime::ViewOptions o;
+  o.width = 160;
+  o.height = 120;
+  auto plain = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(plain) << plain.error().message;
+  o.bloom = true;
+  o.bloom_threshold = 1e9f;
+  auto none = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(none) << none.error().message;
+  EXPECT_EQ(none->srgb, plain->srgb) << "a threshold nothing reaches blooms nothing";
+  o.bloom_threshold = 1.0f;
+  auto glow = runtime::render_headless(cornell(), o);
+  ASSERT_TRUE(glow) << glow.error().message;
+  EXPECT_EQ(glow->gl_errors, 0);
+  std::size_t brighter = 0, darker = 0;
+  for (std::size_t i = 0; i < glow->srgb.size(); ++i) {
+    if (i % 4 == 3) continue;
+    brighter += glow->srgb[i] > plain->srgb[i];
+    darker += glow->srgb[i] < plain->srgb[i];
+  }
+  EXPECT_GT(brighter, 300u) << "the light's glow";
+  EXPECT_EQ(darker, 0u);
 }
 
 TEST(RuntimeLoad, BadBakeDirectoriesFailWithOneLineNamingTheFile) {

@@ -72,7 +72,8 @@ struct Frame {
 Result<Frame> render_headless(const BakeData& bake, const ViewOptions& options);
 
 // A window (GLFW): orbit (left drag) and fly (right drag + WASD/QE) cameras, keys 1–7 for the modes,
-// B bloom, T tone mapping, L drops a light at the camera, F frames the scene, Esc quits; the frame time
+// B bloom, T tone mapping, L drops a light at the camera, G makes the last light follow the camera (and
+// drops it again), F returns to the first camera, Esc quits; the frame time
 // is in the title. With frames > 0 it closes itself after that many frames. Returns the last frame.
 Result<Frame> run_window(const BakeData& bake, const ViewOptions& options, int frames = 0);
 
