@@ -1,5 +1,5 @@
 # The bakes the runtime tests render (a ctest fixture): the example Cornell box with a 2×2×2 probe grid,
-# the same with its tall block lit by the probes instead of the lightmap, and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
+# the same on three small pages, the same with its tall block lit by the probes instead of the lightmap, and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
 # golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
 #   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
 function(run)
@@ -11,6 +11,9 @@ endfunction()
 
 run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-box"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
+# The same cut into 64² pages (three of them), so every instance must sample its own page.
+run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-pages"
+    --texel-density 64 --max-size 64 --samples 16 --bounces 1 --seed 1 --quiet)
 # A variant whose tall block is left out of the lightmaps (extras.kiln.lightmap = false): probes light it.
 file(READ "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" doc)
 string(JSON name GET "${doc}" nodes 3 name)

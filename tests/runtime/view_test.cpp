@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <set>
 
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenImageIO/imageio.h>
@@ -215,22 +216,35 @@ glm::vec3 pixel_ray(const runtime::ViewOptions& o, int x, int y) {
   return glm::normalize(glm::vec3(far) / far.w - o.camera->eye);
 }
 
-TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
-  const runtime::BakeData& bake = cornell();
-  // The bake's own scene.glb and lightmap EXR, read here independently of the runtime.
-  auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");
+// The pixel test, on the Cornell bake (one page) and on one cut into three 64² pages (--max-size 64), so
+// each instance must sample its own page.
+class RuntimePixel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
+  const fs::path dir = bakes_dir() / GetParam();
+  auto bake = runtime::load_bake(dir);
+  ASSERT_TRUE(bake) << bake.error().message;
+  // The bake's own scene.glb and lightmap EXRs, read here independently of the runtime.
+  auto s = scene::load_scene(dir / "scene.glb");
   ASSERT_TRUE(s) << s.error().message;
-  int lw = 0, lh = 0;
-  const fs::path exr = bakes_dir() / "cornell-box" / "lightmap-0.exr";
-  std::vector<float> E[3] = {test::read_exr_channel(exr, "R", lw, lh), test::read_exr_channel(exr, "G", lw, lh),
-                             test::read_exr_channel(exr, "B", lw, lh)};
-  const std::vector<float> state = test::read_exr_channel(exr, "state.Y", lw, lh);
+  struct PageTexels {
+    int w = 0, h = 0;
+    std::vector<float> E[3], state;
+  };
+  std::vector<PageTexels> pages(bake->pages.size());
+  for (std::size_t p = 0; p < pages.size(); ++p) {
+    const fs::path exr = dir / ("lightmap-" + std::to_string(p) + ".exr");
+    const char* channels[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) pages[p].E[c] = test::read_exr_channel(exr, channels[c], pages[p].w, pages[p].h);
+    pages[p].state = test::read_exr_channel(exr, "state.Y", pages[p].w, pages[p].h);
+  }
 
   const runtime::ViewOptions o = measuring_view();
-  auto f = runtime::render_headless(bake, o);
+  auto f = runtime::render_headless(*bake, o);
   ASSERT_TRUE(f) << f.error().message;
   ASSERT_EQ(f->gl_errors, 0);
 
+  std::set<int> pages_seen;
   int checked = 0;
   double worst = 0.0;
   for (int y = 4; y < o.height - 4; y += 5) {
@@ -238,7 +252,9 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
       const Hit h = trace(*s, o.camera->eye, pixel_ray(o, x, y));
       if (h.instance < 0) continue;
       const auto& inst = s->instances[std::size_t(h.instance)];
-      if (inst.lightmap_page != 0 || inst.uv1.empty()) continue;
+      if (inst.lightmap_page < 0 || inst.uv1.empty()) continue;
+      const PageTexels& pt = pages[std::size_t(inst.lightmap_page)];
+      const int lw = pt.w, lh = pt.h;
       const auto& mat = s->materials[std::size_t(inst.material)];
       if (mat.emits()) continue;
       // Keep pixels well inside their triangle, so the GPU's pixel centre hits the same one.
@@ -256,8 +272,8 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
           const int tx = std::clamp(x0 + dx, 0, lw - 1), ty = std::clamp(y0 + dy, 0, lh - 1);
           const std::size_t ti = std::size_t(ty) * lw + tx;
           const float w = (dx ? ax : 1.0f - ax) * (dy ? ay : 1.0f - ay);
-          e += w * glm::vec3(E[0][ti], E[1][ti], E[2][ti]);
-          all_valid &= state[ti] == 1.0f;
+          e += w * glm::vec3(pt.E[0][ti], pt.E[1][ti], pt.E[2][ti]);
+          all_valid &= pt.state[ti] == 1.0f;
         }
       if (!all_valid) continue;
       // The G-buffer keeps albedo as sRGB8: the GPU's conversion lands within one code of the exact
@@ -275,16 +291,21 @@ TEST(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
         worst = std::max(worst, std::abs(double(got[c]) - expected) / std::max(1e-6, expected));
       }
       ++checked;
+      pages_seen.insert(inst.lightmap_page);
     }
   }
   EXPECT_GT(checked, 200) << "too few wall pixels were checked";
-  std::printf("checked %d pixels, worst relative difference %.4f\n", checked, worst);
+  EXPECT_EQ(pages_seen.size(), pages.size()) << "every page should be seen";
+  std::printf("checked %d pixels on %zu page(s), worst relative difference %.4f\n", checked, pages_seen.size(), worst);
 }
+
+INSTANTIATE_TEST_SUITE_P(Bakes, RuntimePixel, ::testing::Values("cornell-box", "cornell-pages"),
+                         [](const auto& info) { return test::param_name(info.param); });
 
 // Dynamic point lights, culled per 16×16 tile: 300 small lights scattered in the box add exactly
 // albedo/π × Σ I·window²/d²·cosθ to each wall pixel (the analytic point light over a plane, with glTF's
 // range window; dynamic lights cast no shadows). A light the tile culling dropped wrongly would show.
-TEST(RuntimePixel, TiledPointLightsAddTheirAnalyticIrradiance) {
+TEST(RuntimeLights, TiledPointLightsAddTheirAnalyticIrradiance) {
   const runtime::BakeData& bake = cornell();
   auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");
   ASSERT_TRUE(s) << s.error().message;
@@ -354,7 +375,7 @@ TEST(RuntimePixel, TiledPointLightsAddTheirAnalyticIrradiance) {
 
 // A node with extras.kiln.lightmap = false is lit by the probes: E(n) from the SH9 of the four nearest
 // valid probes (to the instance's centre), blended by inverse squared distance.
-TEST(RuntimePixel, ExcludedNodeIsLitByTheNearestProbesSh) {
+TEST(RuntimeProbes, ExcludedNodeIsLitByTheNearestProbesSh) {
   auto bake = runtime::load_bake(bakes_dir() / "cornell-probe-lit");
   ASSERT_TRUE(bake) << bake.error().message;
   const scene::Scene& s = bake->scene;
