@@ -6,3 +6,7 @@ kiln_target_defaults(bake_bench)
 add_executable(probes_bench probes/probes_bench.cpp)
 target_link_libraries(probes_bench PRIVATE kiln::probes)
 kiln_target_defaults(probes_bench)
+
+add_executable(runtime_bench runtime/runtime_bench.cpp)
+target_link_libraries(runtime_bench PRIVATE kiln::runtime)
+kiln_target_defaults(runtime_bench)

@@ -22,6 +22,7 @@ layout(std430, binding = 0) readonly buffer Lights { Light lights[]; };
 layout(std430, binding = 1) readonly buffer Probes { vec4 probes[]; };  // xyz, w = cube array layer
 
 uniform int u_light_count;
+uniform bool u_cull;  // false: every light shades every pixel (the comparison of bench/runtime)
 uniform int u_probe_count;
 uniform bool u_has_specular;
 uniform bool u_has_dfg;
@@ -33,7 +34,7 @@ uniform ivec2 u_size;
 uniform int u_mode;
 uniform vec3 u_background;
 
-const uint MAX_TILE_LIGHTS = 512u;
+const uint MAX_TILE_LIGHTS = 1024u;
 shared uint s_min[3];
 shared uint s_max[3];
 shared uint s_count;
@@ -97,7 +98,7 @@ void main() {
   barrier();
 
   // Cull: a light reaches the tile when its sphere of influence meets the tile's world-space box.
-  if (s_min[0] <= s_max[0]) {
+  if (u_cull && s_min[0] <= s_max[0]) {
     vec3 lo = vec3(unordered(s_min[0]), unordered(s_min[1]), unordered(s_min[2]));
     vec3 hi = vec3(unordered(s_max[0]), unordered(s_max[1]), unordered(s_max[2]));
     for (uint i = lid; i < uint(u_light_count); i += 256u) {
@@ -179,9 +180,9 @@ void main() {
       }
       color += prefiltered / total * (F0 * dfg.x + dfg.y);
     }
-    uint count = min(s_count, MAX_TILE_LIGHTS);
+    uint count = u_cull ? min(s_count, MAX_TILE_LIGHTS) : uint(u_light_count);
     for (uint k = 0u; k < count; ++k) {
-      Light light = lights[s_lights[k]];
+      Light light = lights[u_cull ? s_lights[k] : k];
       vec3 L = light.position_range.xyz - P;
       float d2 = max(dot(L, L), 1e-8);
       float d = sqrt(d2);

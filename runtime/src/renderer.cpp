@@ -446,6 +446,7 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
   const GLuint l = lighting_;
   glUseProgram(l);
   set(l, "u_light_count", int(o.lights.size()));
+  set(l, "u_cull", o.cull_lights);
   set(l, "u_probe_count", probe_count_);
   set(l, "u_has_specular", has_specular_);
   set(l, "u_has_dfg", has_dfg_);

@@ -27,6 +27,23 @@ Result<Frame> render_headless(const BakeData& bake, const ViewOptions& options) 
   return (*renderer)->read_frame();
 }
 
+Result<std::vector<double>> time_frames(const BakeData& bake, const ViewOptions& options, int frames) {
+  auto ctx = HeadlessContext::create();
+  if (!ctx) return ctx.error();
+  auto renderer = Renderer::create(bake);
+  if (!renderer) return renderer.error();
+  const ViewCamera cam =
+      options.camera ? *options.camera : default_camera(bake.scene, float(options.width) / float(options.height));
+  std::vector<double> seconds;
+  for (int i = 0; i < frames; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    (*renderer)->render(options, cam);
+    glFinish();
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return seconds;
+}
+
 namespace {
 
 // Orbit (around a target) and fly (from the eye) cameras sharing one state: yaw/pitch of the view

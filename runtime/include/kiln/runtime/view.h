@@ -55,6 +55,7 @@ struct ViewOptions {
   float bloom_strength = 0.15f;
   std::vector<PointLight> lights;
   bool specular = true;              // false: diffuse only (albedo/π × E, the lightmap's own answer)
+  bool cull_lights = true;           // false: every tile shades every light (for comparison: bench/runtime)
 };
 
 // A rendered frame read back: sRGB 8-bit RGBA rows from the top, and the linear HDR colour (RGB floats,
@@ -70,6 +71,10 @@ struct Frame {
 
 // One frame with no display (EGL surfaceless; Mesa's llvmpipe when there is no GPU).
 Result<Frame> render_headless(const BakeData& bake, const ViewOptions& options);
+
+// Renders `frames` frames headless in one context and returns the seconds each took on the GPU side
+// (glFinish after each), the first one included (it pays for shader compilation): bench/runtime.
+Result<std::vector<double>> time_frames(const BakeData& bake, const ViewOptions& options, int frames);
 
 // A window (GLFW): orbit (left drag) and fly (right drag + WASD/QE) cameras, keys 1–7 for the modes,
 // B bloom, T tone mapping, L drops a light at the camera, G makes the last light follow the camera (and
