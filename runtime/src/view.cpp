@@ -16,28 +16,45 @@
 
 namespace kiln::runtime {
 
-Result<Frame> render_headless(const BakeData& bake, const ViewOptions& options) {
+namespace {
+
+// A headless context with the bake uploaded, and the camera of the options. Members die in reverse
+// order: the renderer's GL objects go while their context is still current.
+struct Headless {
+  std::unique_ptr<HeadlessContext> context;
+  std::unique_ptr<Renderer> renderer;
+  ViewCamera camera;
+};
+
+Result<Headless> start_headless(const BakeData& bake, const ViewOptions& options) {
+  Headless h;
   auto ctx = HeadlessContext::create();
   if (!ctx) return ctx.error();
+  h.context = std::move(*ctx);
   auto renderer = Renderer::create(bake);
   if (!renderer) return renderer.error();
-  const ViewCamera cam =
-      options.camera ? *options.camera : default_camera(bake.scene, float(options.width) / float(options.height));
-  (*renderer)->render(options, cam);
-  return (*renderer)->read_frame();
+  h.renderer = std::move(*renderer);
+  h.camera = options.camera ? *options.camera
+                            : default_camera(bake.scene, float(options.width) / float(options.height));
+  return h;
+}
+
+}  // namespace
+
+Result<Frame> render_headless(const BakeData& bake, const ViewOptions& options) {
+  auto h = start_headless(bake, options);
+  if (!h) return h.error();
+  h->renderer->render(options, h->camera);
+  return h->renderer->read_frame();
 }
 
 Result<std::vector<double>> time_frames(const BakeData& bake, const ViewOptions& options, int frames) {
-  auto ctx = HeadlessContext::create();
-  if (!ctx) return ctx.error();
-  auto renderer = Renderer::create(bake);
-  if (!renderer) return renderer.error();
-  const ViewCamera cam =
-      options.camera ? *options.camera : default_camera(bake.scene, float(options.width) / float(options.height));
+  auto h = start_headless(bake, options);
+  if (!h) return h.error();
   std::vector<double> seconds;
   for (int i = 0; i < frames; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    (*renderer)->render(options, cam);
+    h->renderer->render(options, h->camera);
     glFinish();
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
