@@ -93,11 +93,6 @@ HeadlessContext::~HeadlessContext() {
   leak_check_on();
 }
 
-std::string HeadlessContext::renderer() const {
-  const GLubyte* r = glGetString(GL_RENDERER);
-  return r ? reinterpret_cast<const char*>(r) : "unknown";
-}
-
 Result<std::unique_ptr<WindowContext>> WindowContext::create(int width, int height, const std::string& title) {
   leak_check_off();
   if (!glfwInit()) {

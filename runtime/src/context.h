@@ -15,7 +15,6 @@ class HeadlessContext {
  public:
   static Result<std::unique_ptr<HeadlessContext>> create();
   ~HeadlessContext();
-  std::string renderer() const;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
 
  private:
   HeadlessContext() = default;

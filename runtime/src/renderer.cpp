@@ -346,8 +346,7 @@ void Renderer::resize(int w, int h) {
   }
 }
 
-void Renderer::draw_probe_spheres(const glm::mat4& view_proj) {
-  (void)view_proj;
+void Renderer::draw_probe_spheres() {
   const GLuint p = gbuffer_;
   set(p, "u_has_base_texture", false);
   set(p, "u_has_emissive_texture", false);
@@ -428,7 +427,7 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     glBindVertexArray(m.vao);
     glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
   }
-  if (o.mode == ViewMode::probes && !sphere_probes_.empty()) draw_probe_spheres(view_proj);
+  if (o.mode == ViewMode::probes && !sphere_probes_.empty()) draw_probe_spheres();
   glDisable(GL_FRAMEBUFFER_SRGB);
   glDisable(GL_DEPTH_TEST);
 

@@ -33,7 +33,7 @@ class Renderer {
   void upload_scene(const BakeData& bake);
   void upload_probes(const BakeData& bake);
   void resize(int width, int height);
-  void draw_probe_spheres(const glm::mat4& view_proj);
+  void draw_probe_spheres();
 
   struct Mesh {
     gl::VertexArray vao;

@@ -43,17 +43,30 @@ Result<void> write_text(const fs::path& path, const std::string& text) {
   return rename_into_place(tmp, path);
 }
 
-Result<void> write_png(const fs::path& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+namespace {
+
+Result<void> write_image(const fs::path& path, int width, int height, int channels, OIIO::TypeDesc type,
+                         const void* pixels) {
   std::error_code ec;
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   const fs::path tmp = temporary_name(path);
   auto out = OIIO::ImageOutput::create(tmp.string());
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  if (!out || !out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close()) {
+  OIIO::ImageSpec spec(width, height, channels, type);
+  if (!out || !out->open(tmp.string(), spec) || !out->write_image(type, pixels) || !out->close()) {
     fs::remove(tmp, ec);
     return Error{ErrorCode::io, path.string() + ": cannot write the image"};
   }
   return rename_into_place(tmp, path);
+}
+
+}  // namespace
+
+Result<void> write_png(const fs::path& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  return write_image(path, width, height, 3, OIIO::TypeDesc::UINT8, rgb.data());
+}
+
+Result<void> write_exr(const fs::path& path, int width, int height, const std::vector<float>& rgb) {
+  return write_image(path, width, height, 3, OIIO::TypeDesc::FLOAT, rgb.data());
 }
 
 Result<StagedDirectory> StagedDirectory::open(const fs::path& dir) {

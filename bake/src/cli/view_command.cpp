@@ -2,8 +2,6 @@
 #include <cstdio>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
-
 #include "commands.h"
 #include "kiln/core/log.h"
 #include "kiln/runtime/view.h"
@@ -46,18 +44,10 @@ Result<void> write_frame_png(const runtime::Frame& f, const fs::path& path) {
 }
 
 Result<void> write_frame_exr(const runtime::Frame& f, const fs::path& path) {
-  const fs::path tmp = path.string() + ".partial.exr";
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  OIIO::ImageSpec spec(f.width, f.height, 3, OIIO::TypeDesc::FLOAT);
-  if (!out || !out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, f.hdr.data()) || !out->close()) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    return Error{ErrorCode::io, path.string() + ": cannot write the HDR frame"};
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return Error{ErrorCode::io, path.string() + ": cannot write the HDR frame: " + ec.message()};
-  return {};
+  std::vector<float> rgb(std::size_t(f.width) * f.height * 3);
+  for (std::size_t i = 0; i < f.hdr.size(); ++i)
+    for (int c = 0; c < 3; ++c) rgb[3 * i + std::size_t(c)] = f.hdr[i][c];
+  return write_exr(path, f.width, f.height, rgb);
 }
 
 }  // namespace
