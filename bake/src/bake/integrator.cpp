@@ -20,7 +20,7 @@ namespace kiln::bake::detail {
 
 namespace {
 
-constexpr float kPi = std::numbers::pi_v<float>;
+constexpr float kPi = std::numbers::pi_v<float>, kInvPi = std::numbers::inv_pi_v<float>;
 constexpr std::uint32_t kValidityPair = 0xFFFFu;  // a dimension pair that no path vertex uses
 
 }  // namespace
@@ -30,17 +30,27 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, RayCount& r
   if (n <= 0) return true;
   const sampling::Sampler2D sampler(options_.seed, stream, kValidityPair);
   const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
+  // All directions first, then all rays: the sampling arithmetic of one ray does not wait behind another.
+  constexpr int kBatch = 64;
+  std::array<glm::vec3, kBatch> dirs;
+  glm::vec3 t, b;
+  orthonormal_basis(sp.geometric_normal, t, b);
   int hits = 0, back = 0;
-  for (int i = 0; i < n; ++i) {
-    const auto u = sampler(std::uint32_t(i));
-    const glm::vec3 d = cosine_direction(sp.geometric_normal, u.x, u.y);
-    Hit hit;
-    ++rays.closest;
-    if (!tracer_.intersect(origin, d, std::numeric_limits<float>::infinity(), hit)) continue;
-    ++hits;
-    if (glm::dot(d, surfaces_.face_normal(hit.instance, hit.triangle)) > 0.0f &&
-        !surfaces_.material(hit.instance).double_sided)
-      ++back;
+  for (int first = 0; first < n; first += kBatch) {
+    const int m = std::min(kBatch, n - first);
+    for (int i = 0; i < m; ++i) {
+      const auto u = sampler(std::uint32_t(first + i));
+      dirs[i] = cosine_direction(sp.geometric_normal, t, b, u.x, u.y);
+    }
+    rays.closest += std::uint64_t(m);
+    for (int i = 0; i < m; ++i) {
+      Hit hit;
+      if (!tracer_.intersect(origin, dirs[i], std::numeric_limits<float>::infinity(), hit)) continue;
+      ++hits;
+      if (glm::dot(dirs[i], surfaces_.face_normal(hit.instance, hit.triangle)) > 0.0f &&
+          !surfaces_.material(hit.instance).double_sided)
+        ++back;
+    }
   }
   return !(hits > 0 && float(back) > options_.backface_fraction * float(hits));
 }
@@ -56,67 +66,96 @@ bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float l
 
 PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths,
                                    RayCount& rays, const std::function<bool()>& keep_going) const {
-  PointEstimate sum;
   const std::uint32_t seed = options_.seed;
   const bool want_ao = options_.ao_distance > 0.0f;
-  // Paths run in waves of up to kWave, one segment of every path after another: the first segments all
-  // leave the same point and the shadow rays of one vertex depth head for the same lights, which keeps
-  // Embree's traversal coherent. The result is the same as path after path (same sample dimensions).
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  enum : std::uint32_t { kDirect = 0, kIndirect = 1 };
+  std::array<glm::vec3, 2> sums{glm::vec3(0.0f), glm::vec3(0.0f)};  // direct, indirect
+  float ao = 0.0f;
+  // Paths run in waves of up to kWave, one segment of every path after another, and each segment in
+  // phases over the whole wave — sample every direction, trace every ray, shade every hit, sample every
+  // light, trace every shadow ray — so that the arithmetic of independent paths overlaps (instead of
+  // one path's chain of dependent latencies waiting behind each ray) and the first segments, which all
+  // leave the same point, reach Embree one after another. The result is the same estimator as path
+  // after path, with the same sample dimensions.
   constexpr int kWave = 64;
   struct PathState {
     SurfacePoint sp;
     glm::vec3 beta;
+    glm::vec3 origin, dir;
+    float pdf_bsdf;
+    Hit hit;
     std::uint32_t index;
-    bool alive;
+    bool alive, found;
   };
   std::array<PathState, kWave> wave;
+  std::vector<ShadowRay> shadow;
+  shadow.reserve(kWave * 2);
   // Delta lights seen from the start point give every path the same value: trace them once.
   const bool punctual_once = lights_.punctual_is_deterministic();
+  glm::vec3 start_t, start_b;
+  orthonormal_basis(start.shading_normal, start_t, start_b);
   int traced = 0;
   for (int first = 0; first < paths; first += kWave) {
     if (first > 0 && (first & 255) == 0 && keep_going && !keep_going()) break;
     const int m = std::min(kWave, paths - first);
     const VertexSamplers first_vertex(seed, stream, 0);
+    shadow.clear();
     for (int k = 0; k < m; ++k) {
       const auto index = std::uint32_t(first + k);
-      wave[k] = {start, glm::vec3(kPi), index, true};
-      sum.direct += lights_.estimate(tracer_, start, first_vertex, index, rays, !punctual_once);
+      wave[k].sp = start;
+      wave[k].beta = glm::vec3(kPi);
+      wave[k].index = index;
+      wave[k].alive = true;
+      lights_.sample(start, first_vertex, index, glm::vec3(1.0f), kDirect, shadow, !punctual_once);
     }
+    trace_shadow_rays(tracer_, shadow, sums.data(), rays);
     traced += m;
     for (int bounce = 0;; ++bounce) {
       const VertexSamplers here(seed, stream, std::uint32_t(bounce)), next(seed, stream, std::uint32_t(bounce + 1));
-      glm::vec3& out = bounce == 0 ? sum.direct : sum.indirect;
+      glm::vec3& out = sums[bounce == 0 ? kDirect : kIndirect];
+      // Directions of every live path's next segment (the first ones all about the start's normal).
+      for (int k = 0; k < m; ++k) {
+        PathState& ps = wave[k];
+        if (!ps.alive) continue;
+        const auto u = here.direction(ps.index);
+        ps.dir = bounce == 0 ? cosine_direction(start.shading_normal, start_t, start_b, u.x, u.y)
+                             : cosine_direction(ps.sp.shading_normal, u.x, u.y);
+        ps.pdf_bsdf = glm::dot(ps.dir, ps.sp.shading_normal) * kInvPi;
+        ps.origin = offset_ray_origin(ps.sp.position, ps.sp.geometric_normal);
+        ps.alive = glm::dot(ps.dir, ps.sp.geometric_normal) > 0.0f;  // below the face: blocked
+      }
+      // Their rays.
+      for (int k = 0; k < m; ++k) {
+        PathState& ps = wave[k];
+        if (!ps.alive) continue;
+        ++rays.closest;
+        ps.found = tracer_.intersect(ps.origin, ps.dir, kInf, ps.hit);
+      }
+      // What each ray found: AO, the environment or an emitter (MIS-weighted), and the next vertex.
       bool any = false;
-      // One segment of every live path.
       for (int k = 0; k < m; ++k) {
         PathState& ps = wave[k];
         if (!ps.alive) continue;
         ps.alive = false;
-        const auto u = here.direction(ps.index);
-        const glm::vec3 dir = cosine_direction(ps.sp.shading_normal, u.x, u.y);
-        if (glm::dot(dir, ps.sp.geometric_normal) <= 0.0f) continue;  // below the face: blocked
-        const float pdf_bsdf = glm::dot(dir, ps.sp.shading_normal) / kPi;
-        Hit hit;
-        ++rays.closest;
-        const bool found = tracer_.intersect(offset_ray_origin(ps.sp.position, ps.sp.geometric_normal), dir,
-                                             std::numeric_limits<float>::infinity(), hit);
+        const Hit& hit = ps.hit;
         if (bounce == 0 && want_ao) {
-          const float d = found ? hit.t : std::numeric_limits<float>::infinity();
-          if (d >= options_.ao_distance) sum.ao += 1.0f;
-          else if (options_.ao_falloff > 0.0f) sum.ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
+          const float d = ps.found ? hit.t : kInf;
+          if (d >= options_.ao_distance) ao += 1.0f;
+          else if (options_.ao_falloff > 0.0f) ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
         }
-        if (!found) {
-          const float pdf_env = lights_.environment_pdf(dir);
-          out += ps.beta * lights_.environment(dir) * (pdf_env > 0.0f ? power_heuristic(pdf_bsdf, pdf_env) : 1.0f);
+        if (!ps.found) {
+          const float pdf_env = lights_.environment_pdf(ps.dir);
+          out += ps.beta * lights_.environment(ps.dir) * (pdf_env > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_env) : 1.0f);
           continue;
         }
         const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
-        const bool front = glm::dot(dir, ng) < 0.0f;
+        const bool front = glm::dot(ps.dir, ng) < 0.0f;
         if (surfaces_.material(hit.instance).emits()) {
           const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
           if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
-            const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(dir, ng)));
-            out += ps.beta * le * (pdf_light > 0.0f ? power_heuristic(pdf_bsdf, pdf_light) : 1.0f);
+            const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(ps.dir, ng)));
+            out += ps.beta * le * (pdf_light > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_light) : 1.0f);
           }
         }
         if (bounce >= options_.bounces) continue;
@@ -134,27 +173,34 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         any = true;
       }
       if (!any) break;
-      // Next-event estimation at the new vertices, then Russian roulette after the third bounce.
+      // Next-event estimation at the new vertices (their shadow rays traced together), then Russian
+      // roulette after the third bounce.
+      shadow.clear();
       for (int k = 0; k < m; ++k) {
         PathState& ps = wave[k];
         if (!ps.alive) continue;
-        sum.indirect += ps.beta * (1.0f / kPi) *
-                        lights_.estimate(tracer_, ps.sp, next, ps.index, rays);
+        lights_.sample(ps.sp, next, ps.index, ps.beta * kInvPi, kIndirect, shadow);
         if (bounce + 1 > 3) {
-          const float survive = std::clamp(std::max(ps.beta.x, std::max(ps.beta.y, ps.beta.z)) / kPi, 0.05f, 0.95f);
+          const float survive = std::clamp(std::max(ps.beta.x, std::max(ps.beta.y, ps.beta.z)) * kInvPi, 0.05f, 0.95f);
           const float r = next.pick_and_roulette(ps.index).y;
           if (r >= survive) ps.alive = false;
           else ps.beta /= survive;
         }
       }
+      trace_shadow_rays(tracer_, shadow, sums.data(), rays);
     }
   }
-  if (punctual_once && traced > 0) sum.direct += float(traced) * lights_.estimate_punctual_all(tracer_, start, rays);
+  if (punctual_once && traced > 0) {
+    shadow.clear();
+    lights_.sample_punctual_all(start, glm::vec3(float(traced)), kDirect, shadow);
+    trace_shadow_rays(tracer_, shadow, sums.data(), rays);
+  }
+  PointEstimate sum;
   if (traced > 0) {
     const float inv = 1.0f / float(traced);
-    sum.direct *= inv;
-    sum.indirect *= inv;
-    sum.ao *= inv;
+    sum.direct = sums[kDirect] * inv;
+    sum.indirect = sums[kIndirect] * inv;
+    sum.ao = ao * inv;
   }
   return sum;
 }

@@ -12,77 +12,26 @@ namespace kiln::bake::detail {
 
 namespace {
 
-constexpr float kPi = std::numbers::pi_v<float>;
+constexpr float kPi = std::numbers::pi_v<float>, kInvPi = std::numbers::inv_pi_v<float>;
 // Shadow rays stop just short of the light so they do not hit the emitter itself.
 constexpr float kShadowShorten = 1.0f - 1e-4f;
 
 float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 
-// Normal on the side of `direction`: the side a ray leaving the surface towards it starts from.
-glm::vec3 facing(const glm::vec3& n, const glm::vec3& direction) { return glm::dot(n, direction) >= 0 ? n : -n; }
 
 }  // namespace
-
-namespace {
-
-// sin and cos of θ ∈ [−π/4, π/4] by their Taylor series to θ⁹ and θ⁸ (errors below 4e-7 and 3e-8):
-// the sampling hot path needs no more, and libm's sincosf was 4% of a bake.
-void sincos_quarter(float t, float& s, float& c) {
-  const float t2 = t * t;
-  s = t * (1.0f + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880)))));
-  c = 1.0f + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320))));
-}
-
-// (cos 2πu, sin 2πu) for u in [0, 1), branch-free: the quadrant's centre angle (q + ½)·π/2 from a table,
-// plus θ ∈ [−π/4, π/4) by sincos_quarter.
-glm::vec2 unit_circle(float u) {
-  constexpr float h = 0.70710678f;
-  constexpr float centre_cos[4] = {h, -h, -h, h}, centre_sin[4] = {h, h, -h, -h};
-  const float t = u * 4.0f;
-  const int q = std::min(3, std::max(0, int(t)));
-  float s, c;
-  sincos_quarter((t - float(q) - 0.5f) * 1.57079633f, s, c);
-  return {centre_cos[q] * c - centre_sin[q] * s, centre_sin[q] * c + centre_cos[q] * s};
-}
-
-// Uniform in the cone of directions within acos(cos_max) of the unit axis (pdf 1/(2π(1 − cos_max))).
-// (t, b, axis) orthonormal; the result is unit by construction.
-glm::vec3 cone_direction(const glm::vec3& axis, const glm::vec3& t, const glm::vec3& b, float cos_max, float u1,
-                         float u2) {
-  const float cos_t = 1.0f - u1 * (1.0f - cos_max);
-  const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
-  const glm::vec2 phi = unit_circle(u2);
-  return sin_t * phi.x * t + sin_t * phi.y * b + cos_t * axis;
-}
-
-}  // namespace
-
-// Malley's method over Shirley & Chiu's concentric map of the square onto the disk, which keeps the
-// stratification of the sample points.
-glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2) {
-  const float a = 2.0f * u1 - 1.0f, b = 2.0f * u2 - 1.0f;
-  // Branch-free (the two wedges differ in which of a, b is the radius): one division, selects instead of
-  // jumps, which mispredicted on every other sample.
-  const bool wide = std::fabs(a) > std::fabs(b);
-  const float r = wide ? a : b, other = wide ? b : a;
-  const float ratio = r != 0.0f ? other / r : 0.0f;
-  float s, c;
-  sincos_quarter(0.78539816f * ratio, s, c);
-  const float x = r * (wide ? c : s), y = r * (wide ? s : c);
-  glm::vec3 t, bt;
-  orthonormal_basis(n, t, bt);
-  const float z = std::sqrt(std::max(0.0f, 1.0f - x * x - y * y));
-  return x * t + y * bt + z * n;  // unit: t, bt, n are orthonormal
-}
 
 AliasTable::AliasTable(const std::vector<double>& weights) {
   const std::size_t n = weights.size();
-  probability_.assign(n, 0.0);
-  alias_.assign(n, 0);
+  std::vector<double> probability(n, 0.0);
+  std::vector<std::uint32_t> alias(n, 0);
   pmf_.assign(n, 0.0);
   double total = 0;
   for (double w : weights) total += w;
-  if (n == 0 || !(total > 0)) return;
+  if (n == 0 || !(total > 0)) {
+    pmf_.clear();
+    return;
+  }
   std::vector<double> scaled(n);
   std::vector<std::uint32_t> small, large;
   for (std::size_t i = 0; i < n; ++i) {
@@ -93,33 +42,24 @@ AliasTable::AliasTable(const std::vector<double>& weights) {
   while (!small.empty() && !large.empty()) {
     const std::uint32_t s = small.back(), l = large.back();
     small.pop_back();
-    probability_[s] = scaled[s];
-    alias_[s] = l;
+    probability[s] = scaled[s];
+    alias[s] = l;
     scaled[l] = scaled[l] + scaled[s] - 1.0;
     if (scaled[l] < 1.0) {
       large.pop_back();
       small.push_back(l);
     }
   }
-  for (std::uint32_t i : large) probability_[i] = 1.0, alias_[i] = i;
-  for (std::uint32_t i : small) probability_[i] = 1.0, alias_[i] = i;  // round-off leftovers
-}
-
-std::size_t AliasTable::sample(float u, float& remapped) const {
-  const double x = double(u) * double(probability_.size());
-  const std::size_t i = std::min(std::size_t(x), probability_.size() - 1);
-  const double frac = x - double(i);
-  if (frac < probability_[i]) {
-    remapped = float(std::min(frac / probability_[i], 0.99999994));
-    return i;
-  }
-  remapped = float(std::min((frac - probability_[i]) / (1.0 - probability_[i]), 0.99999994));
-  return alias_[i];
+  for (std::uint32_t i : large) probability[i] = 1.0, alias[i] = i;
+  for (std::uint32_t i : small) probability[i] = 1.0, alias[i] = i;  // round-off leftovers
+  cells_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) cells_[i] = {probability[i] >= 1.0 ? 2.0f : float(probability[i]), alias[i]};
 }
 
 LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
     : surfaces_(surfaces), options_(options) {
   sun_cos_max_ = std::cos(0.5f * options.sun_angle_degrees * kPi / 180.0f);
+  sun_sin_max_ = std::sin(0.5f * options.sun_angle_degrees * kPi / 180.0f);
   // The frame of each directional light's cone of directions, once.
   auto add_frame = [&](const scene::Light& l) {
     std::array<glm::vec3, 2> f{glm::vec3(1, 0, 0), glm::vec3(0, 0, 1)};
@@ -146,7 +86,15 @@ LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
       for (const auto& b : bary) e += 0.25f * surfaces.emission(i, t, b[0], b[1], true);
       const double w = double(area) * luminance(e) * (m.double_sided ? 2.0 : 1.0);
       if (!(w > 0.0)) continue;
-      emissive_.push_back({i, t});
+      EmissiveTriangle et{i, t};
+      et.p0 = surfaces.position(i, t, 0.0f, 0.0f);
+      et.e1 = surfaces.position(i, t, 1.0f, 0.0f) - et.p0;
+      et.e2 = surfaces.position(i, t, 0.0f, 1.0f) - et.p0;
+      et.normal = surfaces.face_normal(i, t);
+      et.textured = m.emissive_texture.valid();
+      et.front = surfaces.emission(i, t, 0.0f, 0.0f, true);
+      et.back = surfaces.emission(i, t, 0.0f, 0.0f, false);
+      emissive_.push_back(et);
       weights.push_back(w);
     }
   }
@@ -154,7 +102,7 @@ LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
   for (std::size_t k = 0; k < emissive_.size(); ++k) {
     auto& row = emissive_pick_[emissive_[k].instance];
     if (row.empty()) row.assign(s.instances[emissive_[k].instance].triangle_count(), 0.0f);
-    row[emissive_[k].triangle] =
+    row[emissive_[k].triangle] = emissive_[k].pick_per_area =
         float(emissive_table_.pdf(k) / double(surfaces.area(emissive_[k].instance, emissive_[k].triangle)));
   }
 
@@ -230,50 +178,64 @@ float LightSet::emissive_pdf(std::uint32_t instance, std::uint32_t triangle, flo
   return row[triangle] * distance * distance / cos_light;
 }
 
-glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
-                             std::uint32_t index, RayCount& rays, bool punctual) const {
-  glm::vec3 e(0.0f);
+void LightSet::sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index, const glm::vec3& weight,
+                      std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual) const {
+  const Target target{weight, slot, out};
   const scene::Scene& s = surfaces_.scene();
   if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
     const auto sun = samplers.sun(index);
     std::size_t k = 0;
-    for (const auto& light : s.lights) e += estimate_punctual(tracer, sp, light, sun_frames_[k++].data(), sun.x, sun.y, rays);
-    for (const auto& light : options_.punctual_lights)
-      e += estimate_punctual(tracer, sp, light, sun_frames_[k++].data(), sun.x, sun.y, rays);
+    for (const auto& light : s.lights) sample_punctual(sp, light, sun_frames_[k++].data(), sun.x, sun.y, target);
+    for (const auto& light : options_.punctual_lights) sample_punctual(sp, light, sun_frames_[k++].data(), sun.x, sun.y, target);
   }
   if (has_emissive_triangles()) {
     const auto pick = samplers.pick_and_roulette(index);
     const auto point = samplers.emissive_point(index);
-    e += estimate_emissive(tracer, sp, pick.x, point.x, point.y, rays);
+    sample_emissive(sp, pick.x, point.x, point.y, target);
   }
   for (std::size_t k = 0; k < options_.area_lights.size(); ++k) {
-    const std::uint32_t slot = kSlotAreaLights + std::uint32_t(k % (kPairsPerVertex - kSlotAreaLights));
+    const std::uint32_t slot_k = kSlotAreaLights + std::uint32_t(k % (kPairsPerVertex - kSlotAreaLights));
     const std::uint32_t stream = samplers.stream ^ std::uint32_t(k / (kPairsPerVertex - kSlotAreaLights));
-    const auto u = sampling::Sampler2D(samplers.seed, stream, samplers.base + slot)(index);
-    e += estimate_area(tracer, sp, options_.area_lights[k], u.x, u.y, rays);
+    const auto u = sampling::Sampler2D(samplers.seed, stream, samplers.base + slot_k)(index);
+    sample_area(sp, options_.area_lights[k], u.x, u.y, target);
   }
   if (environment_sampled_) {
     const auto u = samplers.environment(index);
-    e += estimate_environment(tracer, sp, u.x, u.y, rays);
+    sample_environment(sp, u.x, u.y, target);
   }
-  return e;
 }
 
-glm::vec3 LightSet::estimate_punctual_all(const Tracer& tracer, const SurfacePoint& sp, RayCount& rays) const {
+glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
+                             std::uint32_t index, RayCount& rays) const {
+  std::vector<ShadowRay> batch;
+  sample(sp, samplers, index, glm::vec3(1.0f), 0, batch);
   glm::vec3 e(0.0f);
-  for (const auto& light : surfaces_.scene().lights) e += estimate_punctual(tracer, sp, light, nullptr, 0.5f, 0.5f, rays);
-  for (const auto& light : options_.punctual_lights) e += estimate_punctual(tracer, sp, light, nullptr, 0.5f, 0.5f, rays);
+  trace_shadow_rays(tracer, batch, &e, rays);
   return e;
 }
 
-glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& sp, const scene::Light& light,
-                                      const glm::vec3* frame,
-                                      float u1, float u2, RayCount& rays) const {
+void LightSet::sample_punctual_all(const SurfacePoint& sp, const glm::vec3& weight, std::uint32_t slot,
+                                   std::vector<ShadowRay>& out) const {
+  const Target target{weight, slot, out};
+  for (const auto& light : surfaces_.scene().lights) sample_punctual(sp, light, nullptr, 0.5f, 0.5f, target);
+  for (const auto& light : options_.punctual_lights) sample_punctual(sp, light, nullptr, 0.5f, 0.5f, target);
+}
+
+void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays) {
+  rays.shadow += batch.size();
+  for (const ShadowRay& r : batch)
+    if (!tracer.occluded(r.origin, r.direction, r.t_max)) sums[r.slot] += r.value;
+}
+
+void LightSet::sample_punctual(const SurfacePoint& sp, const scene::Light& light, const glm::vec3* frame, float u1,
+                               float u2, const Target& target) const {
   glm::vec3 wi;
   float distance = std::numeric_limits<float>::infinity();
   float scale = light.intensity;
   if (light.type == scene::LightType::directional) {
     wi = -light.direction;
+    // No direction of the cone is above the face: nothing to sample.
+    if (glm::dot(sp.geometric_normal, wi) <= -sun_sin_max_) return;
     if (sun_cos_max_ < 1.0f) {  // uniform in the sun's cone of directions
       glm::vec3 t, b;
       if (frame) {
@@ -287,9 +249,9 @@ glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& 
   } else {
     const glm::vec3 to = light.position - sp.position;
     const float d2 = glm::dot(to, to);
-    if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+    if (!(d2 > 0.0f)) return;
     distance = std::sqrt(d2);
-    wi = to / distance;
+    wi = to * (1.0f / distance);
     scale /= d2;
     if (light.range > 0.0f) {  // glTF's recommended window: clamp(1 − (d/range)⁴, 0, 1)
       const float r = distance / light.range;
@@ -303,53 +265,49 @@ glm::vec3 LightSet::estimate_punctual(const Tracer& tracer, const SurfacePoint& 
     }
   }
   const float cos_n = glm::dot(sp.shading_normal, wi);
-  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(scale > 0.0f)) return glm::vec3(0.0f);
-  ++rays.shadow;
-  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
-    return glm::vec3(0.0f);
-  return light.color * (scale * cos_n);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(scale > 0.0f)) return;
+  target.push(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten,
+              light.color * (scale * cos_n));
 }
 
-glm::vec3 LightSet::estimate_emissive(const Tracer& tracer, const SurfacePoint& sp, float pick, float u1, float u2,
-                                      RayCount& rays) const {
-  float unused;
-  const EmissiveTriangle& et = emissive_[emissive_table_.sample(pick, unused)];
+void LightSet::sample_emissive(const SurfacePoint& sp, float pick, float u1, float u2, const Target& target) const {
+  const EmissiveTriangle& et = emissive_[emissive_table_.sample(pick)];
   // Uniform point on the triangle: b1 = 1 − √u1 … (Shirley & Chiu's square-root mapping).
   const float su = std::sqrt(u1);
   const float b1 = su * (1.0f - u2), b2 = su * u2;
-  const glm::vec3 light_position = surfaces_.position(et.instance, et.triangle, b1, b2);
-  const glm::vec3 light_normal = surfaces_.face_normal(et.instance, et.triangle);
+  const glm::vec3 light_position = et.p0 + b1 * et.e1 + b2 * et.e2;
   const glm::vec3 to = light_position - sp.position;
   const float d2 = glm::dot(to, to);
-  if (!(d2 > 0.0f)) return glm::vec3(0.0f);
-  const float d = std::sqrt(d2);
-  const glm::vec3 wi = to / d;
+  if (!(d2 > 0.0f)) return;
+  const glm::vec3 wi = to * (1.0f / std::sqrt(d2));
   const float cos_n = glm::dot(sp.shading_normal, wi);
-  const float cos_l_signed = -glm::dot(light_normal, wi);
-  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
-  const glm::vec3 le = surfaces_.emission(et.instance, et.triangle, b1, b2, cos_l_signed > 0.0f);
-  if (le.x <= 0.0f && le.y <= 0.0f && le.z <= 0.0f) return glm::vec3(0.0f);
+  const float cos_l_signed = -glm::dot(et.normal, wi);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return;
+  const bool front = cos_l_signed > 0.0f;
+  const glm::vec3 le = et.textured ? surfaces_.emission(et.instance, et.triangle, b1, b2, front) : front ? et.front : et.back;
+  if (le.x <= 0.0f && le.y <= 0.0f && le.z <= 0.0f) return;
   const float cos_l = std::fabs(cos_l_signed);
-  const float pdf = emissive_pdf(et.instance, et.triangle, d, cos_l);
-  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
-  ++rays.shadow;
-  const glm::vec3 target = offset_ray_origin(light_position, facing(light_normal, -wi));
+  if (!(cos_l > 0.0f)) return;
+  const float pdf = et.pick_per_area * d2 / cos_l;  // emissive_pdf's solid-angle pdf
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return;
+  const glm::vec3 end = offset_ray_origin(light_position, front ? et.normal : -et.normal);
   const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
-  const glm::vec3 seg = target - origin;
-  const float len = glm::length(seg);
-  if (!(len > 0.0f) || tracer.occluded(origin, seg / len, len * kShadowShorten)) return glm::vec3(0.0f);
-  const float weight = power_heuristic(pdf, cos_n / kPi);
-  return le * (cos_n * weight / pdf);
+  const glm::vec3 seg = end - origin;
+  const float len2 = glm::dot(seg, seg);
+  if (!(len2 > 0.0f)) return;
+  const float inv_len = 1.0f / std::sqrt(len2);
+  const float mis = power_heuristic(pdf, cos_n * kInvPi);
+  target.push(origin, seg * inv_len, len2 * inv_len * kShadowShorten, le * (cos_n * mis / pdf));
 }
 
-glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, const AreaLight& light, float u1,
-                                  float u2, RayCount& rays) const {
+void LightSet::sample_area(const SurfacePoint& sp, const AreaLight& light, float u1, float u2,
+                           const Target& target) const {
   glm::vec3 wi;
   float distance, inv_pdf;  // solid-angle pdf
   if (light.type == AreaLightType::sphere) {
     const glm::vec3 to = light.position - sp.position;
     const float dc2 = glm::dot(to, to), r2 = light.radius * light.radius;
-    if (!(dc2 > r2)) return glm::vec3(0.0f);  // inside the sphere: no light reaches the surface from it
+    if (!(dc2 > r2)) return;  // inside the sphere: no light reaches the surface from it
     const float dc = std::sqrt(dc2);
     const glm::vec3 axis = to / dc;
     const float cos_max = std::sqrt(std::max(0.0f, 1.0f - r2 / dc2));
@@ -405,24 +363,21 @@ glm::vec3 LightSet::estimate_area(const Tracer& tracer, const SurfacePoint& sp, 
     }
     const glm::vec3 to = p - sp.position;
     const float d2 = glm::dot(to, to);
-    if (!(d2 > 0.0f) || !(area > 0.0f)) return glm::vec3(0.0f);
+    if (!(d2 > 0.0f) || !(area > 0.0f)) return;
     distance = std::sqrt(d2);
-    wi = to / distance;
+    wi = to * (1.0f / distance);
     float cos_l = -glm::dot(n, wi);
     if (two_sided) cos_l = std::fabs(cos_l);
-    if (cos_l <= 0.0f) return glm::vec3(0.0f);
+    if (cos_l <= 0.0f) return;
     inv_pdf = cos_l * area / d2;
   }
   const float cos_n = glm::dot(sp.shading_normal, wi);
-  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(inv_pdf > 0.0f)) return glm::vec3(0.0f);
-  ++rays.shadow;
-  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten))
-    return glm::vec3(0.0f);
-  return light.radiance * (cos_n * inv_pdf);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f || !(inv_pdf > 0.0f)) return;
+  target.push(offset_ray_origin(sp.position, sp.geometric_normal), wi, distance * kShadowShorten,
+              light.radiance * (cos_n * inv_pdf));
 }
 
-glm::vec3 LightSet::estimate_environment(const Tracer& tracer, const SurfacePoint& sp, float u1, float u2,
-                                         RayCount& rays) const {
+void LightSet::sample_environment(const SurfacePoint& sp, float u1, float u2, const Target& target) const {
   const auto& env = *options_.environment;
   const int W = env.width, H = env.height;
   const int y = int(std::upper_bound(row_cdf_.begin() + 1, row_cdf_.end(), u1) - row_cdf_.begin()) - 1;
@@ -435,13 +390,11 @@ glm::vec3 LightSet::estimate_environment(const Tracer& tracer, const SurfacePoin
   const glm::vec2 uv = {(x + std::clamp(fx, 0.0f, 0.9999f)) / W, (row + std::clamp(fy, 0.0f, 0.9999f)) / H};
   const glm::vec3 wi = from_map(probes::equirect_to_direction(uv));
   const float cos_n = glm::dot(sp.shading_normal, wi);
-  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return glm::vec3(0.0f);
+  if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return;
   const float pdf = environment_pdf(wi);
-  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return glm::vec3(0.0f);
-  ++rays.shadow;
-  if (tracer.occluded(offset_ray_origin(sp.position, sp.geometric_normal), wi, std::numeric_limits<float>::infinity()))
-    return glm::vec3(0.0f);
-  return environment(wi) * (cos_n * power_heuristic(pdf, cos_n / kPi) / pdf);
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return;
+  target.push(offset_ray_origin(sp.position, sp.geometric_normal), wi, std::numeric_limits<float>::infinity(),
+              environment(wi) * (cos_n * power_heuristic(pdf, cos_n * kInvPi) / pdf));
 }
 
 }  // namespace kiln::bake::detail

@@ -12,16 +12,23 @@
 //                     pdf_ω = pdf_uv / (2π² sinθ)
 // Emissive triangles and the environment can also be reached by cosine-sampled rays; both estimators
 // are weighted by the power heuristic (Veach 1997), so the integrator asks `*_pdf` for the other side.
+//
+// Sampling and tracing are separate steps: `sample` appends each light's shadow ray with the value it
+// carries, and trace_shadow_rays traces a whole batch at once. The integrator samples a wave of paths'
+// vertices in one loop and traces their shadow rays in the next, so the arithmetic of independent
+// samples overlaps instead of waiting behind each ray.
 #pragma once
 
-#include <cmath>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "kiln/bake/bake.h"
+#include "directions.h"
 #include "kiln/core/sampling.h"
 #include "surface.h"
 #include "tracer.h"
@@ -44,19 +51,38 @@ struct VertexSamplers {
   sampling::Sampler2D direction, pick_and_roulette, emissive_point, environment, sun;
 };
 
+// A light sample whose shadow ray is still to be traced: `value` (irradiance × the caller's weight) is
+// added to accumulator `slot` unless something lies on origin + t·direction, t ∈ (0, t_max).
+struct ShadowRay {
+  glm::vec3 origin, direction;
+  float t_max;
+  glm::vec3 value;
+  std::uint32_t slot;
+};
+
+// Traces every ray of the batch and adds the value of each unblocked one to sums[ray.slot].
+void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays);
+
 // Vose's alias method: O(1) sampling of a discrete distribution.
 class AliasTable {
  public:
   AliasTable() = default;
   explicit AliasTable(const std::vector<double>& weights);
-  std::size_t size() const { return probability_.size(); }
-  // u in [0, 1): the picked index; `remapped` gets a fresh uniform number from what was left of u.
-  std::size_t sample(float u, float& remapped) const;
+  std::size_t size() const { return cells_.size(); }
+  // u in [0, 1): the picked index.
+  std::size_t sample(float u) const {
+    const float x = u * float(cells_.size());
+    const std::size_t i = std::min(std::size_t(x), cells_.size() - 1);
+    return x - float(i) < cells_[i].probability ? i : cells_[i].alias;
+  }
   double pdf(std::size_t i) const { return pmf_[i]; }
 
  private:
-  std::vector<double> probability_;
-  std::vector<std::uint32_t> alias_;
+  struct Cell {
+    float probability;  // of keeping this cell's own index
+    std::uint32_t alias;
+  };
+  std::vector<Cell> cells_;
   std::vector<double> pmf_;
 };
 
@@ -70,15 +96,20 @@ class LightSet {
   LightSet(const SceneSurfaces& surfaces, const BakeOptions& options);
 
   // One sample of every light at `sp` (normals on the side being lit); the vertex's samplers and `index`
-  // choose the sample. Adds the shadow rays it traced to `rays`.
-  // `punctual` false leaves out the point, spot and directional lights (see punctual_once).
+  // choose the sample. Appends one shadow ray per light that can reach the point, its value scaled by
+  // `weight`, for accumulator `slot`.
+  // `punctual` false leaves out the point, spot and directional lights (see punctual_is_deterministic).
+  void sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index, const glm::vec3& weight,
+              std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual = true) const;
+  // sample() and its shadow rays traced at once: the irradiance estimate. Adds the rays to `rays`.
   glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
-                     std::uint32_t index, RayCount& rays, bool punctual = true) const;
+                     std::uint32_t index, RayCount& rays) const;
 
   // True when every punctual light is a delta light (no sun cone): their estimate at a point is the same
   // for every sample, so it is computed once per point instead of once per path.
   bool punctual_is_deterministic() const { return sun_cos_max_ >= 1.0f; }
-  glm::vec3 estimate_punctual_all(const Tracer& tracer, const SurfacePoint& sp, RayCount& rays) const;
+  void sample_punctual_all(const SurfacePoint& sp, const glm::vec3& weight, std::uint32_t slot,
+                           std::vector<ShadowRay>& out) const;
 
   // Radiance of the environment (map or constant sky) seen along a world direction.
   glm::vec3 environment(const glm::vec3& direction) const;
@@ -92,23 +123,41 @@ class LightSet {
   std::size_t emissive_triangle_count() const { return emissive_.size(); }
 
  private:
-  glm::vec3 estimate_punctual(const Tracer&, const SurfacePoint&, const scene::Light&, const glm::vec3* frame, float u1, float u2,
-                              RayCount& rays) const;
-  glm::vec3 estimate_emissive(const Tracer&, const SurfacePoint&, float pick, float u1, float u2,
-                              RayCount& rays) const;
-  glm::vec3 estimate_area(const Tracer&, const SurfacePoint&, const AreaLight&, float u1, float u2,
-                          RayCount& rays) const;
-  glm::vec3 estimate_environment(const Tracer&, const SurfacePoint&, float u1, float u2, RayCount& rays) const;
+  // Each appends at most one shadow ray (value × weight, for `slot`) to `out`.
+  struct Target {
+    const glm::vec3& weight;
+    std::uint32_t slot;
+    std::vector<ShadowRay>& out;
+    // Field by field into the batch (a braced temporary went through the stack and stalled on the copy).
+    void push(const glm::vec3& origin, const glm::vec3& direction, float t_max, const glm::vec3& value) const {
+      ShadowRay& r = out.emplace_back();
+      r.origin = origin;
+      r.direction = direction;
+      r.t_max = t_max;
+      r.value = weight * value;
+      r.slot = slot;
+    }
+  };
+  void sample_punctual(const SurfacePoint&, const scene::Light&, const glm::vec3* frame, float u1, float u2,
+                       const Target&) const;
+  void sample_emissive(const SurfacePoint&, float pick, float u1, float u2, const Target&) const;
+  void sample_area(const SurfacePoint&, const AreaLight&, float u1, float u2, const Target&) const;
+  void sample_environment(const SurfacePoint&, float u1, float u2, const Target&) const;
   glm::vec3 to_map(const glm::vec3& world) const;
   glm::vec3 from_map(const glm::vec3& map) const;
 
   const SceneSurfaces& surfaces_;
   const BakeOptions& options_;
-  float sun_cos_max_ = 1.0f;
+  float sun_cos_max_ = 1.0f, sun_sin_max_ = 0.0f;
   std::vector<std::array<glm::vec3, 2>> sun_frames_;  // per punctual light (scene's, then options'): cone frame
 
+  // What sampling a point on an emissive triangle needs, in one place.
   struct EmissiveTriangle {
     std::uint32_t instance, triangle;
+    glm::vec3 p0, e1, e2, normal;
+    float pick_per_area;          // P(pick) / area: the area pdf
+    bool textured;                // emission varies over the triangle (read it at the point)
+    glm::vec3 front, back;        // otherwise the constant emitted radiance on each side
   };
   std::vector<EmissiveTriangle> emissive_;
   AliasTable emissive_table_;
@@ -121,16 +170,5 @@ class LightSet {
   std::vector<float> texel_pdf_uv_;  // width × height: density over (u, v) ∈ [0, 1]²
   float rotation_cos_ = 1.0f, rotation_sin_ = 0.0f;
 };
-
-// Cosine-weighted direction about unit n (pdf cosθ/π), from a uniform point in [0, 1)².
-glm::vec3 cosine_direction(const glm::vec3& n, float u1, float u2);
-// An orthonormal basis (t, b) completing unit n (Duff et al. 2017).
-inline void orthonormal_basis(const glm::vec3& n, glm::vec3& t, glm::vec3& b) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float c = n.x * n.y * a;
-  t = {1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x};
-  b = {c, sign + n.y * n.y * a, -n.y};
-}
 
 }  // namespace kiln::bake::detail

@@ -1,7 +1,6 @@
 // Stage 1: the Embree 3 scene (tracer.h).
 #include "tracer.h"
 
-#include <bit>
 #include <cmath>
 #include <mutex>
 #include <limits>
@@ -161,19 +160,6 @@ bool Tracer::occluded(const glm::vec3& o, const glm::vec3& d, float t_max) const
   ray.flags = 0;
   rtcOccluded1(impl_->scene, &context, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
-}
-
-glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& n) {
-  // Constants of the paper: below |x| = 1/32 a fixed float offset, above it an offset of 256·n ULPs.
-  constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
-  glm::vec3 out;
-  for (int a = 0; a < 3; ++a) {
-    const int of = int(kIntScale * n[a]);
-    const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
-    const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -of : of));
-    out[a] = std::fabs(p[a]) < kOrigin ? p[a] + kFloatScale * n[a] : moved;
-  }
-  return out;
 }
 
 void set_flush_denormals() {

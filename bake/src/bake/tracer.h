@@ -5,6 +5,8 @@
 // alpha-tested shadows. Embree's errors are collected by the device callback and returned as ours.
 #pragma once
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -56,7 +58,18 @@ class Tracer {
 // Moves a ray origin off the surface along `normal` (unit, on the side the ray leaves by), by an amount
 // that scales with the magnitude of the coordinates: Wächter & Binder, "A Fast and Robust Method for
 // Avoiding Self-Intersection" (Ray Tracing Gems, ch. 6). Works from millimetre props to kilometre terrain.
-glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& normal);
+inline glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& n) {
+  // Constants of the paper: below |x| = 1/32 a fixed float offset, above it an offset of 256·n ULPs.
+  constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
+  glm::vec3 out;
+  for (int a = 0; a < 3; ++a) {
+    const int of = int(kIntScale * n[a]);
+    const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
+    const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -of : of));
+    out[a] = std::fabs(p[a]) < kOrigin ? p[a] + kFloatScale * n[a] : moved;
+  }
+  return out;
+}
 
 // Flush-to-zero and denormals-are-zero for the calling thread, as Embree asks of every tracing thread.
 void set_flush_denormals();
