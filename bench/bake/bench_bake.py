@@ -53,7 +53,10 @@ def run(cmd, **kw):
     return p, time.perf_counter() - t0
 
 
-def speed(quick):
+def speed(quick, repeats=3):
+    """Each case `repeats` times, bake and plain loops back to back each time; the median of the ratios
+    (this machine is shared: one pair can land in a busy second, the median of several does not)."""
+    import statistics
     rows = []
     for name, scene, args in SPEED_CASES:
         if not os.path.exists(scene):
@@ -61,25 +64,36 @@ def speed(quick):
             continue
         if quick:
             args = [a if a not in ("256", "64") else "16" for a in args]
-        with tempfile.TemporaryDirectory() as out:
-            _, wall = run([KILN, "bake", "-q", scene, "-o", out] + args)
-            stats = json.load(open(os.path.join(out, "bake.json")))["stats"]
-        rays = stats["rays"]
-        shadow = stats["shadow_rays"] / rays if rays else 0.5
-        n = str(min(rays, 40_000_000))
-        plain = {}
-        for robust in ("1", "0"):
-            p, _ = run([BENCH, "rays", scene, "--rays", n, "--shadow-fraction", "%.6f" % shadow, "--robust", robust])
-            plain[robust] = json.loads(p.stdout)["rays_per_second"]
-        row = {"case": name, "args": " ".join(args), "wall_seconds": wall, "bake_seconds": stats["seconds"],
-               "rays": rays, "shadow_fraction": shadow, "bake_rays_per_second": stats["rays_per_second"],
-               "plain_robust_rays_per_second": plain["1"], "plain_default_rays_per_second": plain["0"],
-               "ratio_robust": stats["rays_per_second"] / plain["1"],
-               "ratio_default": stats["rays_per_second"] / plain["0"],
+        runs = []
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as out:
+                _, wall = run([KILN, "bake", "-q", scene, "-o", out] + args)
+                stats = json.load(open(os.path.join(out, "bake.json")))["stats"]
+            rays = stats["rays"]
+            shadow = stats["shadow_rays"] / rays if rays else 0.5
+            n = str(min(rays, 40_000_000))
+            plain = {}
+            for robust in ("1", "0"):
+                p, _ = run([BENCH, "rays", scene, "--rays", n, "--shadow-fraction", "%.6f" % shadow, "--robust", robust])
+                plain[robust] = json.loads(p.stdout)["rays_per_second"]
+            runs.append({"wall": wall, "stats": stats, "plain": plain,
+                         "ratio_robust": stats["rays_per_second"] / plain["1"],
+                         "ratio_default": stats["rays_per_second"] / plain["0"]})
+        med = sorted(runs, key=lambda r: r["ratio_robust"])[len(runs) // 2]  # the median run
+        stats = med["stats"]
+        row = {"case": name, "args": " ".join(args), "repeats": repeats,
+               "wall_seconds": statistics.median(r["wall"] for r in runs), "bake_seconds": stats["seconds"],
+               "rays": stats["rays"], "shadow_fraction": stats["shadow_rays"] / max(stats["rays"], 1),
+               "bake_rays_per_second": stats["rays_per_second"],
+               "plain_robust_rays_per_second": med["plain"]["1"], "plain_default_rays_per_second": med["plain"]["0"],
+               "ratio_robust": med["ratio_robust"], "ratio_default": med["ratio_default"],
+               "ratios_robust_all": [r["ratio_robust"] for r in runs],
                "texels": stats["texels"], "invalid_texels": stats["invalid_texels"], "stages": stats["stages"]}
-        print("%-24s wall %6.2f s  bake %5.2f Mrays/s  plain %5.2f (robust) %5.2f (default)  ratio %.0f%% / %.0f%%" % (
-            name, wall, row["bake_rays_per_second"] / 1e6, plain["1"] / 1e6, plain["0"] / 1e6,
-            100 * row["ratio_robust"], 100 * row["ratio_default"]), file=sys.stderr)
+        print("%-24s wall %6.2f s  bake %5.2f Mrays/s  plain %5.2f (robust) %5.2f (default)  ratio %.0f%% / %.0f%%"
+              "  (robust, each run: %s)" % (
+                  name, row["wall_seconds"], row["bake_rays_per_second"] / 1e6, row["plain_robust_rays_per_second"] / 1e6,
+                  row["plain_default_rays_per_second"] / 1e6, 100 * row["ratio_robust"], 100 * row["ratio_default"],
+                  " ".join("%.0f%%" % (100 * x) for x in row["ratios_robust_all"])), file=sys.stderr)
         rows.append(row)
     return rows
 
@@ -134,13 +148,15 @@ def chart(conv, path):
 
 def table(speed_rows, conv, mi):
     out = ["## (a) Rays per second against a plain Embree loop (same scene, same ray count and mix, same run)", "",
-           "| case | wall time | bake Mrays/s | plain loop Mrays/s (robust / default flags) | bake ÷ plain (robust / default) | texels (invalid) |",
-           "|---|---|---|---|---|---|"]
+           "Each case ran %d times, bake and plain loops back to back each time; the row is the run with the"
+           " median ratio, and the last column lists every run's." % (speed_rows[0]["repeats"] if speed_rows else 0), "",
+           "| case | wall time | bake Mrays/s | plain loop Mrays/s (robust / default flags) | bake ÷ plain (robust / default) | texels (invalid) | each run (robust) |",
+           "|---|---|---|---|---|---|---|"]
     for r in speed_rows:
-        out.append("| %s | %.2f s | %.2f | %.2f / %.2f | **%.0f%%** / %.0f%% | %d (%d) |" % (
+        out.append("| %s | %.2f s | %.2f | %.2f / %.2f | **%.0f%%** / %.0f%% | %d (%d) | %s |" % (
             r["case"], r["wall_seconds"], r["bake_rays_per_second"] / 1e6, r["plain_robust_rays_per_second"] / 1e6,
             r["plain_default_rays_per_second"] / 1e6, 100 * r["ratio_robust"], 100 * r["ratio_default"],
-            r["texels"], r["invalid_texels"]))
+            r["texels"], r["invalid_texels"], " ".join("%.0f%%" % (100 * x) for x in r["ratios_robust_all"])))
     out += ["", "## (b) Relative RMS error of E against time", "",
             "| scene | samples/texel | seconds | rays | relative RMS |", "|---|---|---|---|---|"]
     for r in conv:
@@ -164,12 +180,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "bake", "results"))
     ap.add_argument("--quick", action="store_true", help="fewer samples: a smoke run, not a measurement")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each speed case; the median ratio is reported")
     a = ap.parse_args()
     for exe in (KILN, BENCH):
         if not os.path.exists(exe):
             sys.exit("bench_bake: %s is missing: run `make build` first" % exe)
     os.makedirs(a.out, exist_ok=True)
-    speed_rows = speed(a.quick)
+    speed_rows = speed(a.quick, a.repeats)
     with tempfile.TemporaryDirectory() as dump:
         conv = convergence(a.quick, dump)
         mi = mitsuba(dump, a.quick)

@@ -23,6 +23,28 @@ TEST(Sampling, SobolTablesMatchTheDirectionNumbers) {
     EXPECT_EQ(sobol_dimension1(i), sobol1_reference(i)) << i;
 }
 
+TEST(Sampling, ReversedIndexTableIsTheSobolDimensionOfTheReversedBits) {
+  for (std::uint32_t i = 0; i < 100000; ++i)
+    ASSERT_EQ(sobol_dimension1_of_reversed(reverse_bits(i)), sobol1_reference(i)) << i;
+  for (std::uint32_t i : {0xFFFFFFFFu, 0x80000000u, 0x12345678u, 0xDEADBEEFu})
+    EXPECT_EQ(sobol_dimension1_of_reversed(reverse_bits(i)), sobol1_reference(i)) << i;
+}
+
+// Sampler2D is the Owen-scrambled index's two Sobol dimensions, each with its digital shift (the
+// definition, written out the long way).
+TEST(Sampling, SamplerIsTheScrambledSobolPointWithItsShifts) {
+  const std::uint32_t seed = 7, stream = 1234, pair = 3;
+  const Sampler2D s(seed, stream, pair);
+  const std::uint32_t scramble = hash_combine(hash_combine(hash(seed), stream), pair);
+  const std::uint32_t shift_x = hash(scramble ^ 0xa511e9b3u), shift_y = hash(scramble ^ 0x63d83595u);
+  for (std::uint32_t index = 0; index < 5000; ++index) {
+    const std::uint32_t i = owen_scramble(index, scramble);
+    const Point2 p = s(index);
+    ASSERT_EQ(p.x, to_unit_float(reverse_bits(i) ^ shift_x)) << index;
+    ASSERT_EQ(p.y, to_unit_float(sobol1_reference(i) ^ shift_y)) << index;
+  }
+}
+
 // Every elementary interval of area 1/n (2^a × 2^b cells, a + b = log2 n) holds exactly one point.
 bool is_net(const Sampler2D& s, int log2n) {
   const std::uint32_t n = 1u << log2n;

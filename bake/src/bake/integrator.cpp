@@ -48,7 +48,7 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, RayCount& r
       if (!tracer_.intersect(origin, dirs[i], std::numeric_limits<float>::infinity(), hit)) continue;
       ++hits;
       if (glm::dot(dirs[i], surfaces_.face_normal(hit.instance, hit.triangle)) > 0.0f &&
-          !surfaces_.material(hit.instance).double_sided)
+          !surfaces_.double_sided(hit.instance))
         ++back;
     }
   }
@@ -151,7 +151,7 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         }
         const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
         const bool front = glm::dot(ps.dir, ng) < 0.0f;
-        if (surfaces_.material(hit.instance).emits()) {
+        if (surfaces_.emits(hit.instance)) {
           const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
           if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
             const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(ps.dir, ng)));
@@ -161,13 +161,8 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         if (bounce >= options_.bounces) continue;
         const glm::vec3 rho = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2);
         if (rho.x <= 0.0f && rho.y <= 0.0f && rho.z <= 0.0f) continue;
-        SurfacePoint hp = surfaces_.point(hit.instance, hit.triangle, hit.b1, hit.b2);
-        // Reflect at hp, on the side the ray arrived from.
-        if (!front) {
-          hp.geometric_normal = -hp.geometric_normal;
-          hp.shading_normal = -hp.shading_normal;
-        }
-        ps.sp = hp;
+        // Reflect at the hit, on the side the ray arrived from.
+        surfaces_.point(hit.instance, hit.triangle, hit.b1, hit.b2, !front, ps.sp);
         ps.beta *= rho;  // so that β/π × E_nee below is the old β × ρ/π × E_nee
         ps.alive = true;
         any = true;

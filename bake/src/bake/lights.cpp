@@ -183,10 +183,20 @@ void LightSet::sample(const SurfacePoint& sp, const VertexSamplers& samplers, st
   const Target target{weight, slot, out};
   const scene::Scene& s = surfaces_.scene();
   if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
-    const auto sun = samplers.sun(index);
+    // The sun's sample point is drawn only for a directional light that can reach the face.
+    sampling::Point2 sun{0.5f, 0.5f};
+    bool drawn = sun_cos_max_ >= 1.0f;  // no cone: the point is not used
     std::size_t k = 0;
-    for (const auto& light : s.lights) sample_punctual(sp, light, sun_frames_[k++].data(), sun.x, sun.y, target);
-    for (const auto& light : options_.punctual_lights) sample_punctual(sp, light, sun_frames_[k++].data(), sun.x, sun.y, target);
+    auto one = [&](const scene::Light& light) {
+      const glm::vec3* frame = sun_frames_[k++].data();
+      if (light.type == scene::LightType::directional) {
+        if (glm::dot(sp.geometric_normal, -light.direction) <= -sun_sin_max_) return;
+        if (!drawn) sun = samplers.sun(index), drawn = true;
+      }
+      sample_punctual(sp, light, frame, sun.x, sun.y, target);
+    };
+    for (const auto& light : s.lights) one(light);
+    for (const auto& light : options_.punctual_lights) one(light);
   }
   if (has_emissive_triangles()) {
     const auto pick = samplers.pick_and_roulette(index);

@@ -7,6 +7,12 @@ namespace kiln::bake::detail {
 
 SceneSurfaces::SceneSurfaces(const scene::Scene& scene) : scene_(scene) {
   triangles_.resize(scene.instances.size());
+  shading_.resize(scene.instances.size());
+  for (std::size_t i = 0; i < scene.instances.size(); ++i) {
+    const auto& m = scene.materials[scene.instances[i].material];
+    shading_[i] = {glm::clamp(glm::vec3(m.base_color) * (1.0f - m.metallic), glm::vec3(0.0f), glm::vec3(1.0f)),
+                   m.base_color_texture.valid(), m.emits(), m.double_sided};
+  }
   for (std::size_t i = 0; i < scene.instances.size(); ++i) {
     const auto& inst = scene.instances[i];
     const std::size_t n = inst.triangle_count();
@@ -37,26 +43,6 @@ SceneSurfaces::SceneSurfaces(const scene::Scene& scene) : scene_(scene) {
 glm::uvec3 SceneSurfaces::triangle(std::uint32_t instance, std::uint32_t t) const {
   const auto& idx = scene_.instances[instance].indices;
   return {idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]};
-}
-
-SurfacePoint SceneSurfaces::point(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
-  const PackedTriangle& pt = triangles_[instance][t];
-  SurfacePoint sp;
-  sp.instance = instance;
-  sp.triangle = t;
-  sp.b1 = b1;
-  sp.b2 = b2;
-  sp.position = pt.p0 + b1 * pt.e1 + b2 * pt.e2;
-  sp.geometric_normal = pt.face_normal;
-  sp.shading_normal = pt.face_normal;
-  glm::vec3 n = (1.0f - b1 - b2) * pt.n0 + b1 * pt.n1 + b2 * pt.n2;
-  const float len2 = glm::dot(n, n);
-  if (len2 > 1e-12f && std::isfinite(len2)) {
-    n *= 1.0f / std::sqrt(len2);
-    // A shading normal facing away from the face would light the wrong side: keep the geometric one.
-    if (glm::dot(n, sp.geometric_normal) > 0.0f) sp.shading_normal = n;
-  }
-  return sp;
 }
 
 glm::vec2 SceneSurfaces::texcoord(std::uint32_t instance, std::uint32_t t, float b1, float b2, int set) const {
@@ -101,7 +87,7 @@ glm::vec4 SceneSurfaces::sample(const scene::TextureRef& ref, glm::vec2 uv) cons
   return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }
 
-glm::vec3 SceneSurfaces::albedo(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
+glm::vec3 SceneSurfaces::textured_albedo(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {
   const auto& m = material(instance);
   glm::vec3 base = glm::vec3(m.base_color);
   if (m.base_color_texture.valid())

@@ -2,6 +2,7 @@
 // unit face normals, and the materials evaluated at a hit (albedo, emission, alpha), textures included.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -36,8 +37,32 @@ class SceneSurfaces {
   float area(std::uint32_t instance, std::uint32_t triangle) const { return triangles_[instance][triangle].area; }
   glm::uvec3 triangle(std::uint32_t instance, std::uint32_t t) const;
 
-  // The full surface point at barycentrics (b1, b2).
-  SurfacePoint point(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
+  // The full surface point at barycentrics (b1, b2), on the front side, or on the back when `back`.
+  // Written into `sp` (inline: returning it by value went through the stack and stalled the copy).
+  void point(std::uint32_t instance, std::uint32_t triangle, float b1, float b2, bool back, SurfacePoint& sp) const {
+    const PackedTriangle& pt = triangles_[instance][triangle];
+    sp.instance = instance;
+    sp.triangle = triangle;
+    sp.b1 = b1;
+    sp.b2 = b2;
+    sp.position = pt.p0 + b1 * pt.e1 + b2 * pt.e2;
+    const glm::vec3 ng = pt.face_normal;
+    glm::vec3 ns = ng;
+    glm::vec3 n = (1.0f - b1 - b2) * pt.n0 + b1 * pt.n1 + b2 * pt.n2;
+    const float len2 = glm::dot(n, n);
+    if (len2 > 1e-12f && std::isfinite(len2)) {
+      n *= 1.0f / std::sqrt(len2);
+      // A shading normal facing away from the face would light the wrong side: keep the geometric one.
+      if (glm::dot(n, ng) > 0.0f) ns = n;
+    }
+    sp.geometric_normal = back ? -ng : ng;
+    sp.shading_normal = back ? -ns : ns;
+  }
+  SurfacePoint point(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const {
+    SurfacePoint sp;
+    point(instance, triangle, b1, b2, false, sp);
+    return sp;
+  }
 
   // Just the position (light sampling needs no shading normal).
   glm::vec3 position(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const {
@@ -45,8 +70,15 @@ class SceneSurfaces {
     return pt.p0 + b1 * pt.e1 + b2 * pt.e2;
   }
 
+  // What a hit asks of its instance's material first, one small record per instance.
+  bool emits(std::uint32_t instance) const { return shading_[instance].emits; }
+  bool double_sided(std::uint32_t instance) const { return shading_[instance].double_sided; }
+
   // Diffuse albedo baseColor × texture(TEXCOORD_n) × (1 − metallic) at a point.
-  glm::vec3 albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
+  glm::vec3 albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const {
+    const InstanceShading& sh = shading_[instance];
+    return sh.albedo_textured ? textured_albedo(instance, triangle, b1, b2) : sh.albedo;
+  }
   // Emitted radiance towards a direction on the `front` side (false: behind the CCW face).
   glm::vec3 emission(std::uint32_t instance, std::uint32_t triangle, float b1, float b2, bool front) const;
   // Alpha of a MASK material (factor × texture); 1 for other materials.
@@ -56,6 +88,7 @@ class SceneSurfaces {
   }
 
  private:
+  glm::vec3 textured_albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
   glm::vec2 texcoord(std::uint32_t instance, std::uint32_t triangle, float b1, float b2, int set) const;
   glm::vec4 sample(const scene::TextureRef& ref, glm::vec2 uv) const;
 
@@ -66,8 +99,14 @@ class SceneSurfaces {
     glm::vec3 face_normal;
     float area;
   };
+  struct InstanceShading {
+    glm::vec3 albedo;      // the untextured albedo (clamped to [0, 1])
+    bool albedo_textured;  // a base colour texture: albedo varies over the surface
+    bool emits, double_sided;
+  };
   const scene::Scene& scene_;
   std::vector<std::vector<PackedTriangle>> triangles_;
+  std::vector<InstanceShading> shading_;
 };
 
 }  // namespace kiln::bake::detail

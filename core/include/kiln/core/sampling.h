@@ -51,6 +51,32 @@ inline std::uint32_t sobol_dimension1(std::uint32_t index) {
   return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
 }
 
+// sobol_dimension1(reverse_bits(r)) without reversing: bit j of r is bit 31 − j of the index.
+namespace detail {
+struct SobolReversedBytes {
+  std::uint32_t table[4][256];
+  constexpr SobolReversedBytes() : table{} {
+    std::uint32_t v[32] = {};
+    v[0] = 1u << 31;
+    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        std::uint32_t r = 0;
+        for (int j = 0; j < 8; ++j)
+          if (x & (1 << j)) r ^= v[31 - (8 * b + j)];
+        table[b][x] = r;
+      }
+  }
+};
+inline constexpr SobolReversedBytes kSobolReversedBytes{};
+}  // namespace detail
+
+inline std::uint32_t sobol_dimension1_of_reversed(std::uint32_t reversed_index) {
+  const auto& t = detail::kSobolReversedBytes.table;
+  const std::uint32_t r = reversed_index;
+  return t[0][r & 255u] ^ t[1][(r >> 8) & 255u] ^ t[2][(r >> 16) & 255u] ^ t[3][r >> 24];
+}
+
 // A 32-bit integer hash with good avalanche (Chris Wellons' "lowbias32").
 inline std::uint32_t hash(std::uint32_t x) {
   x ^= x >> 16;
@@ -97,9 +123,12 @@ class Sampler2D {
         shift_x_(hash(seed_ ^ 0xa511e9b3u)),
         shift_y_(hash(seed_ ^ 0x63d83595u)) {}
 
+  // The scrambled index is i = owen_scramble(index) = reverse_bits(p) with p the permuted reversed index;
+  // dimension 0 of i is reverse_bits(i) = p, and dimension 1 reads p's bits directly: one bit reversal per
+  // point instead of three.
   Point2 operator()(std::uint32_t index) const {
-    const std::uint32_t i = owen_scramble(index, seed_);
-    return {to_unit_float(reverse_bits(i) ^ shift_x_), to_unit_float(sobol_dimension1(i) ^ shift_y_)};
+    const std::uint32_t p = laine_karras_permutation(reverse_bits(index), seed_);
+    return {to_unit_float(p ^ shift_x_), to_unit_float(sobol_dimension1_of_reversed(p) ^ shift_y_)};
   }
 
  private:
