@@ -125,12 +125,19 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         ps.origin = offset_ray_origin(ps.sp.position, ps.sp.geometric_normal);
         ps.alive = glm::dot(ps.dir, ps.sp.geometric_normal) > 0.0f;  // below the face: blocked
       }
-      // Their rays.
+      // Their rays. A last segment in a scene where nothing emits only asks whether it escapes to the
+      // sky: an occlusion ray, which Embree ends at the first hit instead of the closest.
+      const bool visibility_only = bounce >= options_.bounces && !surfaces_.any_emits() && !(bounce == 0 && want_ao);
       for (int k = 0; k < m; ++k) {
         PathState& ps = wave[k];
         if (!ps.alive) continue;
-        ++rays.closest;
-        ps.found = tracer_.intersect(ps.origin, ps.dir, kInf, ps.hit);
+        if (visibility_only) {
+          ++rays.shadow;
+          ps.found = tracer_.occluded(ps.origin, ps.dir, kInf);
+        } else {
+          ++rays.closest;
+          ps.found = tracer_.intersect(ps.origin, ps.dir, kInf, ps.hit);
+        }
       }
       // What each ray found: AO, the environment or an emitter (MIS-weighted), and the next vertex.
       bool any = false;
@@ -149,6 +156,7 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
           out += ps.beta * lights_.environment(ps.dir) * (pdf_env > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_env) : 1.0f);
           continue;
         }
+        if (visibility_only) continue;  // blocked, and what blocks it neither emits nor reflects further
         const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
         const bool front = glm::dot(ps.dir, ng) < 0.0f;
         if (surfaces_.emits(hit.instance)) {

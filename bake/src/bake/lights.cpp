@@ -86,7 +86,9 @@ LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
       for (const auto& b : bary) e += 0.25f * surfaces.emission(i, t, b[0], b[1], true);
       const double w = double(area) * luminance(e) * (m.double_sided ? 2.0 : 1.0);
       if (!(w > 0.0)) continue;
-      EmissiveTriangle et{i, t};
+      EmissiveTriangle et{};
+      et.instance = i;
+      et.triangle = t;
       et.p0 = surfaces.position(i, t, 0.0f, 0.0f);
       et.e1 = surfaces.position(i, t, 1.0f, 0.0f) - et.p0;
       et.e2 = surfaces.position(i, t, 0.0f, 1.0f) - et.p0;

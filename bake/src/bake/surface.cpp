@@ -12,6 +12,7 @@ SceneSurfaces::SceneSurfaces(const scene::Scene& scene) : scene_(scene) {
     const auto& m = scene.materials[scene.instances[i].material];
     shading_[i] = {glm::clamp(glm::vec3(m.base_color) * (1.0f - m.metallic), glm::vec3(0.0f), glm::vec3(1.0f)),
                    m.base_color_texture.valid(), m.emits(), m.double_sided};
+    any_emits_ = any_emits_ || m.emits();
   }
   for (std::size_t i = 0; i < scene.instances.size(); ++i) {
     const auto& inst = scene.instances[i];

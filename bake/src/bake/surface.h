@@ -73,6 +73,7 @@ class SceneSurfaces {
   // What a hit asks of its instance's material first, one small record per instance.
   bool emits(std::uint32_t instance) const { return shading_[instance].emits; }
   bool double_sided(std::uint32_t instance) const { return shading_[instance].double_sided; }
+  bool any_emits() const { return any_emits_; }
 
   // Diffuse albedo baseColor × texture(TEXCOORD_n) × (1 − metallic) at a point.
   glm::vec3 albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const {
@@ -107,6 +108,7 @@ class SceneSurfaces {
   const scene::Scene& scene_;
   std::vector<std::vector<PackedTriangle>> triangles_;
   std::vector<InstanceShading> shading_;
+  bool any_emits_ = false;
 };
 
 }  // namespace kiln::bake::detail
