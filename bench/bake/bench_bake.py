@@ -55,7 +55,7 @@ def run(cmd, **kw):
 
 def speed(quick, repeats=3):
     """Each case `repeats` times, bake and plain loops back to back each time; the median of the ratios
-    (this machine is shared: one pair can land in a busy second, the median of several does not)."""
+    (this machine is shared: one pair can land in a busy stretch, the median of several does not)."""
     import statistics
     rows = []
     for name, scene, args in SPEED_CASES:
@@ -64,18 +64,23 @@ def speed(quick, repeats=3):
             continue
         if quick:
             args = [a if a not in ("256", "64") else "16" for a in args]
+        def plain_loop(n, shadow, robust):
+            p, _ = run([BENCH, "rays", scene, "--rays", str(n), "--shadow-fraction", "%.6f" % shadow, "--robust", robust])
+            return json.loads(p.stdout)["rays_per_second"]
+
         runs = []
+        mix = None  # (rays, shadow fraction) of the bake, known after its first run
         for _ in range(repeats):
+            # The robust loop runs just before and just after the bake (after the first run, which finds the
+            # ray count and mix): the mean of the two follows the machine's load through the bake.
+            before = plain_loop(mix[0], mix[1], "1") if mix else None
             with tempfile.TemporaryDirectory() as out:
                 _, wall = run([KILN, "bake", "-q", scene, "-o", out] + args)
                 stats = json.load(open(os.path.join(out, "bake.json")))["stats"]
             rays = stats["rays"]
-            shadow = stats["shadow_rays"] / rays if rays else 0.5
-            n = str(min(rays, 40_000_000))
-            plain = {}
-            for robust in ("1", "0"):
-                p, _ = run([BENCH, "rays", scene, "--rays", n, "--shadow-fraction", "%.6f" % shadow, "--robust", robust])
-                plain[robust] = json.loads(p.stdout)["rays_per_second"]
+            mix = (min(rays, 40_000_000), stats["shadow_rays"] / rays if rays else 0.5)
+            after = plain_loop(mix[0], mix[1], "1")
+            plain = {"1": after if before is None else 0.5 * (before + after), "0": plain_loop(mix[0], mix[1], "0")}
             runs.append({"wall": wall, "stats": stats, "plain": plain,
                          "ratio_robust": stats["rays_per_second"] / plain["1"],
                          "ratio_default": stats["rays_per_second"] / plain["0"]})
@@ -148,8 +153,9 @@ def chart(conv, path):
 
 def table(speed_rows, conv, mi):
     out = ["## (a) Rays per second against a plain Embree loop (same scene, same ray count and mix, same run)", "",
-           "Each case ran %d times, bake and plain loops back to back each time; the row is the run with the"
-           " median ratio, and the last column lists every run's." % (speed_rows[0]["repeats"] if speed_rows else 0), "",
+           "Each case ran %d times, the robust plain loop just before and just after each bake (their mean is the"
+           " figure: it follows the machine's load through the bake); the row is the run with the median ratio,"
+           " and the last column lists every run's." % (speed_rows[0]["repeats"] if speed_rows else 0), "",
            "| case | wall time | bake Mrays/s | plain loop Mrays/s (robust / default flags) | bake ÷ plain (robust / default) | texels (invalid) | each run (robust) |",
            "|---|---|---|---|---|---|---|"]
     for r in speed_rows:

@@ -88,9 +88,15 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
     std::uint32_t index;
     bool alive, found;
   };
-  std::array<PathState, kWave> wave;
-  std::vector<ShadowRay> shadow;
-  shadow.reserve(kWave * 2);
+  // Scratch kept per thread: estimate runs once per texel point, and clearing 64 path states and
+  // allocating the shadow batch each time showed in profiles.
+  struct Scratch {
+    std::array<PathState, kWave> wave;
+    std::vector<ShadowRay> shadow;
+  };
+  thread_local Scratch scratch;
+  auto& wave = scratch.wave;
+  auto& shadow = scratch.shadow;
   // Delta lights seen from the start point give every path the same value: trace them once.
   const bool punctual_once = lights_.punctual_is_deterministic();
   glm::vec3 start_t, start_b;
