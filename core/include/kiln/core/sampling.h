@@ -26,8 +26,10 @@ inline std::uint32_t reverse_bits(std::uint32_t bits) {
 inline double radical_inverse(std::uint32_t bits) { return double(reverse_bits(bits)) * 2.3283064365386963e-10; }
 
 // The second Sobol dimension (direction numbers v_k = 2^31 >> k, combined by v ^= v >> 1): bit k of the
-// index contributes v_k, so the value is an XOR of one table entry per index byte.
+// index contributes v_k, so the value is an XOR of one table entry per index byte. The reversed tables
+// take the index with its bits reversed (bit j of the argument is bit 31 − j of the index).
 namespace detail {
+template <bool Reversed>
 struct SobolBytes {
   std::uint32_t table[4][256];
   constexpr SobolBytes() : table{} {
@@ -37,44 +39,23 @@ struct SobolBytes {
     for (int b = 0; b < 4; ++b)
       for (int x = 0; x < 256; ++x) {
         std::uint32_t r = 0;
-        for (int k = 0; k < 8; ++k)
-          if (x & (1 << k)) r ^= v[8 * b + k];
-        table[b][x] = r;
-      }
-  }
-};
-inline constexpr SobolBytes kSobolBytes{};
-}  // namespace detail
-
-inline std::uint32_t sobol_dimension1(std::uint32_t index) {
-  const auto& t = detail::kSobolBytes.table;
-  return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
-}
-
-// sobol_dimension1(reverse_bits(r)) without reversing: bit j of r is bit 31 − j of the index.
-namespace detail {
-struct SobolReversedBytes {
-  std::uint32_t table[4][256];
-  constexpr SobolReversedBytes() : table{} {
-    std::uint32_t v[32] = {};
-    v[0] = 1u << 31;
-    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
-    for (int b = 0; b < 4; ++b)
-      for (int x = 0; x < 256; ++x) {
-        std::uint32_t r = 0;
         for (int j = 0; j < 8; ++j)
-          if (x & (1 << j)) r ^= v[31 - (8 * b + j)];
+          if (x & (1 << j)) r ^= v[Reversed ? 31 - (8 * b + j) : 8 * b + j];
         table[b][x] = r;
       }
   }
+  std::uint32_t operator()(std::uint32_t i) const {
+    return table[0][i & 255u] ^ table[1][(i >> 8) & 255u] ^ table[2][(i >> 16) & 255u] ^ table[3][i >> 24];
+  }
 };
-inline constexpr SobolReversedBytes kSobolReversedBytes{};
+inline constexpr SobolBytes<false> kSobolBytes{};
+inline constexpr SobolBytes<true> kSobolReversedBytes{};
 }  // namespace detail
 
+inline std::uint32_t sobol_dimension1(std::uint32_t index) { return detail::kSobolBytes(index); }
+// sobol_dimension1(reverse_bits(r)) without reversing.
 inline std::uint32_t sobol_dimension1_of_reversed(std::uint32_t reversed_index) {
-  const auto& t = detail::kSobolReversedBytes.table;
-  const std::uint32_t r = reversed_index;
-  return t[0][r & 255u] ^ t[1][(r >> 8) & 255u] ^ t[2][(r >> 16) & 255u] ^ t[3][r >> 24];
+  return detail::kSobolReversedBytes(reversed_index);
 }
 
 // A 32-bit integer hash with good avalanche (Chris Wellons' "lowbias32").
