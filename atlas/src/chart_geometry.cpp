@@ -1,6 +1,7 @@
 // Chart geometry for packing: the minimal-area bounding rectangle (rotating calipers over the convex
 // hull: the optimal rectangle has a side on a hull edge, Freeman & Shapira 1975) and the conservative
-// texel footprint (every texel a triangle touches, by the separating-axis test).
+// texel footprint (every texel a triangle touches: the separating-axis test defines it, spans per row
+// compute it).
 #include <algorithm>
 #include <cmath>
 
@@ -92,6 +93,29 @@ bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm:
   return true;
 }
 
+bool touched_span(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int y, int& x0, int& x1) {
+  // The triangle meets the grown square of (x, y) exactly when its part inside the grown row
+  // [y − m, y + 1 + m] reaches [x − m, x + 1 + m] in x: that part is convex, so its x-extent is that of its
+  // corners inside the row and of the points where its edges cross the row's two lines.
+  const double lo = y - kFootprintMargin, hi = y + 1 + kFootprintMargin;
+  const glm::dvec2 v[3] = {a, b, c};
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
+  for (int e = 0; e < 3; ++e) {
+    const glm::dvec2 &p = v[e], &q = v[(e + 1) % 3];
+    if (p.y >= lo && p.y <= hi) xmin = std::min(xmin, p.x), xmax = std::max(xmax, p.x);
+    for (double line : {lo, hi}) {
+      if ((p.y < line && q.y > line) || (p.y > line && q.y < line)) {
+        const double x = p.x + (q.x - p.x) * ((line - p.y) / (q.y - p.y));
+        xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+      }
+    }
+  }
+  if (!(xmin <= xmax)) return false;
+  x0 = int(std::ceil(xmin - 1.0 - kFootprintMargin));
+  x1 = int(std::floor(xmax + kFootprintMargin));
+  return x0 <= x1;
+}
+
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale) {
   Footprint fp;
   const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
@@ -123,15 +147,15 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
     const auto& t = mesh.tris[f];
     const glm::dvec2 a = fp.uv[find(t[0])], b = fp.uv[find(t[1])], cc = fp.uv[find(t[2])];
     const double m = kFootprintMargin;
-    int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, cc.x}) - m)));
-    int x1 = std::min(fp.width - 1, int(std::floor(std::max({a.x, b.x, cc.x}) + m)));
-    int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, cc.y}) - m)));
-    int y1 = std::min(fp.height - 1, int(std::floor(std::max({a.y, b.y, cc.y}) + m)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x)
-        if (!fp.mask[std::size_t(y) * fp.width + x] && triangle_touches_texel(a, b, cc, x, y)) {
-          fp.mask[std::size_t(y) * fp.width + x] = 1;
-        }
+    const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, cc.y}) - m)));
+    const int y1 = std::min(fp.height - 1, int(std::floor(std::max({a.y, b.y, cc.y}) + m)));
+    for (int y = y0; y <= y1; ++y) {
+      int x0, x1;
+      if (!touched_span(a, b, cc, y, x0, x1)) continue;
+      x0 = std::max(x0, 0), x1 = std::min(x1, fp.width - 1);
+      std::uint8_t* row = &fp.mask[std::size_t(y) * fp.width];
+      for (int x = x0; x <= x1; ++x) row[x] = 1;
+    }
   }
   return fp;
 }

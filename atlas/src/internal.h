@@ -71,6 +71,8 @@ void rotate_half_turn(Footprint& fp);
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
 // [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
 bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int x, int y);
+// The texels of row y that triangle_touches_texel accepts: x0 … x1 (unclipped); false when none.
+bool touched_span(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int y, int& x0, int& x1);
 
 // --- pack_kdtree.cpp / pack_horizon.cpp --------------------------------------------------------------------
 struct Placement {
