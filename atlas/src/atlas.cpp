@@ -26,10 +26,13 @@ namespace {
 using namespace detail;
 using Clock = std::chrono::steady_clock;
 
+constexpr std::size_t kMaxRefinedCharts = 2000;  // above this, no refinement of the density search
+
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct PackResult {
   bool ok = false;
+  double placed_share = 0.0;          // fixed page: padded box area placed ÷ that of every chart
   int width = 0, height = 0, pages = 0;
   std::vector<Placement> placement;   // per chart
   std::vector<Footprint> footprints;  // per chart, at this density
@@ -47,18 +50,38 @@ std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps) {
   return order;
 }
 
+// Charts in order of bounding-box area, largest first (ties: taller, then by index): the second order
+// the refinement tries.
+std::vector<std::size_t> area_order(const std::vector<Footprint>& fps) {
+  std::vector<std::size_t> order(fps.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const long long sa = (long long)fps[a].width * fps[a].height, sb = (long long)fps[b].width * fps[b].height;
+    if (sa != sb) return sa > sb;
+    return fps[a].height > fps[b].height;
+  });
+  return order;
+}
+
 std::unique_ptr<PagePacker> make_packer(Packer kind, int w, int h) {
   return kind == Packer::kdtree ? make_kdtree_packer(w, h) : make_horizon_packer(w, h);
 }
 
-// Packs every chart into one w × h page.
+// Packs every chart into one w × h page. `placed`, when given, receives the padded box area of the
+// charts that found room (all of it on success).
 bool pack_one_page(std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
-                   int w, int h, std::vector<Placement>& placement) {
+                   int w, int h, std::vector<Placement>& placement, double* placed = nullptr,
+                   std::size_t* failed = nullptr) {
   auto packer = make_packer(o.packer, w, h);
   placement.assign(fps.size(), Placement{});
+  if (placed) *placed = 0.0;
   for (std::size_t c : order) {
-    if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) return false;
+    if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) {
+      if (failed) *failed = c;
+      return false;
+    }
     placement[c].page = 0;
+    if (placed) *placed += double(fps[c].width + o.padding) * double(fps[c].height + o.padding);
   }
   return true;
 }
@@ -92,6 +115,7 @@ class AtlasBuilder {
   bool mesh_fits_a_page(int m, double density) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Result<PackResult> pack_fixed_page(double density) const;
+  PackResult pack_fixed_page_harder(double density, std::size_t& packs) const;
   Result<PackResult> pack_at_density(double density) const;
   Result<void> check_progress(const char* stage, double f) const {
     if (!report(o_.progress, stage, f)) return Error{ErrorCode::cancelled, "atlas: cancelled"};
@@ -160,8 +184,44 @@ Result<PackResult> AtlasBuilder::pack_fixed_page(double density) const {
   r.footprints = footprints(density);
   r.width = r.height = o_.resolution;
   r.pages = 1;
-  r.ok = pack_one_page(r.footprints, packing_order(r.footprints), o_, r.width, r.height, r.placement);
+  double placed = 0.0, total = 0.0;
+  r.ok = pack_one_page(r.footprints, packing_order(r.footprints), o_, r.width, r.height, r.placement, &placed);
+  for (const auto& fp : r.footprints) total += double(fp.width + o_.padding) * double(fp.height + o_.padding);
+  r.placed_share = total > 0.0 ? placed / total : 1.0;
   return r;
+}
+
+// The refinement's fit test: two orders (tallest first, largest box first), run side by side; in each,
+// a chart that finds no room moves to the front and the page is packed again, up to pack_retries times
+// (a chart that no longer fits late in the order often fits early, the small charts after it filling
+// what it leaves). The first order that fits wins, so the result does not depend on the thread count.
+PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& packs) const {
+  PackResult failed;
+  if (!charts_fit(density, o_.resolution, o_.resolution)) return failed;
+  std::vector<Footprint> fps = footprints(density);
+  std::vector<std::vector<std::size_t>> orders = {packing_order(fps), area_order(fps)};
+
+  std::vector<PackResult> results(orders.size());
+  std::vector<std::size_t> tried(orders.size(), 0);
+  tbb::parallel_for(std::size_t(0), orders.size(), [&](std::size_t v) {
+    PackResult& r = results[v];
+    r.footprints = fps;  // each order turns its own copies
+    r.width = r.height = o_.resolution;
+    r.pages = 1;
+    std::vector<std::size_t>& order = orders[v];
+    for (int attempt = 0; attempt <= o_.pack_retries; ++attempt) {
+      std::size_t chart = 0;
+      ++tried[v];
+      r.ok = pack_one_page(r.footprints, order, o_, r.width, r.height, r.placement, nullptr, &chart);
+      if (r.ok) break;
+      auto it = std::find(order.begin(), order.end(), chart);
+      std::rotate(order.begin(), it, it + 1);
+    }
+  });
+  for (std::size_t t : tried) packs += t;
+  for (auto& r : results)
+    if (r.ok) return std::move(r);
+  return failed;
 }
 
 // Density mode: the smallest square page (multiple of 4) that holds everything, else several
@@ -320,57 +380,69 @@ Result<Atlas> AtlasBuilder::run() {
     best.width = best.height = 4;
     best.pages = 1;
   } else if (o_.resolution > 0) {
-    // The density that fills the page with no padding and no waste is an upper bound; step down by
-    // halves until everything fits. Then search between the last fit (lo) and the last failure (hi): a
-    // fit that leaves rows free at the bottom suggests the next density (area grows with its square),
-    // otherwise a 1% step or the geometric mean. Stops when lo and hi are within 0.3%.
+    // The density that fills the page with no padding and no waste is an upper bound (hi); the first
+    // trial is 80% of it. Until something fits, each failure steps down by √(share of the charts' padded
+    // area that found room), 3% at least (by half when a chart is larger than the page, or after ten
+    // failures). A fit that leaves rows free at the top of the page predicts the
+    // next trial, √(page rows ÷ rows used) higher (area grows with the square of the density); a fit that
+    // fills the page steps up by 1%; a failure above a fit takes the bracket's geometric mean. Stops when
+    // the last fit (lo) and the lowest failure above it (hi) are within 0.3%.
+    const double tolerance = 1.003;
     double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
-    double lo_d = 0.5 * hi_d;
-    for (int i = 0;; ++i) {
-      auto r = pack_fixed_page(lo_d);
-      if (!r) return r.error();
-      if (r->ok) {
-        best = std::move(*r);
-        break;
-      }
-      hi_d = lo_d;
-      lo_d *= 0.5;
-      if (i == 20) {
-        return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
-                                               std::to_string(o_.resolution) + "² page with padding " +
-                                               std::to_string(o_.padding) + " even at a tiny texel density"};
-      }
-    }
-    density = lo_d;
+    double lo_d = 0.0;
     auto used_rows = [&](const PackResult& r) {
       int rows = 1;
       for (std::size_t c = 0; c < r.placement.size(); ++c) rows = std::max(rows, r.placement[c].y + r.footprints[c].height);
       return rows;
     };
-    const int max_trials = 12;
-    bool guessed = false;  // the last fit came from a guess
-    for (int i = 0; i < max_trials && hi_d > lo_d * 1.003; ++i) {
-      double guess = lo_d * std::sqrt(double(o_.resolution) / double(used_rows(best))) * 0.995;
-      const bool use_guess = guess > lo_d * 1.003 && guess < hi_d;
-      // After guesses have filled the page to the bottom, the next fit is likely within a few percent:
-      // step up by 1% rather than bisect the whole bracket.
-      double mid = use_guess ? guess : guessed ? std::min(std::sqrt(lo_d * hi_d), lo_d * 1.01) : std::sqrt(lo_d * hi_d);
-      auto r = pack_fixed_page(mid);
-      if (!r) return r.error();
-      guessed = use_guess && r->ok;
-      if (r->ok) {
-        lo_d = mid;
-        best = std::move(*r);
-        density = mid;
-      } else {
-        hi_d = mid;
+    const int max_trials = 40;
+    double trial = hi_d * 0.8;
+    for (int i = 0;; ++i) {
+      if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
+        return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
+                                               std::to_string(o_.resolution) + "² page with padding " +
+                                               std::to_string(o_.padding) + " even at a tiny texel density"};
       }
-      if (auto c = check_progress("atlas: pack", double(i + 1) / max_trials); !c) return c.error();
+      auto r = pack_fixed_page(trial);
+      if (!r) return r.error();
+      ++atlas.stats.packs;
+      const bool fit = r->ok;
+      double next;
+      if (fit) {
+        lo_d = trial;
+        const int rows = used_rows(*r);
+        next = trial * (rows < o_.resolution ? std::sqrt(double(o_.resolution) / double(rows)) * 0.997 : 1.01);
+        if (!(next > lo_d * 1.001 && next < hi_d / 1.001)) next = std::min(lo_d * 1.01, std::sqrt(lo_d * hi_d));
+        best = std::move(*r);
+        density = trial;
+      } else {
+        hi_d = trial;
+        // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
+        // halve the density.
+        const bool halve = r->placed_share <= 0.0 || i >= 10;
+        next = lo_d > 0.0 ? std::sqrt(lo_d * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(r->placed_share)));
+      }
+      if (auto c = check_progress("atlas: pack", std::min(1.0, double(i + 1) / 8.0)); !c) return c.error();
+      if (lo_d > 0.0 && hi_d <= lo_d * tolerance) break;
+      trial = next;
+    }
+    // Refinement: densities 0.5%, 1%, … above the search's result, each with the harder fit test, until
+    // one fails. Pages of thousands of charts are left as they are: there the padding, not the order,
+    // decides what fits, and each packing is costly.
+    if (o_.pack_retries > 0 && charts_.size() <= kMaxRefinedCharts) {
+      for (int step = 1; step <= 8; ++step) {
+        const double d = density * 1.005;
+        PackResult r = pack_fixed_page_harder(d, atlas.stats.packs);
+        if (!r.ok) break;
+        best = std::move(r);
+        density = d;
+      }
     }
   } else {
     fit_meshes_to_pages(density, atlas.warnings);
     for (int attempt = 0;; ++attempt) {
       auto r = pack_at_density(density);
+      ++atlas.stats.packs;
       if (!r) return r.error();
       if (r->ok) {
         best = std::move(*r);
@@ -473,6 +545,9 @@ Result<Atlas> build_atlas(std::span<const MeshInput> meshes, const AtlasOptions&
   if (options.padding < 0 || options.padding > 64) return Error{ErrorCode::usage, "--padding must be between 0 and 64"};
   if (options.max_size < 16 || options.max_size > 16384) {
     return Error{ErrorCode::usage, "--max-size must be between 16 and 16384"};
+  }
+  if (options.pack_retries < 0 || options.pack_retries > 64) {
+    return Error{ErrorCode::usage, "--pack-retries must be between 0 and 64"};
   }
   if (options.resolution < 0 || options.resolution > 16384) {
     return Error{ErrorCode::usage, "--resolution must be between 16 and 16384"};

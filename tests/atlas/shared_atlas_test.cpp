@@ -57,6 +57,33 @@ TEST_P(SharedScenesAtlas, BothPackers) {
   }
 }
 
+// The refinement after the density search (pack_retries) keeps what the search found or raises it, never
+// lowers it, and on spot's 44 irregular LSCM charts it raises the utilization (71% → 73.5% at 1024²).
+TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnSpot) {
+  KILN_REQUIRE_SHARED_SCENES();
+  scene::LoadOptions lo;
+  lo.decode_images = false;
+  auto s = scene::load_scene(kiln::test::shared_scenes() / "meshes/spot/spot.glb", lo);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  std::vector<MeshInput> in;
+  for (const auto& inst : s->instances)
+    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  AtlasOptions o;
+  o.resolution = 1024;
+  o.packer = Packer::horizon;
+  o.pack_retries = 0;
+  auto plain = build_atlas(in, o);
+  o.pack_retries = 8;
+  auto refined = build_atlas(in, o);
+  ASSERT_TRUE(plain.ok() && refined.ok());
+  EXPECT_GT(refined->texel_density, plain->texel_density * 1.005);
+  EXPECT_GT(refined->stats.utilization, plain->stats.utilization + 0.01);
+  EXPECT_GT(refined->stats.packs, plain->stats.packs);
+  auto check = test::check_atlas(*refined);
+  EXPECT_EQ(check.overlaps, 0u);
+  EXPECT_EQ(check.padding_violations, 0u);
+}
+
 // Without ../shared the list is empty; one placeholder instance then reports the skip.
 std::vector<std::string> files_or_placeholder() {
   auto f = shared_scene_files();

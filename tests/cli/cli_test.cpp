@@ -165,6 +165,7 @@ TEST(CliAtlas, BadArgumentsAndInputs) {
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --packer skyline").exit_code, 2);
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --resolution 256 --texel-density 10").exit_code, 2);
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --padding -1").exit_code, 2);
+  EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --resolution 256 --pack-retries 65").exit_code, 2);
   auto bad = run_kiln("atlas " + q(test::source_dir() / "tests/corpus/nan_positions.gltf") + " -o " + out);
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;

@@ -25,6 +25,7 @@ nlohmann::json atlas_report(const atlas::Atlas& a, const AtlasArgs& args, const 
   j["planar_charts"] = st.planar_charts;
   j["lscm_charts"] = st.lscm_charts;
   j["splits"] = st.splits;
+  j["packs"] = st.packs;
   j["pages"] = a.pages;
   j["width"] = a.width;
   j["height"] = a.height;
@@ -55,6 +56,7 @@ atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress) {
   options.resolution = args.resolution;
   options.padding = args.padding;
   options.max_size = args.max_size;
+  options.pack_retries = args.pack_retries;
   options.packer = args.packer == "horizon" ? atlas::Packer::horizon : atlas::Packer::kdtree;
   options.hard_angle_degrees = args.hard_angle;
   options.max_chart_area = args.max_chart_area;

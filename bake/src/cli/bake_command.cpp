@@ -135,6 +135,7 @@ Result<void> apply_config(BakeArgs& args, std::vector<bake::AreaLight>& lights) 
     else if (key == "resolution") ok = number(args.atlas.resolution);
     else if (key == "padding") ok = number(args.atlas.padding);
     else if (key == "max_size") ok = number(args.atlas.max_size);
+    else if (key == "pack_retries") ok = number(args.atlas.pack_retries);
     else if (key == "hard_angle") ok = number(args.atlas.hard_angle);
     else if (key == "denoise") ok = flag(args.denoise);
     else if (key == "no_seams") ok = flag(args.no_seams);
@@ -207,6 +208,7 @@ json settings_json(const BakeArgs& a, const bake::BakeOptions& o) {
   j["padding"] = a.atlas.padding;
   j["packer"] = a.atlas.packer;
   j["max_size"] = a.atlas.max_size;
+  j["pack_retries"] = a.atlas.pack_retries;
   j["hard_angle"] = a.atlas.hard_angle;
   j["area_lights"] = json::array();
   for (const auto& l : o.area_lights) {

@@ -35,6 +35,7 @@ struct AtlasArgs {
   int resolution = 0;
   int padding = 2;
   int max_size = 4096;
+  int pack_retries = 8;
   std::string packer = "kdtree";
   float hard_angle = 60.0f;
   float max_chart_area = 0.0f;

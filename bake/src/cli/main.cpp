@@ -44,6 +44,10 @@ void add_atlas_options(CLI::App* app, kiln::cli::AtlasArgs& args) {
   app->add_option("--max-size", args.max_size, "Largest page side in texels; more pages open beyond it")
       ->capture_default_str()
       ->check(CLI::Range(16, 16384));
+  app->add_option("--pack-retries", args.pack_retries,
+                  "With --resolution: repackings per order when refining the density (0: fastest, no refinement)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   app->add_option("--hard-angle", args.hard_angle, "Dihedral angle (degrees) above which an edge cuts charts")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 180.0));

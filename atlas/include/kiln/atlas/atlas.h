@@ -41,6 +41,7 @@ struct AtlasOptions {
   int resolution = 0;            // > 0: the largest density at which every chart fits one N × N page
   int padding = 2;               // empty texels between the footprints of any two charts (>= 0)
   int max_size = 4096;           // largest page side in texels; a new page opens when one is full
+  int pack_retries = 8;          // with resolution: repackings per order in the refinement (0: none)
   Packer packer = Packer::kdtree;
   float hard_angle_degrees = 60.0f;   // an edge whose dihedral angle exceeds this is a chart border
   float max_cone_degrees = 70.0f;     // a face joins a chart only within this angle of the chart's normal
@@ -79,6 +80,7 @@ struct AtlasStats {
   std::size_t planar_charts = 0;       // unfolded by projection
   std::size_t lscm_charts = 0;
   std::size_t splits = 0;              // charts split because an unfolding failed verification
+  std::size_t packs = 0;               // page packings tried (the density search's trials)
   double utilization = 0.0;            // Σ triangle UV area (texels²) / (pages × width × height)
   double stretch_l2 = 1.0;             // area-weighted L2 stretch (Sander et al. 2001), isometry = 1
   double stretch_linf = 1.0;           // worst triangle
