@@ -430,7 +430,7 @@ Result<Atlas> AtlasBuilder::run() {
     // one fails. Pages of thousands of charts are left as they are: there the padding, not the order,
     // decides what fits, and each packing is costly.
     if (o_.pack_retries > 0 && charts_.size() <= kMaxRefinedCharts) {
-      for (int step = 1; step <= 8; ++step) {
+      for (int step = 1; step <= 10; ++step) {
         const double d = density * 1.005;
         PackResult r = pack_fixed_page_harder(d, atlas.stats.packs);
         if (!r.ok) break;

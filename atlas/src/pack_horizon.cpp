@@ -198,15 +198,18 @@ class HorizonPacker final : public PagePacker {
   }
 
   // The lowest row ≥ start at which the profile rests at column x: y is raised until every run of every
-  // column lies in a gap (a fixed point: each raise re-checks all). INT_MAX when it does not fit there,
-  // or when its top edge could not come lower than `beat`.
+  // column lies in a gap (a fixed point). The columns are checked round-robin from the one that last
+  // raised y, and the search ends once `span` columns in a row hold at the current y. INT_MAX when it
+  // does not fit there, or when its top edge could not come lower than `beat`.
   int resting_row(const Profile& prof, int fp_height, int x, int start = 0, int beat = INT_MAX) const {
     const int span = std::min(int(prof.runs.size()), width_ - x);
     int y = start;
-    for (bool moved = true; moved;) {
-      if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
-      moved = false;
-      for (int i = 0; i < span && !moved; ++i)
+    if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
+    for (int i = 0, clean = 0; clean < span; i = i + 1 == span ? 0 : i + 1) {
+      // This column's runs, to their own fixed point at y.
+      bool raised = false;
+      for (bool moved = true; moved;) {
+        moved = false;
         for (const Interval& r : prof.runs[i]) {
           // Padding rows below the page edge need no room.
           const int length = std::min(r.hi, height_ - y) - r.lo;
@@ -214,10 +217,12 @@ class HorizonPacker final : public PagePacker {
           const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
           if (at > y) {
             y = at;
-            moved = true;
-            break;
+            if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
+            moved = raised = true;
           }
         }
+      }
+      clean = raised ? 1 : clean + 1;
     }
     return y;
   }

@@ -9,8 +9,10 @@
 //    borders). A face beyond `max_cone_degrees` of the chart normal, across a hard edge, or past the
 //    area/size caps is refused. Then seeds move to the face nearest each chart's centroid and all charts
 //    regrow at once, `relocation_iterations` times (Lloyd-style relocation).
-// 3. Small charts merge into the neighbour they share most of their border with (merge_charts).
+// 3. Teeth on the borders between grown charts move across (smooth_borders).
+// 4. Small charts merge into the neighbour they share most of their border with (merge_charts).
 #include <algorithm>
+#include <array>
 #include <map>
 #include <cmath>
 #include <numeric>
@@ -24,7 +26,11 @@ namespace {
 
 constexpr double kPlanarCos = 0.99996192306;   // cos(0.5°)
 constexpr double kCreaseCos = 0.70710678118;   // cos(45°): a planar region must end at creases this sharp
-constexpr double kSharedEdgeBonus = 0.05;
+// Per edge a candidate shares with the chart beyond the first. 0.09 was chosen with bench/atlas's meshes:
+// the mean utilization over five page sizes (896² … 1152²) of spot rises from 73.0% (0.05) to ~75%
+// with border smoothing, flat between 0.08 and 0.1, the bunny's stays at ~68%, and charts of planar
+// regions are not grown, so architecture is unchanged.
+constexpr double kSharedEdgeBonus = 0.09;
 
 struct ChartState {
   glm::dvec3 normal_sum{0.0};
@@ -151,6 +157,49 @@ Cone merge_cones(const Cone& a, const Cone& b) {
   double t = angle - a.angle;
   glm::dvec3 ortho = glm::normalize(b.axis - a.axis * glm::dot(a.axis, b.axis));
   return {glm::normalize(a.axis * std::cos(t) + ortho * std::sin(t)), angle};
+}
+
+// Stage 2b: border smoothing. A face of a grown chart that touches its chart along one edge only and
+// another grown chart along its other two is a tooth on their common border (region growing leaves them
+// where two fronts met): it moves to that neighbour when its normal lies within the neighbour's cone.
+// Repeated until nothing moves (ten passes at most). A face with one edge in its chart is a leaf of the
+// chart, so no chart comes apart; planar charts (numbers below first_grown) are left as they are, their
+// projection being exact only for their own plane.
+void smooth_borders(const WeldedMesh& m, const AtlasOptions& options, std::uint32_t first_grown,
+                    std::vector<std::uint32_t>& chart_of, std::uint32_t charts) {
+  const double cos_cone = std::cos(double(options.max_cone_degrees) * M_PI / 180.0);
+  const auto grown = [&](std::uint32_t c) { return c != kNone && c >= first_grown; };
+  std::vector<glm::dvec3> normal(charts);
+  for (int pass = 0; pass < 10; ++pass) {
+    std::fill(normal.begin(), normal.end(), glm::dvec3(0.0));
+    for (std::uint32_t t = 0; t < m.tris.size(); ++t)
+      if (grown(chart_of[t])) normal[chart_of[t]] += m.normal[t] * m.area[t];
+    for (auto& n : normal) {
+      const double len = glm::length(n);
+      if (len > 0.0) n /= len;
+    }
+    bool moved = false;
+    for (std::uint32_t t = 0; t < m.tris.size(); ++t) {
+      const std::uint32_t c = chart_of[t];
+      if (!grown(c)) continue;
+      std::array<std::uint32_t, 3> across{};
+      int own = 0;
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t g = m.neighbour[t][e];
+        across[e] = g == kNone ? kNone : chart_of[g];
+        own += across[e] == c ? 1 : 0;
+      }
+      if (own != 1) continue;
+      for (std::uint32_t d : across) {
+        if (!grown(d) || d == c || std::count(across.begin(), across.end(), d) < 2) continue;
+        if (glm::dot(m.normal[t], normal[d]) < cos_cone) continue;
+        chart_of[t] = d;
+        moved = true;
+        break;
+      }
+    }
+    if (!moved) break;
+  }
 }
 
 // Stage 2c: merge charts into the neighbour they share most of their border with, when at least
@@ -331,6 +380,7 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vec
       if (f != kNone) seeds.push_back(f);
   }
   // Number the grown charts after the planar ones, in order of first face.
+  const std::uint32_t first_grown = charts;
   std::vector<std::uint32_t> renumber;
   for (std::uint32_t t = 0; t < nt; ++t) {
     if (final_chart[t] != kNone || m.degenerate[t]) continue;
@@ -340,6 +390,7 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vec
     final_chart[t] = renumber[c];
   }
   chart_of = std::move(final_chart);
+  smooth_borders(m, options, first_grown, chart_of, charts);
   merge_charts(m, options, chart_of, charts);
   return charts;
 }
