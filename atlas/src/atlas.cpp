@@ -383,10 +383,11 @@ Result<Atlas> AtlasBuilder::run() {
     // The density that fills the page with no padding and no waste is an upper bound (hi); the first
     // trial is 80% of it. Until something fits, each failure steps down by √(share of the charts' padded
     // area that found room), 3% at least (by half when a chart is larger than the page, or after ten
-    // failures). A fit that leaves rows free at the top of the page predicts the
-    // next trial, √(page rows ÷ rows used) higher (area grows with the square of the density); a fit that
-    // fills the page steps up by 1%; a failure above a fit takes the bracket's geometric mean. Stops when
-    // the last fit (lo) and the lowest failure above it (hi) are within 0.3%.
+    // failures). A fit that leaves rows free at the top of the page predicts the next trial, (page rows ÷
+    // rows used)^(1/k) higher, rows used growing as density^k (k = 2 to begin with, then measured between
+    // the last two fits); a fit that fills the page steps up by 1%; a failure above a fit takes the
+    // bracket's geometric mean. Stops when the last fit (lo) and the lowest failure above it (hi) are
+    // within 0.3%.
     const double tolerance = 1.003;
     double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
     double lo_d = 0.0;
@@ -396,7 +397,8 @@ Result<Atlas> AtlasBuilder::run() {
       return rows;
     };
     const int max_trials = 40;
-    double trial = hi_d * 0.8;
+    double trial = hi_d * 0.8, exponent = 2.0;
+    int lo_rows = 0;
     for (int i = 0;; ++i) {
       if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
         return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
@@ -409,9 +411,14 @@ Result<Atlas> AtlasBuilder::run() {
       const bool fit = r->ok;
       double next;
       if (fit) {
-        lo_d = trial;
         const int rows = used_rows(*r);
-        next = trial * (rows < o_.resolution ? std::sqrt(double(o_.resolution) / double(rows)) * 0.997 : 1.01);
+        // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
+        // where the tallest charts set the height; k is measured from the last two fits.
+        if (lo_d > 0.0 && trial > lo_d * 1.0001 && rows > lo_rows)
+          exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo_d), 0.5, 3.0);
+        lo_d = trial;
+        lo_rows = rows;
+        next = trial * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
         if (!(next > lo_d * 1.001 && next < hi_d / 1.001)) next = std::min(lo_d * 1.01, std::sqrt(lo_d * hi_d));
         best = std::move(*r);
         density = trial;

@@ -5,7 +5,9 @@
 // violations re-counted from the placed footprints. Triangles under a thousandth of a texel in UV area
 // are left out of stretch and flip counts (they cover no texel; float UVs make their shape noise).
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 
 #include "internal.h"
 
@@ -80,19 +82,28 @@ void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::v
           o = int(c);
         }
     }
+    // A texel violates the padding when another chart owns a texel within `pad` of it (Chebyshev): the
+    // smallest and largest owner over its (2 pad + 1)² window differ. Both by separable passes, rows
+    // then columns, with empty texels left out (INT32_MAX for the minimum, -1 for the maximum).
+    std::vector<std::int32_t> lo(owner.size()), hi(owner.size());
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        int o = owner[std::size_t(y) * w + x];
-        if (o < 0) continue;
-        bool bad = false;
-        for (int dy = -pad; dy <= pad && !bad; ++dy)
-          for (int dx = -pad; dx <= pad && !bad; ++dx) {
-            int nx = x + dx, ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-            int n = owner[std::size_t(ny) * w + nx];
-            bad = n >= 0 && n != o;
-          }
-        s.padding_violations += bad ? 1 : 0;
+        std::int32_t a = INT32_MAX, b = -1;
+        for (int nx = std::max(0, x - pad); nx <= std::min(w - 1, x + pad); ++nx) {
+          const std::int32_t n = owner[std::size_t(y) * w + nx];
+          if (n >= 0) a = std::min(a, n), b = std::max(b, n);
+        }
+        lo[std::size_t(y) * w + x] = a, hi[std::size_t(y) * w + x] = b;
+      }
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (owner[std::size_t(y) * w + x] < 0) continue;
+        std::int32_t a = INT32_MAX, b = -1;
+        for (int ny = std::max(0, y - pad); ny <= std::min(h - 1, y + pad); ++ny) {
+          a = std::min(a, lo[std::size_t(ny) * w + x]);
+          b = std::max(b, hi[std::size_t(ny) * w + x]);
+        }
+        s.padding_violations += a != b ? 1 : 0;
       }
   }
 }

@@ -28,10 +28,12 @@ class HorizonPacker final : public PagePacker {
     if (fp.width > width_ || fp.height > height_) return false;
     if (fp.width <= 2 && fp.height <= 2) return place_tiny(fp, padding, out_x, out_y);
     Best as_is = search(fp, padding, profile_[0]);
-    // Turning a footprint of a texel or two changes little: try the second orientation on larger ones.
+    // The second orientation, unless the half turn leaves the footprint as it is (rectangles: most charts
+    // of architecture), where it would find the same place and lose the tie.
     Best turned;
+    const bool symmetric = std::equal(fp.mask.begin(), fp.mask.begin() + fp.mask.size() / 2, fp.mask.rbegin());
     rotate_half_turn(fp);
-    if (fp.width > 2 || fp.height > 2) turned = search(fp, padding, profile_[1]);
+    if (!symmetric) turned = search(fp, padding, profile_[1]);
     const bool use_turned =
         turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
     if (!use_turned) rotate_half_turn(fp);  // back

@@ -58,13 +58,13 @@ TEST_P(SharedScenesAtlas, BothPackers) {
 }
 
 // The refinement after the density search (pack_retries) keeps what the search found or raises it, never
-// lowers it, and on spot's irregular LSCM charts it raises the density by a step at least (the utilization
-// 74.4% → 75.2% at 1024²).
-TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnSpot) {
+// lowers it, and on the living room's 124 charts it raises the density by a step at least (the
+// utilization 78.8% → 81.1% at 1024²).
+TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
   KILN_REQUIRE_SHARED_SCENES();
   scene::LoadOptions lo;
   lo.decode_images = false;
-  auto s = scene::load_scene(kiln::test::shared_scenes() / "meshes/spot/spot.glb", lo);
+  auto s = scene::load_scene(kiln::test::shared_scenes() / "living-room-godot/living_room.glb", lo);
   ASSERT_TRUE(s.ok()) << s.error().message;
   std::vector<MeshInput> in;
   for (const auto& inst : s->instances)
