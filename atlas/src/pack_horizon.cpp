@@ -5,8 +5,10 @@
 // intervals, the horizon being the top of the last one, and a chart may settle into a gap under the
 // horizon — inside a ring-shaped chart, beside a tall one — as well as rest on it. For every column the lowest place where all of the chart's columns fit is found, and the
 // place whose top edge is lowest wins (ties: the leftmost). Both upright orientations are tried.
+// Runs of alike symmetric footprints reuse the resting rows of the one before (place_memoized).
 #include <algorithm>
 #include <climits>
+#include <deque>
 
 #include "internal.h"
 
@@ -26,12 +28,18 @@ class HorizonPacker final : public PagePacker {
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
-    if (fp.width <= 2 && fp.height <= 2) return place_tiny(fp, padding, out_x, out_y);
-    Best as_is = search(fp, padding, profile_[0]);
-    // The second orientation, unless the half turn leaves the footprint as it is (rectangles: most charts
-    // of architecture), where it would find the same place and lose the tie.
-    Best turned;
+    // A footprint that the half turn leaves as it is (rectangles: most charts of architecture) needs one
+    // orientation; when it is also the shape of the chart before, the resting rows are kept between them.
     const bool symmetric = std::equal(fp.mask.begin(), fp.mask.begin() + fp.mask.size() / 2, fp.mask.rbegin());
+    const bool repeated = fp.width == last_width_ && fp.mask == last_mask_ && padding == last_padding_;
+    if ((fp.width <= 2 && fp.height <= 2) || (symmetric && repeated)) return place_memoized(fp, padding, out_x, out_y);
+    if (symmetric && fp.mask.size() <= kMaxRememberedMask) {
+      last_width_ = fp.width, last_padding_ = padding, last_mask_ = fp.mask;
+    } else {
+      last_width_ = -1;
+    }
+    Best as_is = search(fp, padding, profile_[0]);
+    Best turned;
     rotate_half_turn(fp);
     if (!symmetric) turned = search(fp, padding, profile_[1]);
     const bool use_turned =
@@ -49,15 +57,21 @@ class HorizonPacker final : public PagePacker {
       update_first_gaps(best.x + i);
       dirty_.push_back(best.x + i);
     }
+    if (dirty_.size() > std::size_t(4 * width_)) {  // cheaper to rebuild the memo than to replay this
+      memo_.valid = false;
+      dirty_.clear();
+    }
     out_x = best.x;
     out_y = best.y;
     return true;
   }
 
-  // Charts of a texel or two come last and in bulk, most of them alike. For them the resting row of every
-  // column is kept between calls (per footprint shape) and recomputed only where placements since the
-  // last call changed the page; the lowest one wins (ties: the leftmost).
-  bool place_tiny(const Footprint& fp, int padding, int& out_x, int& out_y) {
+  // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike small charts
+  // are common (sorted by height, architecture's strips). For them the resting row of every column is
+  // kept between calls (per footprint shape) and recomputed only where placements since the last call
+  // changed the page; the lowest one wins (ties: the leftmost), as search() would choose. The half turn
+  // is not tried: it changes little on a texel or two and nothing on a symmetric footprint.
+  bool place_memoized(const Footprint& fp, int padding, int& out_x, int& out_y) {
     const int positions = width_ - fp.width + 1;
     const bool same = memo_.valid && memo_.width == fp.width && memo_.height == fp.height && memo_.padding == padding &&
                       memo_.mask == fp.mask;
@@ -104,6 +118,7 @@ class HorizonPacker final : public PagePacker {
     first_gap_ = saved_gaps_;
     memo_.valid = false;
     dirty_.clear();
+    last_width_ = -1;
   }
 
  private:
@@ -248,13 +263,33 @@ class HorizonPacker final : public PagePacker {
         lower = lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo;
       }
       lower_[x] = lower;
-      if (first < 0 || lower < lower_[first]) first = x;
     }
+    // A footprint that fills its box (a rectangle) cannot rest below the first gap of its height in any
+    // column it covers: the sliding maximum of those bounds the row from below at every position.
+    const bool filled = std::find(fp.mask.begin(), fp.mask.end(), 0) == fp.mask.end();
+    if (filled && fp.height <= kCachedLengths && positions > 0) {
+      window_.clear();
+      const int reach = std::min(w, width_);
+      auto gap = [&](int c) { return first_gap_[std::size_t(c) * kCachedLengths + fp.height - 1]; };
+      for (int c = 0, x = 0; x < positions; ++c) {
+        if (c < width_) {
+          while (!window_.empty() && gap(window_.back()) <= gap(c)) window_.pop_back();
+          window_.push_back(c);
+        }
+        if (c - x + 1 < reach && c + 1 < width_) continue;  // the window [x, x + reach) is not full yet
+        while (window_.front() < x) window_.pop_front();
+        lower_[x] = std::max(lower_[x], gap(window_.front()));
+        ++x;
+      }
+    }
+    for (int x = 0; x < positions; ++x)
+      if (first < 0 || lower_[x] < lower_[first]) first = x;
     Best best;
     auto try_column = [&](int x) {
-      if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= best.top) return;
-      const int y = resting_row(prof, fp.height, x, lower_[x], best.top);
-      // Only a strictly lower place counts: resting_row gives up once it cannot be.
+      // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
+      const int beat = best.x >= 0 && x < best.x && best.top < INT_MAX ? best.top + 1 : best.top;
+      if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= beat) return;
+      const int y = resting_row(prof, fp.height, x, lower_[x], beat);
       if (y != INT_MAX) best = {y + fp.height, x, y};
     };
     if (first >= 0) try_column(first);
@@ -276,7 +311,12 @@ class HorizonPacker final : public PagePacker {
     std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
   } memo_;
   std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
+  // The footprint of the last chart searched, when symmetric and small enough to compare.
+  static constexpr std::size_t kMaxRememberedMask = 1 << 14;
+  int last_width_ = -1, last_padding_ = 0;
+  std::vector<std::uint8_t> last_mask_;
   mutable std::vector<int> lower_;  // scratch of search()
+  mutable std::deque<int> window_;  // scratch of search(): the sliding maximum's columns
 };
 
 }  // namespace
