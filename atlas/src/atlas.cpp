@@ -28,6 +28,19 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxRefinedCharts = 2000;  // above this, no refinement of the density search
 
+// The segmentations tried: the shared-edge bonus of region growing (segment.cpp). 0.05 is the default;
+// 0.09 makes straighter borders, which on bench/atlas's meshes lifts spot from 73% to 76% and drops the
+// teapot from 71% to 61% — so with --resolution both are packed and the better kept.
+constexpr double kSegmentations[] = {0.05, 0.09};
+
+// One segmentation's charts, unfolded and oriented for packing.
+struct ChartSet {
+  std::vector<UnfoldedChart> charts;
+  std::vector<double> angle;        // per chart: rotation to its minimal-area rectangle, longer side vertical
+  std::vector<glm::dvec2> extent;   // per chart: size in metres after the rotation
+  std::size_t splits = 0;
+};
+
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct PackResult {
@@ -113,6 +126,15 @@ class AtlasBuilder {
   // The texel-density multiplier of mesh m: its texel_scale, times the fit factor that keeps it on one page.
   double mesh_scale(int m) const { return double(meshes_[m].texel_scale) * fit_scale_[m]; }
   bool mesh_fits_a_page(int m, double density) const;
+  ChartSet unfold_all(const std::vector<std::vector<std::uint32_t>>& chart_of,
+                      const std::vector<std::uint32_t>& chart_count) const;
+  void use(ChartSet&& set) {
+    charts_ = std::move(set.charts), angle_ = std::move(set.angle), extent_ = std::move(set.extent);
+    splits_ = set.splits;
+  }
+  ChartSet take() { return {std::move(charts_), std::move(angle_), std::move(extent_), splits_}; }
+  Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0) const;
+  void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Result<PackResult> pack_fixed_page(double density) const;
   PackResult pack_fixed_page_harder(double density, std::size_t& packs) const;
@@ -129,6 +151,7 @@ class AtlasBuilder {
   std::vector<double> angle_;
   std::vector<glm::dvec2> extent_;  // per chart: size in metres after the rotation
   std::vector<double> fit_scale_;   // per mesh: 1, or less when the mesh alone would overflow a page
+  std::size_t splits_ = 0;          // of the charts in use
 };
 
 // Whether mesh m's charts fit one empty max_size page at `density` (the kd-tree packer: fast, and no
@@ -303,10 +326,127 @@ Result<PackResult> AtlasBuilder::pack_at_density(double density) const {
   return r;
 }
 
+// Unfolds every chart of one segmentation (in parallel; collected in a fixed order so the output does not
+// depend on the thread count) and turns each to its minimal-area rectangle.
+ChartSet AtlasBuilder::unfold_all(const std::vector<std::vector<std::uint32_t>>& chart_of,
+                                  const std::vector<std::uint32_t>& chart_count) const {
+  struct Task {
+    int mesh;
+    std::vector<std::uint32_t> faces;
+  };
+  std::vector<Task> tasks;
+  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+    std::vector<std::vector<std::uint32_t>> faces(chart_count[m]);
+    for (std::uint32_t t = 0; t < chart_of[m].size(); ++t)
+      if (chart_of[m][t] != kNone) faces[chart_of[m][t]].push_back(t);
+    for (auto& f : faces) tasks.push_back({int(m), std::move(f)});
+  }
+  std::vector<std::vector<UnfoldedChart>> unfolded(tasks.size());
+  std::vector<std::size_t> splits(tasks.size(), 0);
+  tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t i) {
+    unfold_chart(welded_[tasks[i].mesh], tasks[i].mesh, std::move(tasks[i].faces), o_, unfolded[i], splits[i]);
+  });
+  ChartSet set;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    set.splits += splits[i];
+    for (auto& c : unfolded[i]) set.charts.push_back(std::move(c));
+  }
+  set.angle.resize(set.charts.size());
+  set.extent.resize(set.charts.size());
+  tbb::parallel_for(std::size_t(0), set.charts.size(), [&](std::size_t c) {
+    set.angle[c] = min_area_rect_angle(set.charts[c].uv);
+    const double co = std::cos(set.angle[c]), si = std::sin(set.angle[c]);
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const auto& p : set.charts[c].uv) {
+      glm::dvec2 q(co * p.x - si * p.y, si * p.x + co * p.y);
+      lo = glm::min(lo, q), hi = glm::max(hi, q);
+    }
+    set.extent[c] = hi - lo;
+  });
+  return set;
+}
+
+// The largest density at which the charts in use fit one resolution² page. The density that fills the
+// page with no padding and no waste is an upper bound (hi); the first trial is 80% of it. Until something
+// fits, each failure steps down by √(share of the charts' padded area that found room), 3% at least (by
+// half when a chart is larger than the page, or after ten failures). A fit that leaves rows free at the
+// top of the page predicts the next trial, (page rows ÷ rows used)^(1/k) higher, rows used growing as
+// density^k (k = 2 to begin with, then measured between the last two fits); a fit that fills the page
+// steps up by 1%; a failure above a fit takes the bracket's geometric mean. Stops when the last fit (lo)
+// and the lowest failure above it (hi) are within 0.3%. With `beat` > 0 only a density above it counts:
+// the first trial is just above it, and when that fails the search ends with nothing (density 0).
+Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std::size_t& packs,
+                                          double beat) const {
+  double area = 0.0;
+  for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
+  const double tolerance = 1.003;
+  double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
+  double lo_d = 0.0;
+  auto used_rows = [&](const PackResult& r) {
+    int rows = 1;
+    for (std::size_t c = 0; c < r.placement.size(); ++c) rows = std::max(rows, r.placement[c].y + r.footprints[c].height);
+    return rows;
+  };
+  const int max_trials = 40;
+  double trial = beat > 0.0 ? beat * tolerance : hi_d * 0.8, exponent = 2.0;
+  int lo_rows = 0;
+  density = 0.0;
+  for (int i = 0;; ++i) {
+    if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
+      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
+                                             std::to_string(o_.resolution) + "² page with padding " +
+                                             std::to_string(o_.padding) + " even at a tiny texel density"};
+    }
+    auto r = pack_fixed_page(trial);
+    if (!r) return r.error();
+    ++packs;
+    const bool fit = r->ok;
+    double next;
+    if (fit) {
+      const int rows = used_rows(*r);
+      // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
+      // where the tallest charts set the height; k is measured from the last two fits.
+      if (lo_d > 0.0 && trial > lo_d * 1.0001 && rows > lo_rows)
+        exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo_d), 0.5, 3.0);
+      lo_d = trial;
+      lo_rows = rows;
+      next = trial * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
+      if (!(next > lo_d * 1.001 && next < hi_d / 1.001)) next = std::min(lo_d * 1.01, std::sqrt(lo_d * hi_d));
+      best = std::move(*r);
+      density = trial;
+    } else {
+      if (beat > 0.0 && lo_d == 0.0) return {};
+      hi_d = trial;
+      // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
+      // halve the density.
+      const bool halve = r->placed_share <= 0.0 || i >= 10;
+      next = lo_d > 0.0 ? std::sqrt(lo_d * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(r->placed_share)));
+    }
+    if (auto c = check_progress("atlas: pack", std::min(1.0, double(i + 1) / 8.0)); !c) return c.error();
+    if (lo_d > 0.0 && hi_d <= lo_d * tolerance) return {};
+    trial = next;
+  }
+}
+
+// Refinement: densities 0.5%, 1%, … above the search's result, each with the harder fit test, until one
+// fails. Pages of thousands of charts are left as they are: there the padding, not the order, decides what
+// fits, and each packing is costly.
+void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t& packs) const {
+  if (o_.pack_retries <= 0 || charts_.size() > kMaxRefinedCharts) return;
+  for (int step = 1; step <= 10; ++step) {
+    const double d = density * 1.005;
+    PackResult r = pack_fixed_page_harder(d, packs);
+    if (!r.ok) return;
+    best = std::move(r);
+    density = d;
+  }
+}
+
 Result<Atlas> AtlasBuilder::run() {
   Atlas atlas;
   atlas.padding = o_.padding;
-  auto t0 = Clock::now();
+  const auto start = Clock::now();
+  auto t0 = start;
 
   // --- weld ------------------------------------------------------------------------------------------------
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
@@ -322,130 +462,60 @@ Result<Atlas> AtlasBuilder::run() {
   atlas.stats.seconds_weld = seconds_since(t0);
   if (auto r = check_progress("atlas: segment", 0.0); !r) return r.error();
 
-  // --- segment -----------------------------------------------------------------------------------------------
-  t0 = Clock::now();
-  std::vector<std::vector<std::uint32_t>> chart_of(meshes_.size());
-  std::vector<std::uint32_t> chart_count(meshes_.size());
-  tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
-    chart_count[m] = segment(welded_[m], o_, chart_of[m]);
-  });
-  struct Task {
-    int mesh;
-    std::vector<std::uint32_t> faces;
-  };
-  std::vector<Task> tasks;
-  for (std::size_t m = 0; m < meshes_.size(); ++m) {
-    std::vector<std::vector<std::uint32_t>> faces(chart_count[m]);
-    for (std::uint32_t t = 0; t < chart_of[m].size(); ++t)
-      if (chart_of[m][t] != kNone) faces[chart_of[m][t]].push_back(t);
-    for (auto& f : faces) tasks.push_back({int(m), std::move(f)});
-  }
-  atlas.stats.seconds_segment = seconds_since(t0);
-  if (auto r = check_progress("atlas: unfold", 0.0); !r) return r.error();
-
-  // --- unfold -------------------------------------------------------------------------------------------------
-  t0 = Clock::now();
-  std::vector<std::vector<UnfoldedChart>> unfolded(tasks.size());
-  std::vector<std::size_t> splits(tasks.size(), 0);
-  tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t i) {
-    unfold_chart(welded_[tasks[i].mesh], tasks[i].mesh, std::move(tasks[i].faces), o_, unfolded[i], splits[i]);
-  });
-  for (std::size_t i = 0; i < tasks.size(); ++i) {
-    atlas.stats.splits += splits[i];
-    for (auto& c : unfolded[i]) charts_.push_back(std::move(c));
-  }
-  angle_.resize(charts_.size());
-  extent_.resize(charts_.size());
-  tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
-    angle_[c] = min_area_rect_angle(charts_[c].uv);
-    const double co = std::cos(angle_[c]), si = std::sin(angle_[c]);
-    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-    for (const auto& p : charts_[c].uv) {
-      glm::dvec2 q(co * p.x - si * p.y, si * p.x + co * p.y);
-      lo = glm::min(lo, q), hi = glm::max(hi, q);
+  // --- segment, unfold, pack ------------------------------------------------------------------------------
+  // Two segmentations: kSegmentations[0] is used alone at a fixed density; with --resolution the second is
+  // made too (where it differs), both are searched, and the one that fits the page at the higher density
+  // is refined and kept. Region growing on curved meshes is chaotic in the bonus: one value gives spot a
+  // ragged chart the other does not, another gives the teapot one (bench/atlas).
+  const std::size_t variants = o_.resolution > 0 && !meshes_.empty() ? std::size(kSegmentations) : 1;
+  std::vector<ChartSet> sets(variants);
+  std::vector<std::vector<std::vector<std::uint32_t>>> segmentation(variants);
+  for (std::size_t v = 0; v < variants; ++v) {
+    t0 = Clock::now();
+    segmentation[v].resize(meshes_.size());
+    std::vector<std::uint32_t> chart_count(meshes_.size());
+    tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
+      chart_count[m] = segment(welded_[m], o_, kSegmentations[v], segmentation[v][m]);
+    });
+    atlas.stats.seconds_segment += seconds_since(t0);
+    if (v > 0 && segmentation[v] == segmentation[0]) {  // the same charts: nothing to compare
+      sets.resize(v);
+      break;
     }
-    extent_[c] = hi - lo;
-  });
-  atlas.stats.seconds_unfold = seconds_since(t0);
+    if (auto r = check_progress("atlas: unfold", 0.0); !r) return r.error();
+    t0 = Clock::now();
+    sets[v] = unfold_all(segmentation[v], chart_count);
+    atlas.stats.seconds_unfold += seconds_since(t0);
+  }
   if (auto r = check_progress("atlas: pack", 0.0); !r) return r.error();
 
-  // --- pack ---------------------------------------------------------------------------------------------------
   t0 = Clock::now();
-  double area = 0.0;
-  for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
   PackResult best;
   double density = o_.texel_density;
-  if (charts_.empty()) {
+  if (sets[0].charts.empty()) {
+    use(std::move(sets[0]));
     best.ok = true;
     best.width = best.height = 4;
     best.pages = 1;
   } else if (o_.resolution > 0) {
-    // The density that fills the page with no padding and no waste is an upper bound (hi); the first
-    // trial is 80% of it. Until something fits, each failure steps down by √(share of the charts' padded
-    // area that found room), 3% at least (by half when a chart is larger than the page, or after ten
-    // failures). A fit that leaves rows free at the top of the page predicts the next trial, (page rows ÷
-    // rows used)^(1/k) higher, rows used growing as density^k (k = 2 to begin with, then measured between
-    // the last two fits); a fit that fills the page steps up by 1%; a failure above a fit takes the
-    // bracket's geometric mean. Stops when the last fit (lo) and the lowest failure above it (hi) are
-    // within 0.3%.
-    const double tolerance = 1.003;
-    double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
-    double lo_d = 0.0;
-    auto used_rows = [&](const PackResult& r) {
-      int rows = 1;
-      for (std::size_t c = 0; c < r.placement.size(); ++c) rows = std::max(rows, r.placement[c].y + r.footprints[c].height);
-      return rows;
-    };
-    const int max_trials = 40;
-    double trial = hi_d * 0.8, exponent = 2.0;
-    int lo_rows = 0;
-    for (int i = 0;; ++i) {
-      if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
-        return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
-                                               std::to_string(o_.resolution) + "² page with padding " +
-                                               std::to_string(o_.padding) + " even at a tiny texel density"};
-      }
-      auto r = pack_fixed_page(trial);
-      if (!r) return r.error();
-      ++atlas.stats.packs;
-      const bool fit = r->ok;
-      double next;
-      if (fit) {
-        const int rows = used_rows(*r);
-        // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
-        // where the tallest charts set the height; k is measured from the last two fits.
-        if (lo_d > 0.0 && trial > lo_d * 1.0001 && rows > lo_rows)
-          exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo_d), 0.5, 3.0);
-        lo_d = trial;
-        lo_rows = rows;
-        next = trial * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
-        if (!(next > lo_d * 1.001 && next < hi_d / 1.001)) next = std::min(lo_d * 1.01, std::sqrt(lo_d * hi_d));
-        best = std::move(*r);
-        density = trial;
-      } else {
-        hi_d = trial;
-        // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
-        // halve the density.
-        const bool halve = r->placed_share <= 0.0 || i >= 10;
-        next = lo_d > 0.0 ? std::sqrt(lo_d * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(r->placed_share)));
-      }
-      if (auto c = check_progress("atlas: pack", std::min(1.0, double(i + 1) / 8.0)); !c) return c.error();
-      if (lo_d > 0.0 && hi_d <= lo_d * tolerance) break;
-      trial = next;
-    }
-    // Refinement: densities 0.5%, 1%, … above the search's result, each with the harder fit test, until
-    // one fails. Pages of thousands of charts are left as they are: there the padding, not the order,
-    // decides what fits, and each packing is costly.
-    if (o_.pack_retries > 0 && charts_.size() <= kMaxRefinedCharts) {
-      for (int step = 1; step <= 10; ++step) {
-        const double d = density * 1.005;
-        PackResult r = pack_fixed_page_harder(d, atlas.stats.packs);
-        if (!r.ok) break;
-        best = std::move(r);
+    std::size_t winner = 0;
+    std::vector<ChartSet> searched(sets.size());
+    for (std::size_t v = 0; v < sets.size(); ++v) {
+      use(std::move(sets[v]));
+      double d = 0.0;
+      PackResult r;
+      if (auto ok = search_density(r, d, atlas.stats.packs, v == 0 ? 0.0 : density); !ok) return ok.error();
+      if (v == 0 || d > density) {
+        winner = v;
         density = d;
+        best = std::move(r);
       }
+      searched[v] = take();
     }
+    use(std::move(searched[winner]));
+    refine_density(best, density, atlas.stats.packs);
   } else {
+    use(std::move(sets[0]));
     fit_meshes_to_pages(density, atlas.warnings);
     for (int attempt = 0;; ++attempt) {
       auto r = pack_at_density(density);
@@ -460,6 +530,7 @@ Result<Atlas> AtlasBuilder::run() {
       if (attempt == 40) return Error{ErrorCode::internal, "atlas: could not fit a mesh on one page"};
     }
   }
+  atlas.stats.splits = splits_;
   atlas.stats.seconds_pack = seconds_since(t0);
   report(o_.progress, "atlas: pack", 1.0);
 
@@ -543,6 +614,7 @@ Result<Atlas> AtlasBuilder::run() {
     }
   }
   compute_stats(atlas, meshes_, welded_, charts_, best.footprints);
+  atlas.stats.seconds_atlas = seconds_since(start);
   return atlas;
 }
 

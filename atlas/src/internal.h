@@ -32,7 +32,10 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle);
 
 // --- segment.cpp ---------------------------------------------------------------------------------------
 // Per triangle: its chart (0 … n−1), or kNone for degenerate triangles. Returns the number of charts.
-std::uint32_t segment(const WeldedMesh& mesh, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of);
+// `shared_edge_bonus` is subtracted from a candidate face's growth cost per edge it shares with the chart
+// beyond the first (straighter borders as it grows).
+std::uint32_t segment(const WeldedMesh& mesh, const AtlasOptions& options, double shared_edge_bonus,
+                      std::vector<std::uint32_t>& chart_of);
 
 // --- unfold.cpp / lscm.cpp -----------------------------------------------------------------------------
 struct UnfoldedChart {

@@ -5,8 +5,8 @@
 //    more — a wall is one chart with no distortion.
 // 2. The rest grows from seeds by a priority queue over the chart border (D-Charts, Sander et al. 2003;
 //    xatlas's cost): cost = 1 − n_f·N_chart (normal deviation from the chart's area-weighted normal),
-//    minus a bonus for each further edge the face shares with the chart (compact charts, straight
-//    borders). A face beyond `max_cone_degrees` of the chart normal, across a hard edge, or past the
+//    minus `shared_edge_bonus` for each further edge the face shares with the chart (compact charts,
+//    straight borders). A face beyond `max_cone_degrees` of the chart normal, across a hard edge, or past the
 //    area/size caps is refused. Then seeds move to the face nearest each chart's centroid and all charts
 //    regrow at once, `relocation_iterations` times (Lloyd-style relocation).
 // 3. Teeth on the borders between grown charts move across (smooth_borders).
@@ -26,11 +26,6 @@ namespace {
 
 constexpr double kPlanarCos = 0.99996192306;   // cos(0.5°)
 constexpr double kCreaseCos = 0.70710678118;   // cos(45°): a planar region must end at creases this sharp
-// Per edge a candidate shares with the chart beyond the first. 0.09 was chosen with bench/atlas's meshes:
-// the mean utilization over five page sizes (896² … 1152²) of spot rises from 73.0% (0.05) to ~75%
-// with border smoothing, flat between 0.08 and 0.1, the bunny's stays at ~68%, and charts of planar
-// regions are not grown, so architecture is unchanged.
-constexpr double kSharedEdgeBonus = 0.09;
 
 struct ChartState {
   glm::dvec3 normal_sum{0.0};
@@ -53,8 +48,9 @@ struct Candidate {
 
 class Grower {
  public:
-  Grower(const WeldedMesh& mesh, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of)
-      : m_(mesh), chart_of_(chart_of),
+  Grower(const WeldedMesh& mesh, const AtlasOptions& options, double shared_edge_bonus,
+         std::vector<std::uint32_t>& chart_of)
+      : m_(mesh), chart_of_(chart_of), bonus_(shared_edge_bonus),
         cos_cone_(std::cos(double(options.max_cone_degrees) * M_PI / 180.0)),
         max_area_(options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity()),
         max_size_(options.max_chart_size > 0 ? double(options.max_chart_size) : std::numeric_limits<double>::infinity()) {}
@@ -94,7 +90,7 @@ class Grower {
       std::uint32_t g = m_.neighbour[f][e];
       shared += (g != kNone && chart_of_[g] == c) ? 1 : 0;
     }
-    return (1.0 - d) - kSharedEdgeBonus * double(std::max(0, shared - 1));
+    return (1.0 - d) - bonus_ * double(std::max(0, shared - 1));
   }
 
   void push_neighbours(std::uint32_t c, std::uint32_t f) {
@@ -134,6 +130,7 @@ class Grower {
  private:
   const WeldedMesh& m_;
   std::vector<std::uint32_t>& chart_of_;
+  double bonus_;
   std::vector<ChartState> charts_;
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<>> queue_;
   double cos_cone_, max_area_, max_size_;
@@ -292,7 +289,8 @@ void merge_charts(const WeldedMesh& m, const AtlasOptions& options, std::vector<
 
 }  // namespace
 
-std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of) {
+std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, double shared_edge_bonus,
+                      std::vector<std::uint32_t>& chart_of) {
   const std::size_t nt = m.tris.size();
   chart_of.assign(nt, kNone);
   std::vector<std::uint32_t> final_chart(nt, kNone);
@@ -300,7 +298,7 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vec
 
   // 1. Planar regions.
   {
-    Grower planar(m, options, chart_of);
+    Grower planar(m, options, shared_edge_bonus, chart_of);
     std::vector<std::uint32_t> region, stack;
     for (std::uint32_t t = 0; t < nt; ++t) {
       if (chart_of[t] != kNone || m.degenerate[t]) continue;
@@ -350,7 +348,7 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, std::vec
   std::vector<std::uint32_t> seeds;
   for (int iteration = 0; iteration <= options.relocation_iterations; ++iteration) {
     for (std::uint32_t t : order) chart_of[t] = kNone;
-    Grower grower(m, options, chart_of);
+    Grower grower(m, options, shared_edge_bonus, chart_of);
     for (std::uint32_t s : seeds) grower.seed(grower.new_chart(), s);
     grower.run();
     for (std::uint32_t t : order) {  // faces no seed reached start charts of their own

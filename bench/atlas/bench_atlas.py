@@ -750,19 +750,30 @@ def fmt(v, spec):
     return format(v, spec)
 
 
+def kiln_atlas_seconds(r):
+    """kiln's in-process atlas time (`seconds.atlas`; older reports: `seconds.total`), or None."""
+    sec = r.get("kiln_seconds") or {}
+    for key in ("atlas", "total"):
+        if isinstance(sec.get(key), (int, float)):
+            return float(sec[key])
+    return None
+
+
 def write_table(path, results, meta):
     lines = [f"# Atlas benchmark: {meta['resolution']}² pages, padding {meta['padding']} texels", ""]
     lines.append(f"{meta['date']}, {meta['machine']}, xatlas {meta['xatlas_version']}. {meta['kiln_note']}")
     lines.append("")
-    lines.append("Time: kiln = wall clock of the whole `kiln atlas` process (load + atlas + write) [kiln's own "
-                 "`seconds.total` from its report]; xatlas = `generate()` alone (fit: the run at the "
-                 "texels_per_unit found (the whole search in parentheses)). "
+    lines.append("Time: kiln = wall clock of the whole `kiln atlas` process (start-up + load + atlas + write) "
+                 "[kiln's `build_atlas()` alone, `seconds.atlas` from its report: the in-process time, as "
+                 "xatlas's]; xatlas = `generate()` alone (fit: the run at the texels_per_unit found (the whole "
+                 "search in parentheses)). The last column compares with xatlas-default's generate(): "
+                 "kiln's process / kiln's build_atlas(). "
                  "Density in texels/m; util = UV area / page area; stretch normalized so an isometry is 1; "
                  "overlap and pad = texels (conservative footprints). xatlas-default has xatlas's padding 0 "
                  "and its own page size, so its pad column is not comparable.")
     lines.append("")
     lines.append("| case | tool | time s | charts | pages × size | texels/m | util % | L2 | L∞ | flipped | "
-                 "overlap | pad | ≤ xatlas-default time |")
+                 "overlap | pad | ≤ xatlas-default time (process / atlas) |")
     lines.append("|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|")
     for name, case in results.items():
         tools = case.get("tools", {})
@@ -778,11 +789,14 @@ def write_table(path, results, meta):
             t = fmt(r["wall_seconds"], ".3f")
             if tool == "xatlas-fit" and "search_seconds" in r:
                 t += f" ({r['search_seconds']:.1f})"
-            if tool.startswith("kiln") and isinstance((r.get("kiln_seconds") or {}).get("total"), (int, float)):
-                t += f" [{r['kiln_seconds']['total']:.3f}]"
+            atlas_s = kiln_atlas_seconds(r)
+            if tool.startswith("kiln") and atlas_s is not None:
+                t += f" [{atlas_s:.3f}]"
             target = ""
             if tool.startswith("kiln") and xd.get("status") == "ok":
                 target = "yes" if r["wall_seconds"] <= xd["wall_seconds"] else "no"
+                if atlas_s is not None:
+                    target += " / " + ("yes" if atlas_s <= xd["wall_seconds"] else "no")
             lines.append(
                 f"| {name} | {tool} | {t} | {r.get('charts')} | {r['pages']} × {r['width']}×{r['height']} | "
                 f"{fmt(r['texel_density'], '.1f')} | {100 * r['utilization']:.1f} | {fmt(r['stretch_l2'], '.3f')} | "
@@ -806,12 +820,20 @@ def plot_utilization(path, results, meta):
             r = results[name].get("tools", {}).get(tool)
             if not r or r.get("status") != "ok" or not r.get("wall_seconds"):
                 continue
-            x, y = max(r["wall_seconds"], 1e-4), r["utilization"]
+            y = r["utilization"]
+            atlas_s = kiln_atlas_seconds(r) if tool.startswith("kiln") else None
+            x = max(atlas_s if atlas_s is not None else r["wall_seconds"], 1e-4)
+            if atlas_s is not None:  # the whole process, hollow, joined to the in-process point
+                xp = max(r["wall_seconds"], 1e-4)
+                ax.plot([x, xp], [y, y], color=cmap(ci % 20), linewidth=0.6, alpha=0.6, zorder=2)
+                ax.scatter([xp], [y], marker=markers[tool], facecolors="none", edgecolors=cmap(ci % 20), s=22,
+                           linewidths=0.7, zorder=2)
             ax.scatter([x], [y], marker=markers[tool], color=cmap(ci % 20), s=46, edgecolors="black",
                        linewidths=0.5, zorder=3)
             ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6)
     ax.set_xscale("log")
-    ax.set_xlabel("wall time, s (kiln: whole process; xatlas: generate())")
+    ax.set_xlabel("time, s: kiln's build_atlas() and xatlas's generate(), in-process (filled); "
+                  "kiln's whole process (hollow)")
     ax.set_ylabel("utilization (UV area / page area)")
     ax.set_title(f"Atlas: utilization vs time, {meta['resolution']}² pages, padding {meta['padding']}")
     ax.grid(True, which="both", alpha=0.3)

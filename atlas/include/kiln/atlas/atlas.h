@@ -88,6 +88,7 @@ struct AtlasStats {
   std::size_t padding_violations = 0;  // footprint texels within `padding` of another chart (0)
   std::size_t flipped_triangles = 0;   // triangles whose UV winding disagrees with their chart (0)
   double seconds_weld = 0, seconds_segment = 0, seconds_unfold = 0, seconds_pack = 0;
+  double seconds_atlas = 0;            // all of build_atlas(), outputs and these figures included
 };
 
 struct Atlas {
