@@ -64,8 +64,11 @@ REAL_CASES = {
 }
 TARGET_SET = ("zdm2", "living_room", "collision_world", "spot", "bunny")  # the five scenes
 SYNTHETIC_CASES = make_cases.CASES
-PACKERS = ("kdtree", "horizon")
-TOOLS = ("kiln-kdtree", "kiln-horizon", "xatlas-fit", "xatlas-default")
+# kiln configurations: name -> extra arguments. "horizon-fast" is the horizon packer without the
+# refinement after the density search (--pack-retries 0): the speed end of its trade-off.
+PACKERS = {"kdtree": ["--packer", "kdtree"], "horizon": ["--packer", "horizon"],
+           "horizon-fast": ["--packer", "horizon", "--pack-retries", "0"]}
+TOOLS = ("kiln-kdtree", "kiln-horizon", "kiln-horizon-fast", "xatlas-fit", "xatlas-default")
 DEFAULT_KILN = os.path.join("build", "bake", "kiln")
 DEFAULT_OUT = os.path.join("bench", "atlas", "results")
 
@@ -679,7 +682,7 @@ def run_kiln(kiln, scene, name, packer, resolution, padding, out_dir, timeout, s
         if os.path.exists(p):
             os.remove(p)
     cmd = [kiln, "atlas", scene, "-o", glb, "--resolution", str(resolution), "--padding", str(padding),
-           "--packer", packer, "--report", report_path, "--quiet"]
+           *PACKERS[packer], "--report", report_path, "--quiet"]
     res = {"command": " ".join(cmd)}
     t0 = time.perf_counter()
     try:
@@ -811,7 +814,8 @@ def plot_utilization(path, results, meta):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    markers = {"kiln-kdtree": "s", "kiln-horizon": "D", "xatlas-fit": "o", "xatlas-default": "^"}
+    markers = {"kiln-kdtree": "s", "kiln-horizon": "D", "kiln-horizon-fast": "P", "xatlas-fit": "o",
+               "xatlas-default": "^"}
     names = list(results)
     cmap = plt.get_cmap("tab20")
     fig, ax = plt.subplots(figsize=(10, 6.5))
