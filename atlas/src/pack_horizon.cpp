@@ -134,6 +134,7 @@ class HorizonPacker final : public PagePacker {
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
   // shorter still below it).
   static constexpr int kCachedLengths = 64;
+  static constexpr int kBoundedWidth = 24;  // padded width up to which search() bounds every column
 
   void update_first_gaps(int x) {
     int* gaps = &first_gap_[std::size_t(x) * kCachedLengths];
@@ -281,6 +282,28 @@ class HorizonPacker final : public PagePacker {
         lower_[x] = std::max(lower_[x], gap(window_.front()));
         ++x;
       }
+    }
+    // A narrow footprint of another shape: every column's longest run must start in a gap at least as
+    // long as its rows of the chart itself (padding rows may hang over the page's top edge), so the first
+    // such gap, less the run's offset, bounds the row from below; the largest over the columns counts.
+    if (!filled && w <= kBoundedWidth && positions > 0) {
+      int lo_of[kBoundedWidth], len_of[kBoundedWidth], n = 0;
+      for (int i = 0; i < w; ++i) {
+        const Interval* longest = nullptr;
+        for (const Interval& r : prof.runs[i])
+          if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
+        const int len = longest ? std::min(longest->hi - longest->lo - padding, kCachedLengths) : 0;
+        lo_of[i] = longest ? longest->lo : 0;
+        len_of[i] = len;
+        n += len >= 1 ? 1 : 0;
+      }
+      if (n > 0)
+        for (int x = 0; x < positions; ++x) {
+          int bound = lower_[x];
+          for (int i = 0; i < w && x + i < width_; ++i)
+            if (len_of[i] >= 1) bound = std::max(bound, first_gap_[std::size_t(x + i) * kCachedLengths + len_of[i] - 1] - lo_of[i]);
+          lower_[x] = bound;
+        }
     }
     for (int x = 0; x < positions; ++x)
       if (first < 0 || lower_[x] < lower_[first]) first = x;
