@@ -3,6 +3,7 @@
 // packing at the requested density or, with `resolution`, at the largest density that fits one page
 // (found to 0.3% by bisection).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -217,7 +218,8 @@ Result<PackResult> AtlasBuilder::pack_fixed_page(double density) const {
 // The refinement's fit test: two orders (tallest first, largest box first), run side by side; in each,
 // a chart that finds no room moves to the front and the page is packed again, up to pack_retries times
 // (a chart that no longer fits late in the order often fits early, the small charts after it filling
-// what it leaves). The first order that fits wins, so the result does not depend on the thread count.
+// what it leaves). The first order that fits wins, so the result does not depend on the thread count
+// (only the count of packings tried does).
 PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& packs) const {
   PackResult failed;
   if (!charts_fit(density, o_.resolution, o_.resolution)) return failed;
@@ -226,17 +228,23 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
 
   std::vector<PackResult> results(orders.size());
   std::vector<std::size_t> tried(orders.size(), 0);
+  // An order stops as soon as an earlier one has fitted: its result could no longer be chosen.
+  std::atomic<std::size_t> first_fit{orders.size()};
   tbb::parallel_for(std::size_t(0), orders.size(), [&](std::size_t v) {
     PackResult& r = results[v];
     r.footprints = fps;  // each order turns its own copies
     r.width = r.height = o_.resolution;
     r.pages = 1;
     std::vector<std::size_t>& order = orders[v];
-    for (int attempt = 0; attempt <= o_.pack_retries; ++attempt) {
+    for (int attempt = 0; attempt <= o_.pack_retries && first_fit.load() > v; ++attempt) {
       std::size_t chart = 0;
       ++tried[v];
       r.ok = pack_one_page(r.footprints, order, o_, r.width, r.height, r.placement, nullptr, &chart);
-      if (r.ok) break;
+      if (r.ok) {
+        for (std::size_t f = first_fit.load(); v < f && !first_fit.compare_exchange_weak(f, v);) {
+        }
+        break;
+      }
       auto it = std::find(order.begin(), order.end(), chart);
       std::rotate(order.begin(), it, it + 1);
     }
