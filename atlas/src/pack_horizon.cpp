@@ -10,6 +10,8 @@
 #include <climits>
 #include <deque>
 
+#include <tbb/parallel_invoke.h>
+
 #include "internal.h"
 
 namespace kiln::atlas::detail {
@@ -135,6 +137,7 @@ class HorizonPacker final : public PagePacker {
   // shorter still below it).
   static constexpr int kCachedLengths = 64;
   static constexpr int kBoundedWidth = 24;  // padded width up to which search() bounds every column
+  static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
 
   void update_first_gaps(int x) {
     int* gaps = &first_gap_[std::size_t(x) * kCachedLengths];
@@ -256,7 +259,6 @@ class HorizonPacker final : public PagePacker {
         if (probe < 0 || r.hi - r.lo > probe_run.hi - probe_run.lo) probe = i, probe_run = r;
     const int positions = width_ - fp.width + 1;
     lower_.resize(std::size_t(std::max(positions, 0)));
-    int first = -1;
     for (int x = 0; x < positions; ++x) {
       int lower = 0;
       if (probe >= 0 && probe < std::min(w, width_ - x)) {
@@ -305,21 +307,31 @@ class HorizonPacker final : public PagePacker {
           lower_[x] = bound;
         }
     }
-    for (int x = 0; x < positions; ++x)
-      if (first < 0 || lower_[x] < lower_[first]) first = x;
-    Best best;
-    auto try_column = [&](int x) {
-      // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
-      const int beat = best.x >= 0 && x < best.x && best.top < INT_MAX ? best.top + 1 : best.top;
-      if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= beat) return;
-      const int y = resting_row(prof, fp.height, x, lower_[x], beat);
-      if (y != INT_MAX) best = {y + fp.height, x, y};
+    // The winner is the least (top edge, x) over all positions, whatever order they are tried in: a
+    // wide footprint's positions are split in two halves searched side by side.
+    auto search_range = [&](int begin, int end) {
+      int first = -1;
+      for (int x = begin; x < end; ++x)
+        if (first < 0 || lower_[x] < lower_[first]) first = x;
+      Best best;
+      auto try_column = [&](int x) {
+        // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
+        const int beat = best.x >= 0 && x < best.x && best.top < INT_MAX ? best.top + 1 : best.top;
+        if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= beat) return;
+        const int y = resting_row(prof, fp.height, x, lower_[x], beat);
+        if (y != INT_MAX) best = {y + fp.height, x, y};
+      };
+      if (first >= 0) try_column(first);
+      for (int x = begin; x < end; ++x)
+        if (x != first) try_column(x);
+      return best;
     };
-    if (first >= 0) try_column(first);
-    for (int x = 0; x < positions; ++x) {
-      if (x != first) try_column(x);
-    }
-    return best;
+    if (w < kSplitWidth || positions < 2 * kSplitWidth) return search_range(0, positions);
+    const int mid = positions / 2;
+    Best left, right;
+    tbb::parallel_invoke([&] { left = search_range(0, mid); }, [&] { right = search_range(mid, positions); });
+    if (right.x >= 0 && (left.x < 0 || right.top < left.top)) return right;
+    return left;
   }
 
   int width_, height_;
