@@ -50,19 +50,7 @@ class HorizonPacker final : public PagePacker {
     const Best& best = use_turned ? turned : as_is;
     if (best.x < 0) return false;
     const Profile& prof = profile_[use_turned ? 1 : 0];
-    const int span = std::min(int(prof.runs.size()), width_ - best.x);
-    for (int i = 0; i < span; ++i) {
-      if (prof.runs[i].empty()) continue;
-      for (const Interval& r : prof.runs[i]) {
-        if (best.y + r.lo < height_) insert(columns_[best.x + i], {best.y + r.lo, std::min(height_, best.y + r.hi)});
-      }
-      update_first_gaps(best.x + i);
-      dirty_.push_back(best.x + i);
-    }
-    if (dirty_.size() > std::size_t(4 * width_)) {  // cheaper to rebuild the memo than to replay this
-      memo_.valid = false;
-      dirty_.clear();
-    }
+    commit(prof, best.x, best.y);
     out_x = best.x;
     out_y = best.y;
     return true;
@@ -98,14 +86,7 @@ class HorizonPacker final : public PagePacker {
       if (memo_.row[x] != INT_MAX && (best_x < 0 || memo_.row[x] < memo_.row[best_x])) best_x = x;
     if (best_x < 0) return false;
     const int y = memo_.row[best_x];
-    const int span = std::min(int(memo_.profile.runs.size()), width_ - best_x);
-    for (int i = 0; i < span; ++i) {
-      if (memo_.profile.runs[i].empty()) continue;
-      for (const Interval& r : memo_.profile.runs[i])
-        if (y + r.lo < height_) insert(columns_[best_x + i], {y + r.lo, std::min(height_, y + r.hi)});
-      update_first_gaps(best_x + i);
-      dirty_.push_back(best_x + i);
-    }
+    commit(memo_.profile, best_x, y);
     out_x = best_x;
     out_y = y;
     return true;
@@ -131,6 +112,23 @@ class HorizonPacker final : public PagePacker {
     int top = INT_MAX;  // y + height
     int x = -1, y = 0;
   };
+
+  // Occupies the profile's runs at (x, y): rows past the page's top edge are padding and take no room.
+  // The columns it changed are remembered for the memo.
+  void commit(const Profile& prof, int x, int y) {
+    const int span = std::min(int(prof.runs.size()), width_ - x);
+    for (int i = 0; i < span; ++i) {
+      if (prof.runs[i].empty()) continue;
+      for (const Interval& r : prof.runs[i])
+        if (y + r.lo < height_) insert(columns_[x + i], {y + r.lo, std::min(height_, y + r.hi)});
+      update_first_gaps(x + i);
+      dirty_.push_back(x + i);
+    }
+    if (dirty_.size() > std::size_t(4 * width_)) {  // cheaper to rebuild the memo than to replay this
+      memo_.valid = false;
+      dirty_.clear();
+    }
+  }
 
   // Per column, the first row where a gap of at least 1 … kCachedLengths rows starts: the answer of
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
