@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -76,6 +77,18 @@ void rotate_half_turn(Footprint& fp);
 bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int x, int y);
 // The texels of row y that triangle_touches_texel accepts: x0 … x1 (unclipped); false when none.
 bool touched_span(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int y, int& x0, int& x1);
+
+// --- metrics.cpp -------------------------------------------------------------------------------------------
+// Overlapping texels (a texel held by a chart before, or off the page) and texels with another chart's
+// texel within `padding` (Chebyshev), of footprints placed on one width × height page.
+struct PlacedFootprint {
+  const Footprint* fp;
+  int x, y;
+};
+struct PageCheck {
+  std::size_t overlaps = 0, padding_violations = 0;
+};
+PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int height, int padding);
 
 // --- pack_kdtree.cpp / pack_horizon.cpp --------------------------------------------------------------------
 struct Placement {

@@ -5,6 +5,7 @@
 // violations re-counted from the placed footprints. Triangles under a thousandth of a texel in UV area
 // are left out of stretch and flip counts (they cover no texel; float UVs make their shape noise).
 #include <algorithm>
+#include <bit>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -62,50 +63,110 @@ void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::v
   // Overlaps and padding, from the footprints as placed.
   s.overlaps = 0;
   s.padding_violations = 0;
-  const int w = atlas.width, h = atlas.height, pad = atlas.padding;
   for (int page = 0; page < atlas.pages; ++page) {
-    std::vector<std::int32_t> owner(std::size_t(w) * h, -1);
-    for (std::size_t c = 0; c < charts.size(); ++c) {
-      const Chart& ch = atlas.charts[c];
-      if (ch.page != page) continue;
-      const Footprint& fp = footprints[c];
-      for (int y = 0; y < fp.height; ++y)
-        for (int x = 0; x < fp.width; ++x) {
-          if (!fp.at(x, y)) continue;
-          int px = ch.x + x, py = ch.y + y;
-          if (px < 0 || py < 0 || px >= w || py >= h) {
-            ++s.overlaps;  // outside the page counts as a collision too
-            continue;
-          }
-          auto& o = owner[std::size_t(py) * w + px];
-          if (o >= 0 && o != int(c)) ++s.overlaps;
-          o = int(c);
-        }
-    }
-    // A texel violates the padding when another chart owns a texel within `pad` of it (Chebyshev): the
-    // smallest and largest owner over its (2 pad + 1)² window differ. Both by separable passes, rows
-    // then columns, with empty texels left out (INT32_MAX for the minimum, -1 for the maximum).
-    std::vector<std::int32_t> lo(owner.size()), hi(owner.size());
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        std::int32_t a = INT32_MAX, b = -1;
-        for (int nx = std::max(0, x - pad); nx <= std::min(w - 1, x + pad); ++nx) {
-          const std::int32_t n = owner[std::size_t(y) * w + nx];
-          if (n >= 0) a = std::min(a, n), b = std::max(b, n);
-        }
-        lo[std::size_t(y) * w + x] = a, hi[std::size_t(y) * w + x] = b;
-      }
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        if (owner[std::size_t(y) * w + x] < 0) continue;
-        std::int32_t a = INT32_MAX, b = -1;
-        for (int ny = std::max(0, y - pad); ny <= std::min(h - 1, y + pad); ++ny) {
-          a = std::min(a, lo[std::size_t(ny) * w + x]);
-          b = std::max(b, hi[std::size_t(ny) * w + x]);
-        }
-        s.padding_violations += a != b ? 1 : 0;
-      }
+    std::vector<PlacedFootprint> placed;
+    for (std::size_t c = 0; c < charts.size(); ++c)
+      if (atlas.charts[c].page == page) placed.push_back({&footprints[c], atlas.charts[c].x, atlas.charts[c].y});
+    const PageCheck check = check_page(placed, atlas.width, atlas.height, atlas.padding);
+    s.overlaps += check.overlaps;
+    s.padding_violations += check.padding_violations;
   }
+}
+
+// The page as bit rows (64 texels a word). A texel violates the padding when a texel of another chart
+// lies within `padding` of it (Chebyshev distance): the violating texels are those two charts cover and
+// the union, over charts A, of (A's footprint grown by the padding) ∩ (texels of the page) ∖ (A's own). Growing is two
+// separable bit passes over A's box: shifts within each row, then an OR over the rows around it.
+PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int height, int padding) {
+  PageCheck out;
+  const int words = (width + 63) / 64;
+  std::vector<std::uint64_t> page(std::size_t(words) * height, 0), violating(page.size(), 0);
+  auto set = [](std::uint64_t* row, int x) { row[x >> 6] |= std::uint64_t(1) << (x & 63); };
+  // One chart's bits on the page: rows y0 … y0 + rows − 1, words w0 … w0 + n − 1 of each.
+  struct Box {
+    int y0 = 0, rows = 0, w0 = 0, n = 0;
+    std::vector<std::uint64_t> bits;
+    std::uint64_t* row(int y) { return &bits[std::size_t(y - y0) * n]; }
+  };
+  auto box_of = [&](const PlacedFootprint& c, int grow) {
+    Box b;
+    const int x0 = std::clamp(c.x - grow, 0, width), x1 = std::clamp(c.x + c.fp->width + grow, 0, width);
+    b.y0 = std::clamp(c.y - grow, 0, height);
+    b.rows = std::max(0, std::clamp(c.y + c.fp->height + grow, 0, height) - b.y0);
+    b.w0 = x0 >> 6;
+    b.n = x1 > x0 ? ((x1 - 1) >> 6) - b.w0 + 1 : 0;
+    b.bits.assign(std::size_t(b.rows) * b.n, 0);
+    return b;
+  };
+  // Pass 1: every chart's texels; a texel a chart before already holds, or one off the page, collides.
+  std::vector<Box> own(charts.size());
+  for (std::size_t i = 0; i < charts.size(); ++i) {
+    const PlacedFootprint& c = charts[i];
+    Box& b = own[i] = box_of(c, 0);
+    for (int y = 0; y < c.fp->height; ++y)
+      for (int x = 0; x < c.fp->width; ++x) {
+        if (!c.fp->at(x, y)) continue;
+        const int px = c.x + x, py = c.y + y;
+        if (px < 0 || py < 0 || px >= width || py >= height) {
+          ++out.overlaps;
+          continue;
+        }
+        set(b.row(py) - b.w0, px);
+      }
+    for (int y = b.y0; y < b.y0 + b.rows; ++y) {
+      std::uint64_t* p = &page[std::size_t(y) * words + b.w0];
+      std::uint64_t* v = &violating[std::size_t(y) * words + b.w0];  // two charts on a texel: too close
+      const std::uint64_t* m = b.row(y);
+      for (int k = 0; k < b.n; ++k) {
+        out.overlaps += std::size_t(std::popcount(p[k] & m[k]));
+        v[k] |= p[k] & m[k];
+        p[k] |= m[k];
+      }
+    }
+  }
+  // Pass 2: each chart grown by the padding, against the page less its own texels.
+  std::vector<std::uint64_t> line;
+  for (std::size_t i = 0; i < charts.size() && padding > 0; ++i) {
+    Box grown = box_of(charts[i], padding);
+    const Box& b = own[i];
+    // Shifts by 1 … padding texels both ways within each row (across word boundaries), into the grown
+    // box's words; `line` is the row with `margin` empty words on either side.
+    const int margin = padding / 64 + 2;
+    line.assign(std::size_t(grown.n + 2 * margin), 0);
+    std::vector<std::uint64_t> wide(std::size_t(b.rows) * grown.n, 0);
+    for (int y = b.y0; y < b.y0 + b.rows; ++y) {
+      std::fill(line.begin(), line.end(), 0);
+      const std::uint64_t* m = &b.bits[std::size_t(y - b.y0) * b.n];
+      for (int k = 0; k < b.n; ++k) line[std::size_t(b.w0 - grown.w0 + k + margin)] = m[k];
+      std::uint64_t* d = &wide[std::size_t(y - b.y0) * grown.n];
+      for (int k = 0; k < grown.n; ++k) {
+        const std::uint64_t* at = &line[std::size_t(k + margin)];
+        std::uint64_t v = at[0];
+        for (int shift = 1; shift <= padding; ++shift) {
+          const int q = shift >> 6, r = shift & 63;  // whole words, then bits
+          v |= r ? (at[-q] << r) | (at[-q - 1] >> (64 - r)) : at[-q];  // texel x - shift moved to x
+          v |= r ? (at[q] >> r) | (at[q + 1] << (64 - r)) : at[q];     // texel x + shift moved to x
+        }
+        d[k] = v;
+      }
+    }
+    for (int y = grown.y0; y < grown.y0 + grown.rows; ++y) {
+      const int r0 = std::max(b.y0, y - padding), r1 = std::min(b.y0 + b.rows - 1, y + padding);
+      std::uint64_t* v = &violating[std::size_t(y) * words + grown.w0];
+      const std::uint64_t* p = &page[std::size_t(y) * words + grown.w0];
+      for (int k = 0; k < grown.n; ++k) {
+        std::uint64_t g = 0;
+        for (int r = r0; r <= r1; ++r) g |= wide[std::size_t(r - b.y0) * grown.n + k];
+        const int ok = grown.w0 + k - b.w0;  // the same word in the chart's own box
+        const std::uint64_t mine = y >= b.y0 && y < b.y0 + b.rows && ok >= 0 && ok < b.n
+                                       ? b.bits[std::size_t(y - b.y0) * b.n + std::size_t(ok)]
+                                       : 0;
+        v[k] |= g & p[k] & ~mine;
+      }
+    }
+  }
+  for (std::uint64_t v : violating) out.padding_violations += std::size_t(std::popcount(v));
+  return out;
 }
 
 }  // namespace kiln::atlas::detail

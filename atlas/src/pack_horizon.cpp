@@ -3,12 +3,17 @@
 // occupies, after growing it by the padding to the right and below. Lévy's page keeps one horizon per
 // column, so the space under an overhang is lost for good; here each column keeps its list of occupied
 // intervals, the horizon being the top of the last one, and a chart may settle into a gap under the
-// horizon — inside a ring-shaped chart, beside a tall one — as well as rest on it. For every column the lowest place where all of the chart's columns fit is found, and the
-// place whose top edge is lowest wins (ties: the leftmost). Both upright orientations are tried.
-// Runs of alike symmetric footprints reuse the resting rows of the one before (place_memoized).
+// horizon — inside a ring-shaped chart, beside a tall one — as well as rest on it. For every column the
+// lowest place where all of the chart's columns fit is found, and the place whose top edge is lowest wins
+// (ties: the leftmost). Both upright orientations are tried. The search is exact but skips what cannot
+// win: positions are bounded from below per block of 32 and then one by one from the first long-enough
+// gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
+// the best so far are not tried. Runs of alike symmetric footprints reuse the resting rows of the one
+// before (place_memoized).
 #include <algorithm>
 #include <climits>
-#include <deque>
+#include <numeric>
+#include <span>
 
 #include <tbb/parallel_invoke.h>
 
@@ -25,32 +30,33 @@ struct Interval {
 class HorizonPacker final : public PagePacker {
  public:
   HorizonPacker(int width, int height)
-      : width_(width), height_(height), columns_(std::size_t(width)),
-        first_gap_(std::size_t(width) * kCachedLengths, 0) {}
+      : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), columns_(std::size_t(width)),
+        first_gap_(std::size_t(width) * kCachedLengths, 0), block_gap_(std::size_t(blocks_) * kCachedLengths, 0) {}
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
+    shape_of(fp, shape_[0]);
+    half_turn(shape_[0], shape_[1]);
     // A footprint that the half turn leaves as it is (rectangles: most charts of architecture) needs one
     // orientation; when it is also the shape of the chart before, the resting rows are kept between them.
-    const bool symmetric = std::equal(fp.mask.begin(), fp.mask.begin() + fp.mask.size() / 2, fp.mask.rbegin());
-    const bool repeated = fp.width == last_width_ && fp.mask == last_mask_ && padding == last_padding_;
-    if ((fp.width <= 2 && fp.height <= 2) || (symmetric && repeated)) return place_memoized(fp, padding, out_x, out_y);
-    if (symmetric && fp.mask.size() <= kMaxRememberedMask) {
-      last_width_ = fp.width, last_padding_ = padding, last_mask_ = fp.mask;
-    } else {
-      last_width_ = -1;
-    }
-    Best as_is = search(fp, padding, profile_[0]);
+    const bool symmetric = shape_[0] == shape_[1];
+    const bool repeated = last_valid_ && padding == last_padding_ && shape_[0] == last_shape_;
+    if ((fp.width <= 2 && fp.height <= 2) || (symmetric && repeated)) return place_memoized(padding, out_x, out_y);
+    last_valid_ = symmetric;
+    if (symmetric) last_shape_ = shape_[0], last_padding_ = padding;
+    build_profile(shape_[0], padding, profile_[0]);
+    const Best as_is = search(profile_[0], fp.width, fp.height, padding);
     Best turned;
-    rotate_half_turn(fp);
-    if (!symmetric) turned = search(fp, padding, profile_[1]);
+    if (!symmetric) {
+      build_profile(shape_[1], padding, profile_[1]);
+      turned = search(profile_[1], fp.width, fp.height, padding);
+    }
     const bool use_turned =
         turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
-    if (!use_turned) rotate_half_turn(fp);  // back
     const Best& best = use_turned ? turned : as_is;
     if (best.x < 0) return false;
-    const Profile& prof = profile_[use_turned ? 1 : 0];
-    commit(prof, best.x, best.y);
+    if (use_turned) rotate_half_turn(fp);
+    commit(profile_[use_turned ? 1 : 0], best.x, best.y);
     out_x = best.x;
     out_y = best.y;
     return true;
@@ -61,24 +67,27 @@ class HorizonPacker final : public PagePacker {
   // kept between calls (per footprint shape) and recomputed only where placements since the last call
   // changed the page; the lowest one wins (ties: the leftmost), as search() would choose. The half turn
   // is not tried: it changes little on a texel or two and nothing on a symmetric footprint.
-  bool place_memoized(const Footprint& fp, int padding, int& out_x, int& out_y) {
-    const int positions = width_ - fp.width + 1;
-    const bool same = memo_.valid && memo_.width == fp.width && memo_.height == fp.height && memo_.padding == padding &&
-                      memo_.mask == fp.mask;
+  bool place_memoized(int padding, int& out_x, int& out_y) {
+    const Shape& shape = shape_[0];
+    const int positions = width_ - shape.width() + 1;
+    const bool same = memo_.valid && memo_.padding == padding && memo_.shape == shape;
     if (!same) {
       memo_.valid = true;
-      memo_.width = fp.width;
-      memo_.height = fp.height;
       memo_.padding = padding;
-      memo_.mask = fp.mask;
-      build_profile(fp, padding, memo_.profile);
+      memo_.shape = shape;
+      build_profile(shape, padding, memo_.profile);
       memo_.row.assign(std::size_t(positions), INT_MAX);
-      for (int x = 0; x < positions; ++x) memo_.row[x] = resting_row(memo_.profile, fp.height, x);
+      for (int x = 0; x < positions; ++x) memo_.row[x] = resting_row(memo_.profile, shape.height, x);
     } else {
-      const int reach = int(memo_.profile.runs.size());
+      // Positions whose columns reach a changed column, each recomputed once.
+      const int reach = memo_.profile.width();
+      std::sort(dirty_.begin(), dirty_.end());
+      int done = -1;  // positions up to here are up to date
       for (int c : dirty_)
-        for (int x = std::max(0, c - reach + 1); x <= std::min(positions - 1, c); ++x)
-          memo_.row[x] = resting_row(memo_.profile, fp.height, x);
+        for (int x = std::max(done + 1, c - reach + 1); x <= std::min(positions - 1, c); ++x) {
+          memo_.row[x] = resting_row(memo_.profile, shape.height, x);
+          done = x;
+        }
     }
     dirty_.clear();
     int best_x = -1;
@@ -95,19 +104,75 @@ class HorizonPacker final : public PagePacker {
   void snapshot() override {
     saved_ = columns_;
     saved_gaps_ = first_gap_;
+    saved_block_gaps_ = block_gap_;
   }
   void restore() override {
     columns_ = saved_;
     first_gap_ = saved_gaps_;
+    block_gap_ = saved_block_gaps_;
     memo_.valid = false;
     dirty_.clear();
-    last_width_ = -1;
+    last_valid_ = false;
   }
 
  private:
-  struct Profile {
-    std::vector<std::vector<Interval>> runs;  // per column of the padded footprint: occupied rows
+  // Runs of occupied rows per column, flat: column i's runs are runs[begin[i]] … runs[begin[i + 1] − 1],
+  // top to bottom. A Shape is a footprint's own texels; a Profile the texels it claims with its padding.
+  struct Columns {
+    std::vector<Interval> runs;
+    std::vector<int> begin = {0};
+    int width() const { return int(begin.size()) - 1; }
+    std::span<const Interval> column(int i) const {
+      return {runs.data() + begin[std::size_t(i)], runs.data() + begin[std::size_t(i) + 1]};
+    }
+    bool operator==(const Columns& o) const {
+      return begin == o.begin && std::equal(runs.begin(), runs.end(), o.runs.begin(), o.runs.end(),
+                                            [](const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; });
+    }
   };
+  struct Shape : Columns {
+    int height = 0;
+    bool operator==(const Shape& o) const { return height == o.height && Columns::operator==(o); }
+  };
+  using Profile = Columns;
+
+  // The runs of each column of the footprint's mask, in one pass over its rows.
+  void shape_of(const Footprint& fp, Shape& shape) {
+    const int w = fp.width;
+    shape.height = fp.height;
+    column_runs_.resize(std::size_t(w));
+    for (auto& c : column_runs_) c.clear();
+    for (int y = 0; y < fp.height; ++y) {
+      const std::uint8_t* row = &fp.mask[std::size_t(y) * w];
+      for (int x = 0; x < w; ++x) {
+        if (!row[x]) continue;
+        auto& c = column_runs_[std::size_t(x)];
+        if (!c.empty() && c.back().hi == y) {
+          c.back().hi = y + 1;
+        } else {
+          c.push_back({y, y + 1});
+        }
+      }
+    }
+    shape.runs.clear();
+    shape.begin.assign(1, 0);
+    for (const auto& c : column_runs_) {
+      shape.runs.insert(shape.runs.end(), c.begin(), c.end());
+      shape.begin.push_back(int(shape.runs.size()));
+    }
+  }
+  // The shape turned by 180°: column i is column w − 1 − i upside down.
+  static void half_turn(const Shape& from, Shape& to) {
+    const int w = from.width(), h = from.height;
+    to.height = h;
+    to.runs.clear();
+    to.begin.assign(1, 0);
+    for (int i = w - 1; i >= 0; --i) {
+      const auto col = from.column(i);
+      for (auto it = col.rbegin(); it != col.rend(); ++it) to.runs.push_back({h - it->hi, h - it->lo});
+      to.begin.push_back(int(to.runs.size()));
+    }
+  }
   struct Best {
     int top = INT_MAX;  // y + height
     int x = -1, y = 0;
@@ -116,14 +181,15 @@ class HorizonPacker final : public PagePacker {
   // Occupies the profile's runs at (x, y): rows past the page's top edge are padding and take no room.
   // The columns it changed are remembered for the memo.
   void commit(const Profile& prof, int x, int y) {
-    const int span = std::min(int(prof.runs.size()), width_ - x);
+    const int span = std::min(prof.width(), width_ - x);
     for (int i = 0; i < span; ++i) {
-      if (prof.runs[i].empty()) continue;
-      for (const Interval& r : prof.runs[i])
+      if (prof.column(i).empty()) continue;
+      for (const Interval& r : prof.column(i))
         if (y + r.lo < height_) insert(columns_[x + i], {y + r.lo, std::min(height_, y + r.hi)});
       update_first_gaps(x + i);
       dirty_.push_back(x + i);
     }
+    if (span > 0) update_block_gaps(x / kBlock, (x + span - 1) / kBlock);
     if (dirty_.size() > std::size_t(4 * width_)) {  // cheaper to rebuild the memo than to replay this
       memo_.valid = false;
       dirty_.clear();
@@ -134,16 +200,26 @@ class HorizonPacker final : public PagePacker {
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
   // shorter still below it).
   static constexpr int kCachedLengths = 64;
-  static constexpr int kBoundedWidth = 24;  // padded width up to which search() bounds every column
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
+  static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
+  static constexpr int kBoundColumns = 64;  // at most this many of a chart's columns bound its rows
+
+  // Per block of kBlock columns and per length, the least first_gap() over its columns.
+  void update_block_gaps(int b0, int b1) {
+    for (int len = 1; len <= kCachedLengths; ++len)
+      for (int b = b0; b <= b1; ++b) {
+        const int* g = &first_gap_[std::size_t(len - 1) * width_ + std::size_t(b) * kBlock];
+        const int n = std::min(kBlock, width_ - b * kBlock);
+        block_gap_[std::size_t(len - 1) * blocks_ + b] = *std::min_element(g, g + n);
+      }
+  }
 
   void update_first_gaps(int x) {
-    int* gaps = &first_gap_[std::size_t(x) * kCachedLengths];
-    std::fill(gaps, gaps + kCachedLengths, -1);
-    // Gaps top to bottom: each one is the first for every still-unset length up to its own.
+    // Gaps top to bottom: each one is the first for every still-unset length up to its own (the open
+    // one above the last interval sets every length left).
     int start = 0, filled = 0;  // lengths 1 … filled are set
     auto gap = [&](int lo, int hi) {
-      for (int len = filled + 1; len <= std::min(kCachedLengths, hi - lo); ++len) gaps[len - 1] = lo;
+      for (int len = filled + 1; len <= std::min(kCachedLengths, hi - lo); ++len) first_gap(len, x) = lo;
       filled = std::max(filled, std::min(kCachedLengths, hi - lo));
     };
     for (const Interval& iv : columns_[x]) {
@@ -153,9 +229,14 @@ class HorizonPacker final : public PagePacker {
     gap(start, INT_MAX / 2);
   }
 
+  // The first row of column x where a gap of `length` (1 … kCachedLengths) rows starts; stored by
+  // length, then column, so that a sweep over the columns reads one row.
+  int& first_gap(int length, int x) { return first_gap_[std::size_t(length - 1) * width_ + x]; }
+  int first_gap(int length, int x) const { return first_gap_[std::size_t(length - 1) * width_ + x]; }
+
   int lowest_free_cached(int x, int y, int length) const {
     if (length >= 1 && length <= kCachedLengths) {
-      int g = first_gap_[std::size_t(x) * kCachedLengths + length - 1];
+      int g = first_gap(length, x);
       if (g >= y) return g;
     }
     return lowest_free(columns_[x], y, length);
@@ -185,34 +266,26 @@ class HorizonPacker final : public PagePacker {
     }
   }
 
-  // Runs of the footprint grown by `padding` columns to the right and rows below: column i gathers
-  // the runs of columns i − padding … i, each extended by `padding` rows.
-  static void build_profile(const Footprint& fp, int padding, Profile& prof) {
-    const int w = fp.width + padding;
-    prof.runs.assign(std::size_t(w), {});
-    for (int cx = 0; cx < fp.width; ++cx) {
-      for (int cy = 0; cy < fp.height;) {
-        if (!fp.at(cx, cy)) {
-          ++cy;
-          continue;
-        }
-        int end = cy;
-        while (end < fp.height && fp.at(cx, end)) ++end;
-        for (int i = cx; i <= cx + padding; ++i) prof.runs[i].push_back({cy, end + padding});
-        cy = end;
-      }
-    }
-    for (auto& col : prof.runs) {
-      std::sort(col.begin(), col.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
-      std::vector<Interval> merged;
-      for (const Interval& r : col) {
-        if (!merged.empty() && r.lo <= merged.back().hi) {
-          merged.back().hi = std::max(merged.back().hi, r.hi);
+  // Runs of the shape grown by `padding` columns to the right and rows below: column i gathers the runs
+  // of columns i − padding … i, each extended by `padding` rows.
+  void build_profile(const Shape& shape, int padding, Profile& prof) {
+    const int w = shape.width() + padding;
+    prof.runs.clear();
+    prof.begin.assign(1, 0);
+    for (int i = 0; i < w; ++i) {
+      gather_.clear();
+      for (int cx = std::max(0, i - padding); cx <= std::min(i, shape.width() - 1); ++cx)
+        for (const Interval& r : shape.column(cx)) gather_.push_back({r.lo, r.hi + padding});
+      std::sort(gather_.begin(), gather_.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
+      const std::size_t first = prof.runs.size();
+      for (const Interval& r : gather_) {
+        if (prof.runs.size() > first && r.lo <= prof.runs.back().hi) {
+          prof.runs.back().hi = std::max(prof.runs.back().hi, r.hi);
         } else {
-          merged.push_back(r);
+          prof.runs.push_back(r);
         }
       }
-      col = std::move(merged);
+      prof.begin.push_back(int(prof.runs.size()));
     }
   }
 
@@ -220,22 +293,25 @@ class HorizonPacker final : public PagePacker {
   // column lies in a gap (a fixed point). The columns are checked round-robin from the one that last
   // raised y, and the search ends once `span` columns in a row hold at the current y. INT_MAX when it
   // does not fit there, or when its top edge could not come lower than `beat`.
-  int resting_row(const Profile& prof, int fp_height, int x, int start = 0, int beat = INT_MAX) const {
-    const int span = std::min(int(prof.runs.size()), width_ - x);
+  int resting_row(const Profile& prof, int fp_height, int x, int start = 0, int beat = INT_MAX,
+                  int* blocker = nullptr) const {
+    const int span = std::min(prof.width(), width_ - x);
     int y = start;
     if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
-    for (int i = 0, clean = 0; clean < span; i = i + 1 == span ? 0 : i + 1) {
+    int first = blocker && *blocker >= x && *blocker < x + span ? *blocker - x : 0;
+    for (int i = first, clean = 0; clean < span; i = i + 1 == span ? 0 : i + 1) {
       // This column's runs, to their own fixed point at y.
       bool raised = false;
       for (bool moved = true; moved;) {
         moved = false;
-        for (const Interval& r : prof.runs[i]) {
+        for (const Interval& r : prof.column(i)) {
           // Padding rows below the page edge need no room.
           const int length = std::min(r.hi, height_ - y) - r.lo;
           if (length <= 0) continue;
           const int at = lowest_free_cached(x + i, y + r.lo, length) - r.lo;
           if (at > y) {
             y = at;
+            if (blocker) *blocker = x + i;
             if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
             moved = raised = true;
           }
@@ -246,110 +322,123 @@ class HorizonPacker final : public PagePacker {
     return y;
   }
 
-  Best search(const Footprint& fp, int padding, Profile& prof) const {
-    const int w = fp.width + padding;
-    build_profile(fp, padding, prof);
-    // The chart's longest run: one lookup there bounds y from below and rejects most columns fast.
+  // The least (top edge, x) over every position x where the profile fits. Positions are bounded from
+  // below twice: per block of kBlock positions (from the blocks' least first gaps) and, in the blocks
+  // that may still win, per position; each column of the chart (at most kBoundColumns of them, evenly
+  // spaced) has a longest run whose own rows (padding rows left out, which may hang over the page's top
+  // edge) must start in a gap at least that long, so no position rests below the first such gap less the
+  // run's offset. Blocks are opened lowest bound first, positions in them lowest bound first and then
+  // left to right; a bound that cannot beat the best so far closes them (a tie goes to the leftmost).
+  Best search(const Profile& prof, int fp_width, int fp_height, int padding) const {
+    const int w = fp_width + padding;
+    const int positions = width_ - fp_width + 1;
+    if (positions <= 0) return {};
+    bounds_.clear();
+    const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
+    for (int i = 0; i < fp_width; i += step) {
+      const Interval* longest = nullptr;
+      for (const Interval& r : prof.column(i))
+        if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
+      const int len = longest ? std::min(longest->hi - longest->lo - padding, kCachedLengths) : 0;
+      if (len >= 1) bounds_.push_back({i, longest->lo, len});
+    }
+    // The chart's longest run (any length): one lookup there bounds each position it is tried at.
     int probe = -1;
     Interval probe_run{0, 0};
     for (int i = 0; i < w; ++i)
-      for (const Interval& r : prof.runs[i])
+      for (const Interval& r : prof.column(i))
         if (probe < 0 || r.hi - r.lo > probe_run.hi - probe_run.lo) probe = i, probe_run = r;
-    const int positions = width_ - fp.width + 1;
-    lower_.resize(std::size_t(std::max(positions, 0)));
-    for (int x = 0; x < positions; ++x) {
-      int lower = 0;
-      if (probe >= 0 && probe < std::min(w, width_ - x)) {
-        const int length = std::max(1, std::min(probe_run.hi, height_) - probe_run.lo);
-        lower = lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo;
+    const int nblocks = (positions + kBlock - 1) / kBlock;
+    block_lower_.assign(std::size_t(nblocks), 0);
+    for (const Bound& b : bounds_) {
+      const int* gaps = &block_gap_[std::size_t(b.length - 1) * blocks_];
+      for (int k = 0; k < nblocks; ++k) {
+        // The columns x + i of this block's positions lie in at most two blocks of columns.
+        const int first = k * kBlock + b.column, last = std::min(positions - 1, k * kBlock + kBlock - 1) + b.column;
+        const int least = std::min(gaps[first / kBlock], gaps[last / kBlock]);
+        block_lower_[k] = std::max(block_lower_[k], least - b.lo);
       }
-      lower_[x] = lower;
     }
-    // A footprint that fills its box (a rectangle) cannot rest below the first gap of its height in any
-    // column it covers: the sliding maximum of those bounds the row from below at every position.
-    const bool filled = std::find(fp.mask.begin(), fp.mask.end(), 0) == fp.mask.end();
-    if (filled && fp.height <= kCachedLengths && positions > 0) {
-      window_.clear();
-      const int reach = std::min(w, width_);
-      auto gap = [&](int c) { return first_gap_[std::size_t(c) * kCachedLengths + fp.height - 1]; };
-      for (int c = 0, x = 0; x < positions; ++c) {
-        if (c < width_) {
-          while (!window_.empty() && gap(window_.back()) <= gap(c)) window_.pop_back();
-          window_.push_back(c);
+    lower_.resize(std::size_t(positions));
+    auto open_block = [&](int k) {  // per-position bounds of block k
+      const int x0 = k * kBlock, x1 = std::min(positions, x0 + kBlock);
+      for (int x = x0; x < x1; ++x) {
+        int lower = block_lower_[k];
+        if (probe < std::min(w, width_ - x)) {
+          const int length = std::max(1, std::min(probe_run.hi, height_) - probe_run.lo);
+          lower = std::max(lower, lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo);
         }
-        if (c - x + 1 < reach && c + 1 < width_) continue;  // the window [x, x + reach) is not full yet
-        while (window_.front() < x) window_.pop_front();
-        lower_[x] = std::max(lower_[x], gap(window_.front()));
-        ++x;
+        lower_[x] = lower;
       }
-    }
-    // A narrow footprint of another shape: every column's longest run must start in a gap at least as
-    // long as its rows of the chart itself (padding rows may hang over the page's top edge), so the first
-    // such gap, less the run's offset, bounds the row from below; the largest over the columns counts.
-    if (!filled && w <= kBoundedWidth && positions > 0) {
-      int lo_of[kBoundedWidth], len_of[kBoundedWidth], n = 0;
-      for (int i = 0; i < w; ++i) {
-        const Interval* longest = nullptr;
-        for (const Interval& r : prof.runs[i])
-          if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
-        const int len = longest ? std::min(longest->hi - longest->lo - padding, kCachedLengths) : 0;
-        lo_of[i] = longest ? longest->lo : 0;
-        len_of[i] = len;
-        n += len >= 1 ? 1 : 0;
+      for (const Bound& b : bounds_) {
+        const int* gaps = &first_gap_[std::size_t(b.length - 1) * width_ + b.column];  // column x + i
+        for (int x = x0; x < x1; ++x) lower_[x] = std::max(lower_[x], gaps[x] - b.lo);
       }
-      if (n > 0)
-        for (int x = 0; x < positions; ++x) {
-          int bound = lower_[x];
-          for (int i = 0; i < w && x + i < width_; ++i)
-            if (len_of[i] >= 1) bound = std::max(bound, first_gap_[std::size_t(x + i) * kCachedLengths + len_of[i] - 1] - lo_of[i]);
-          lower_[x] = bound;
-        }
-    }
+    };
     // The winner is the least (top edge, x) over all positions, whatever order they are tried in: a
-    // wide footprint's positions are split in two halves searched side by side.
-    auto search_range = [&](int begin, int end) {
-      int first = -1;
-      for (int x = begin; x < end; ++x)
-        if (first < 0 || lower_[x] < lower_[first]) first = x;
+    // wide footprint's blocks are split in two halves searched side by side.
+    auto search_blocks = [&](int k0, int k1, std::vector<int>& by_bound) {
+      by_bound.resize(std::size_t(k1 - k0));
+      std::iota(by_bound.begin(), by_bound.end(), k0);
+      std::stable_sort(by_bound.begin(), by_bound.end(), [&](int a, int b) { return block_lower_[a] < block_lower_[b]; });
       Best best;
+      int blocker = -1;  // the page column that last raised a position: likely to raise the next one
       auto try_column = [&](int x) {
         // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
         const int beat = best.x >= 0 && x < best.x && best.top < INT_MAX ? best.top + 1 : best.top;
-        if (lower_[x] + fp.height > height_ || lower_[x] + fp.height >= beat) return;
-        const int y = resting_row(prof, fp.height, x, lower_[x], beat);
-        if (y != INT_MAX) best = {y + fp.height, x, y};
+        if (lower_[x] + fp_height > height_ || lower_[x] + fp_height >= beat) return;
+        const int y = resting_row(prof, fp_height, x, lower_[x], beat, &blocker);
+        if (y != INT_MAX) best = {y + fp_height, x, y};
       };
-      if (first >= 0) try_column(first);
-      for (int x = begin; x < end; ++x)
-        if (x != first) try_column(x);
+      for (int k : by_bound) {
+        const int top = block_lower_[k] + fp_height;
+        if (top > height_ || (best.x >= 0 && top > best.top)) break;  // nor can any block after it
+        if (best.x >= 0 && top == best.top && k * kBlock >= best.x) continue;
+        open_block(k);
+        const int x0 = k * kBlock, x1 = std::min(positions, x0 + kBlock);
+        const int first = int(std::min_element(lower_.begin() + x0, lower_.begin() + x1) - lower_.begin());
+        try_column(first);
+        for (int x = x0; x < x1; ++x)
+          if (x != first) try_column(x);
+      }
       return best;
     };
-    if (w < kSplitWidth || positions < 2 * kSplitWidth) return search_range(0, positions);
-    const int mid = positions / 2;
+    if (w < kSplitWidth || nblocks < 2) return search_blocks(0, nblocks, by_bound_[0]);
+    const int mid = nblocks / 2;
     Best left, right;
-    tbb::parallel_invoke([&] { left = search_range(0, mid); }, [&] { right = search_range(mid, positions); });
+    tbb::parallel_invoke([&] { left = search_blocks(0, mid, by_bound_[0]); },
+                         [&] { right = search_blocks(mid, nblocks, by_bound_[1]); });
     if (right.x >= 0 && (left.x < 0 || right.top < left.top)) return right;
     return left;
   }
 
   int width_, height_;
+  int blocks_;  // blocks of kBlock columns
   std::vector<std::vector<Interval>> columns_, saved_;
-  std::vector<int> first_gap_, saved_gaps_;  // width × kCachedLengths
-  Profile profile_[2];
+  std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `width`: see first_gap()
+  std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
+  Shape shape_[2];      // the footprint being placed, as it is and turned
+  Profile profile_[2];  // the same with their padding
+  std::vector<std::vector<Interval>> column_runs_;  // scratch of shape_of()
+  std::vector<Interval> gather_;                    // scratch of build_profile()
   struct Memo {
     bool valid = false;
-    int width = 0, height = 0, padding = 0;
-    std::vector<std::uint8_t> mask;
+    int padding = 0;
+    Shape shape;
     Profile profile;
     std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
   } memo_;
   std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
-  // The footprint of the last chart searched, when symmetric and small enough to compare.
-  static constexpr std::size_t kMaxRememberedMask = 1 << 14;
-  int last_width_ = -1, last_padding_ = 0;
-  std::vector<std::uint8_t> last_mask_;
-  mutable std::vector<int> lower_;  // scratch of search()
-  mutable std::deque<int> window_;  // scratch of search(): the sliding maximum's columns
+  // The shape of the last chart searched, when symmetric.
+  bool last_valid_ = false;
+  int last_padding_ = 0;
+  Shape last_shape_;
+  // Scratch of search(): its bounding columns, per position and per block bounds, blocks by bound.
+  struct Bound {
+    int column, lo, length;  // a chart column, its longest run's first row and own rows (≤ kCachedLengths)
+  };
+  mutable std::vector<Bound> bounds_;
+  mutable std::vector<int> lower_, block_lower_, by_bound_[2];
 };
 
 }  // namespace
