@@ -4,6 +4,7 @@
 // compute it).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "internal.h"
 
@@ -157,12 +158,57 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
       for (int x = x0; x <= x1; ++x) row[x] = 1;
     }
   }
+  index_columns(fp);
   return fp;
+}
+
+void index_columns(Footprint& fp) {
+  // Runs start and end where a texel differs from the one above it (rows −1 and h are empty): two passes
+  // over those transitions, counting then filling, skipping eight equal texels at a time.
+  const int w = fp.width, h = fp.height;
+  const std::vector<std::uint8_t> empty(std::size_t(w), 0);
+  auto row = [&](int y) { return y < 0 || y >= h ? empty.data() : &fp.mask[std::size_t(y) * w]; };
+  auto for_each_change = [&](auto&& f) {
+    for (int y = 0; y <= h; ++y) {
+      const std::uint8_t *above = row(y - 1), *here = row(y);
+      int x = 0;
+      for (; x + 8 <= w; x += 8) {
+        std::uint64_t a, b;
+        std::memcpy(&a, above + x, 8);
+        std::memcpy(&b, here + x, 8);
+        if (a == b) continue;
+        for (int k = x; k < x + 8; ++k)
+          if (above[k] != here[k]) f(k, y, here[k] != 0);
+      }
+      for (; x < w; ++x)
+        if (above[x] != here[x]) f(x, y, here[x] != 0);
+    }
+  };
+  fp.run_begin.assign(std::size_t(w) + 1, 0);
+  for_each_change([&](int x, int, bool starts) { fp.run_begin[std::size_t(x) + 1] += starts ? 1 : 0; });
+  for (int x = 0; x < w; ++x) fp.run_begin[std::size_t(x) + 1] += fp.run_begin[std::size_t(x)];
+  fp.runs.assign(std::size_t(fp.run_begin[std::size_t(w)]), RowRun{0, 0});
+  std::vector<int> next(fp.run_begin.begin(), fp.run_begin.end() - 1);
+  for_each_change([&](int x, int y, bool starts) {
+    if (starts) {
+      fp.runs[std::size_t(next[x])].lo = y;
+    } else {
+      fp.runs[std::size_t(next[x]++)].hi = y;
+    }
+  });
 }
 
 void rotate_half_turn(Footprint& fp) {
   std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
+  if (fp.run_begin.size() != std::size_t(fp.width) + 1) return;
+  // Columns in reverse order, each one's runs upside down: the whole list reversed and each run flipped.
+  std::reverse(fp.runs.begin(), fp.runs.end());
+  for (auto& r : fp.runs) r = {fp.height - r.hi, fp.height - r.lo};
+  const int total = fp.run_begin[fp.width];
+  std::vector<int> begin(fp.run_begin.size());
+  for (int x = 0; x <= fp.width; ++x) begin[x] = total - fp.run_begin[fp.width - x];
+  fp.run_begin = std::move(begin);
 }
 
 }  // namespace kiln::atlas::detail

@@ -63,13 +63,23 @@ bool lscm(const std::vector<glm::dvec3>& positions, const std::vector<std::array
 double min_area_rect_angle(const std::vector<glm::dvec2>& points);
 
 // A chart rasterized at one density: the texels its triangles touch (conservatively), in a w × h box.
+struct RowRun {
+  int lo, hi;  // rows [lo, hi)
+};
 struct Footprint {
   int width = 0, height = 0;
   std::vector<std::uint8_t> mask;   // width * height, row-major
   std::vector<glm::dvec2> uv;       // per local vertex, texel units inside the box
+  // The mask by columns (what the horizon packer reads): column x's runs of set texels, top to bottom,
+  // are runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. Set by index_columns(); empty until then.
+  std::vector<RowRun> runs;
+  std::vector<int> run_begin;
   bool at(int x, int y) const { return mask[std::size_t(y) * width + x] != 0; }
 };
+// Ends with index_columns().
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+void index_columns(Footprint& fp);
+// Turns mask, UVs and (when indexed) column runs by 180°.
 void rotate_half_turn(Footprint& fp);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square

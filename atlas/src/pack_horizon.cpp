@@ -23,9 +23,7 @@ namespace kiln::atlas::detail {
 
 namespace {
 
-struct Interval {
-  int lo, hi;  // rows [lo, hi)
-};
+using Interval = RowRun;  // rows [lo, hi)
 
 class HorizonPacker final : public PagePacker {
  public:
@@ -136,30 +134,12 @@ class HorizonPacker final : public PagePacker {
   };
   using Profile = Columns;
 
-  // The runs of each column of the footprint's mask, in one pass over its rows.
-  void shape_of(const Footprint& fp, Shape& shape) {
-    const int w = fp.width;
+  // The footprint's column runs (indexed once per footprint, see index_columns()).
+  static void shape_of(Footprint& fp, Shape& shape) {
+    if (fp.run_begin.size() != std::size_t(fp.width) + 1) index_columns(fp);
     shape.height = fp.height;
-    column_runs_.resize(std::size_t(w));
-    for (auto& c : column_runs_) c.clear();
-    for (int y = 0; y < fp.height; ++y) {
-      const std::uint8_t* row = &fp.mask[std::size_t(y) * w];
-      for (int x = 0; x < w; ++x) {
-        if (!row[x]) continue;
-        auto& c = column_runs_[std::size_t(x)];
-        if (!c.empty() && c.back().hi == y) {
-          c.back().hi = y + 1;
-        } else {
-          c.push_back({y, y + 1});
-        }
-      }
-    }
-    shape.runs.clear();
-    shape.begin.assign(1, 0);
-    for (const auto& c : column_runs_) {
-      shape.runs.insert(shape.runs.end(), c.begin(), c.end());
-      shape.begin.push_back(int(shape.runs.size()));
-    }
+    shape.runs = fp.runs;
+    shape.begin = fp.run_begin;
   }
   // The shape turned by 180°: column i is column w − 1 − i upside down.
   static void half_turn(const Shape& from, Shape& to) {
@@ -419,7 +399,6 @@ class HorizonPacker final : public PagePacker {
   std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
   Shape shape_[2];      // the footprint being placed, as it is and turned
   Profile profile_[2];  // the same with their padding
-  std::vector<std::vector<Interval>> column_runs_;  // scratch of shape_of()
   std::vector<Interval> gather_;                    // scratch of build_profile()
   struct Memo {
     bool valid = false;

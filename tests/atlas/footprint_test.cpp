@@ -46,5 +46,37 @@ TEST(Footprint, RowSpansMatchTheSeparatingAxisTest) {
   }
 }
 
+// The column runs (what the horizon packer reads) are the mask's, and the half turn keeps them so.
+TEST(Footprint, ColumnRunsFollowTheMaskThroughAHalfTurn) {
+  std::mt19937 rng(3);
+  auto expect_runs_of_mask = [](const Footprint& fp) {
+    ASSERT_EQ(fp.run_begin.size(), std::size_t(fp.width) + 1);
+    for (int x = 0; x < fp.width; ++x) {
+      std::vector<std::pair<int, int>> want, got;
+      for (int y = 0; y < fp.height; ++y)
+        if (fp.at(x, y)) {
+          if (!want.empty() && want.back().second == y) {
+            want.back().second = y + 1;
+          } else {
+            want.emplace_back(y, y + 1);
+          }
+        }
+      for (int k = fp.run_begin[x]; k < fp.run_begin[x + 1]; ++k) got.emplace_back(fp.runs[k].lo, fp.runs[k].hi);
+      ASSERT_EQ(got, want) << "column " << x;
+    }
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    Footprint fp;
+    fp.width = 1 + int(rng() % 30), fp.height = 1 + int(rng() % 30);
+    fp.mask.resize(std::size_t(fp.width) * fp.height);
+    const int density = 1 + int(rng() % 3);
+    for (auto& m : fp.mask) m = rng() % density == 0 ? 1 : 0;
+    index_columns(fp);
+    expect_runs_of_mask(fp);
+    rotate_half_turn(fp);
+    expect_runs_of_mask(fp);
+  }
+}
+
 }  // namespace
 }  // namespace kiln::atlas::detail
