@@ -344,7 +344,7 @@ class HorizonPacker final : public PagePacker {
       const int x0 = k * kBlock, x1 = std::min(positions, x0 + kBlock);
       for (int x = x0; x < x1; ++x) {
         int lower = block_lower_[k];
-        if (probe < std::min(w, width_ - x)) {
+        if (probe >= 0 && probe < std::min(w, width_ - x)) {
           const int length = std::max(1, std::min(probe_run.hi, height_) - probe_run.lo);
           lower = std::max(lower, lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo);
         }
