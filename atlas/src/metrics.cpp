@@ -6,7 +6,6 @@
 // are left out of stretch and flip counts (they cover no texel; float UVs make their shape noise).
 #include <algorithm>
 #include <bit>
-#include <climits>
 #include <cmath>
 #include <cstdint>
 
@@ -75,8 +74,9 @@ void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::v
 
 // The page as bit rows (64 texels a word). A texel violates the padding when a texel of another chart
 // lies within `padding` of it (Chebyshev distance): the violating texels are those two charts cover and
-// the union, over charts A, of (A's footprint grown by the padding) ∩ (texels of the page) ∖ (A's own). Growing is two
-// separable bit passes over A's box: shifts within each row, then an OR over the rows around it.
+// the union, over charts A, of (A's footprint grown by the padding) ∩ (texels of the page) ∖ (A's own).
+// Growing is two separable bit passes over A's box: shifts within each row, then an OR over the rows
+// around it.
 PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int height, int padding) {
   PageCheck out;
   const int words = (width + 63) / 64;
