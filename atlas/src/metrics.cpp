@@ -95,6 +95,7 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
     b.rows = std::max(0, std::clamp(c.y + c.fp->height + grow, 0, height) - b.y0);
     b.w0 = x0 >> 6;
     b.n = x1 > x0 ? ((x1 - 1) >> 6) - b.w0 + 1 : 0;
+    if (b.n == 0) b.rows = 0;  // wholly off the page: no rows to walk
     b.bits.assign(std::size_t(b.rows) * b.n, 0);
     return b;
   };
