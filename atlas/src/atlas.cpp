@@ -474,11 +474,16 @@ Result<Atlas> AtlasBuilder::run() {
   // Two segmentations: kSegmentations[0] is used alone at a fixed density; with --resolution the second is
   // made too (where it differs), both are searched, and the one that fits the page at the higher density
   // is refined and kept. Region growing on curved meshes is chaotic in the bonus: one value gives spot a
-  // ragged chart the other does not, another gives the teapot one (bench/atlas).
+  // ragged chart the other does not, another gives the teapot one (bench/atlas). Above kMaxRefinedCharts
+  // charts the second is not made: there the padding, not the charts' borders, decides what fits.
   const std::size_t variants = o_.resolution > 0 && !meshes_.empty() ? std::size(kSegmentations) : 1;
   std::vector<ChartSet> sets(variants);
   std::vector<std::vector<std::vector<std::uint32_t>>> segmentation(variants);
   for (std::size_t v = 0; v < variants; ++v) {
+    if (v > 0 && sets[0].charts.size() > kMaxRefinedCharts) {
+      sets.resize(v);
+      break;
+    }
     t0 = Clock::now();
     segmentation[v].resize(meshes_.size());
     std::vector<std::uint32_t> chart_count(meshes_.size());
