@@ -313,21 +313,21 @@ class HorizonPacker final : public PagePacker {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
     if (positions <= 0) return {};
+    // One pass over the profile's columns: the bounding columns, and the chart's longest run of any
+    // length (the probe: one lookup there bounds each position it is tried at).
     bounds_.clear();
     const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
-    for (int i = 0; i < fp_width; i += step) {
+    int probe = -1;
+    Interval probe_run{0, 0};
+    for (int i = 0; i < w; ++i) {
       const Interval* longest = nullptr;
       for (const Interval& r : prof.column(i))
         if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
-      const int len = longest ? std::min(longest->hi - longest->lo - padding, kCachedLengths) : 0;
-      if (len >= 1) bounds_.push_back({i, longest->lo, len});
+      if (!longest) continue;
+      if (probe < 0 || longest->hi - longest->lo > probe_run.hi - probe_run.lo) probe = i, probe_run = *longest;
+      const int len = std::min(longest->hi - longest->lo - padding, kCachedLengths);
+      if (i < fp_width && i % step == 0 && len >= 1) bounds_.push_back({i, longest->lo, len});
     }
-    // The chart's longest run (any length): one lookup there bounds each position it is tried at.
-    int probe = -1;
-    Interval probe_run{0, 0};
-    for (int i = 0; i < w; ++i)
-      for (const Interval& r : prof.column(i))
-        if (probe < 0 || r.hi - r.lo > probe_run.hi - probe_run.lo) probe = i, probe_run = r;
     const int nblocks = (positions + kBlock - 1) / kBlock;
     block_lower_.assign(std::size_t(nblocks), 0);
     for (const Bound& b : bounds_) {
