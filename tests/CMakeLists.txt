@@ -29,9 +29,9 @@ kiln_add_test(scene_test
           scene/save_test.cpp scene/shared_scenes_test.cpp scene/obj_test.cpp
   LIBS kiln::scene TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 kiln_add_test(atlas_test SOURCES atlas/atlas_test.cpp atlas/shared_atlas_test.cpp atlas/footprint_test.cpp
-  atlas/page_check_test.cpp
+  atlas/page_check_test.cpp atlas/horizon_packer_test.cpp
   LIBS kiln::atlas kiln::scene TBB::tbb)
-target_include_directories(atlas_test PRIVATE ${PROJECT_SOURCE_DIR}/atlas/src)  # footprint, page_check: white-box
+target_include_directories(atlas_test PRIVATE ${PROJECT_SOURCE_DIR}/atlas/src)  # footprint, page_check, horizon packer: white-box
 kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp probes/irradiance_test.cpp probes/specular_test.cpp LIBS kiln::probes)
 kiln_add_test(bake_test SOURCES bake/analytic_test.cpp bake/leak_seam_test.cpp bake/lights_test.cpp bake/post_test.cpp bake/probe_test.cpp LIBS kiln::bake)
 kiln_add_test(cli_test SOURCES cli/cli_test.cpp cli/bake_cli_test.cpp cli/probes_cli_test.cpp LIBS nlohmann_json::nlohmann_json OpenEXR::OpenEXR)

@@ -36,12 +36,15 @@ class HorizonPacker final : public PagePacker {
     shape_of(fp, shape_[0]);
     half_turn(shape_[0], shape_[1]);
     // A footprint that the half turn leaves as it is (rectangles: most charts of architecture) needs one
-    // orientation; when it is also the shape of the chart before, the resting rows are kept between them.
+    // orientation. When it is the shape of the chart before (either way up), the resting rows of its
+    // orientations are kept between them.
     const bool symmetric = shape_[0] == shape_[1];
-    const bool repeated = last_valid_ && padding == last_padding_ && shape_[0] == last_shape_;
-    if ((fp.width <= 2 && fp.height <= 2) || (symmetric && repeated)) return place_memoized(padding, out_x, out_y);
-    last_valid_ = symmetric;
-    if (symmetric) last_shape_ = shape_[0], last_padding_ = padding;
+    const bool repeated = last_valid_ && padding == last_padding_ &&
+                          (shape_[0] == last_shape_ || (!symmetric && shape_[1] == last_shape_));
+    if (fp.width <= 2 && fp.height <= 2) return place_memoized(fp, padding, 1, out_x, out_y);
+    if (repeated) return place_memoized(fp, padding, symmetric ? 1 : 2, out_x, out_y);
+    last_valid_ = symmetric || (fp.width <= kMemoTurned && fp.height <= kMemoTurned);
+    last_shape_ = shape_[0], last_padding_ = padding;
     build_profile(shape_[0], padding, profile_[0]);
     const Best as_is = search(profile_[0], fp.width, fp.height, padding);
     Best turned;
@@ -49,54 +52,59 @@ class HorizonPacker final : public PagePacker {
       build_profile(shape_[1], padding, profile_[1]);
       turned = search(profile_[1], fp.width, fp.height, padding);
     }
-    const bool use_turned =
-        turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
-    const Best& best = use_turned ? turned : as_is;
-    if (best.x < 0) return false;
-    if (use_turned) rotate_half_turn(fp);
-    commit(profile_[use_turned ? 1 : 0], best.x, best.y);
-    out_x = best.x;
-    out_y = best.y;
-    return true;
+    return place_best(fp, as_is, turned, profile_[0], profile_[1], out_x, out_y);
   }
 
-  // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike small charts
-  // are common (sorted by height, architecture's strips). For them the resting row of every column is
-  // kept between calls (per footprint shape) and recomputed only where placements since the last call
-  // changed the page; the lowest one wins (ties: the leftmost), as search() would choose. The half turn
-  // is not tried: it changes little on a texel or two and nothing on a symmetric footprint.
-  bool place_memoized(int padding, int& out_x, int& out_y) {
-    const Shape& shape = shape_[0];
-    const int positions = width_ - shape.width() + 1;
-    const bool same = memo_.valid && memo_.padding == padding && memo_.shape == shape;
+  // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike charts are
+  // common (sorted by height, architecture's strips). For them the resting row of every column is kept
+  // between calls (per footprint shape and orientation) and recomputed only where placements since the
+  // last call changed the page; the lowest one wins (ties: the leftmost), as search() would choose.
+  // `orientations` is 1 (as it is: symmetric shapes, and the half turn changes little on a texel or two)
+  // or 2 (also turned, which wins only when strictly better, as in try_place()).
+  bool place_memoized(Footprint& fp, int padding, int orientations, int& out_x, int& out_y) {
+    const int positions = width_ - shape_[0].width() + 1;
+    // The memo of the chart before may hold this chart's orientations the other way round.
+    if (orientations == 2 && memo_.valid && memo_.orientations == 2 && !(memo_.o[0].shape == shape_[0]) &&
+        memo_.o[1].shape == shape_[0])
+      std::swap(memo_.o[0], memo_.o[1]);
+    const bool same = memo_.valid && memo_.padding == padding && memo_.orientations == orientations &&
+                      memo_.o[0].shape == shape_[0];
+    const int height = shape_[0].height;
     if (!same) {
       memo_.valid = true;
       memo_.padding = padding;
-      memo_.shape = shape;
-      build_profile(shape, padding, memo_.profile);
-      memo_.row.assign(std::size_t(positions), INT_MAX);
-      for (int x = 0; x < positions; ++x) memo_.row[x] = resting_row(memo_.profile, shape.height, x);
+      memo_.orientations = orientations;
+      for (int k = 0; k < orientations; ++k) {
+        Memo::Orientation& o = memo_.o[k];
+        o.shape = shape_[k];
+        build_profile(o.shape, padding, o.profile);
+        o.row.assign(std::size_t(positions), INT_MAX);
+        for (int x = 0; x < positions; ++x) o.row[x] = resting_row(o.profile, height, x);
+      }
     } else {
       // Positions whose columns reach a changed column, each recomputed once.
-      const int reach = memo_.profile.width();
       std::sort(dirty_.begin(), dirty_.end());
-      int done = -1;  // positions up to here are up to date
-      for (int c : dirty_)
-        for (int x = std::max(done + 1, c - reach + 1); x <= std::min(positions - 1, c); ++x) {
-          memo_.row[x] = resting_row(memo_.profile, shape.height, x);
-          done = x;
-        }
+      for (int k = 0; k < orientations; ++k) {
+        Memo::Orientation& o = memo_.o[k];
+        const int reach = o.profile.width();
+        int done = -1;  // positions up to here are up to date
+        for (int c : dirty_)
+          for (int x = std::max(done + 1, c - reach + 1); x <= std::min(positions - 1, c); ++x) {
+            o.row[x] = resting_row(o.profile, height, x);
+            done = x;
+          }
+      }
     }
     dirty_.clear();
-    int best_x = -1;
-    for (int x = 0; x < positions; ++x)
-      if (memo_.row[x] != INT_MAX && (best_x < 0 || memo_.row[x] < memo_.row[best_x])) best_x = x;
-    if (best_x < 0) return false;
-    const int y = memo_.row[best_x];
-    commit(memo_.profile, best_x, y);
-    out_x = best_x;
-    out_y = y;
-    return true;
+    Best best[2];
+    for (int k = 0; k < orientations; ++k) {
+      const std::vector<int>& row = memo_.o[k].row;
+      int best_x = -1;
+      for (int x = 0; x < positions; ++x)
+        if (row[x] != INT_MAX && (best_x < 0 || row[x] < row[best_x])) best_x = x;
+      if (best_x >= 0) best[k] = {row[best_x] + height, best_x, row[best_x]};
+    }
+    return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
   }
 
   void snapshot() override {
@@ -158,6 +166,21 @@ class HorizonPacker final : public PagePacker {
     int x = -1, y = 0;
   };
 
+  // Keeps the better of the two orientations' places (the turned one only when strictly better: a lower
+  // top edge, or the same one further left) and occupies it.
+  bool place_best(Footprint& fp, const Best& as_is, const Best& turned, const Profile& as_is_profile,
+                  const Profile& turned_profile, int& out_x, int& out_y) {
+    const bool use_turned =
+        turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
+    const Best& best = use_turned ? turned : as_is;
+    if (best.x < 0) return false;
+    if (use_turned) rotate_half_turn(fp);
+    commit(use_turned ? turned_profile : as_is_profile, best.x, best.y);
+    out_x = best.x;
+    out_y = best.y;
+    return true;
+  }
+
   // Occupies the profile's runs at (x, y): rows past the page's top edge are padding and take no room.
   // The columns it changed are remembered for the memo.
   void commit(const Profile& prof, int x, int y) {
@@ -180,6 +203,7 @@ class HorizonPacker final : public PagePacker {
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
   // shorter still below it).
   static constexpr int kCachedLengths = 64;
+  static constexpr int kMemoTurned = 16;    // largest side of an asymmetric footprint the memo keeps
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
   static constexpr int kBoundColumns = 64;  // at most this many of a chart's columns bound its rows
@@ -403,12 +427,15 @@ class HorizonPacker final : public PagePacker {
   struct Memo {
     bool valid = false;
     int padding = 0;
-    Shape shape;
-    Profile profile;
-    std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
+    int orientations = 1;  // o[0] as the chart is; o[1], when 2, turned
+    struct Orientation {
+      Shape shape;
+      Profile profile;
+      std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
+    } o[2];
   } memo_;
   std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
-  // The shape of the last chart searched, when symmetric.
+  // The shape of the last chart searched.
   bool last_valid_ = false;
   int last_padding_ = 0;
   Shape last_shape_;

@@ -1,0 +1,129 @@
+// White-box test of the horizon packer's search (pack_horizon.cpp): its bounds, blocks, split halves and
+// memo of alike footprints only skip work, so every placement must be the one an exhaustive search over
+// a texel grid makes. The definition: a chart claims its texels grown by the padding to the right and
+// below (rows and columns past the page's far edges take no room); a place fits where none of its
+// claimed texels is claimed already; the place with the lowest top edge wins, then the leftmost; the
+// half turn is tried too (not for footprints of at most 2 × 2) and wins only when strictly better.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "internal.h"
+
+namespace kiln::atlas::detail {
+namespace {
+
+class TexelPage {
+ public:
+  TexelPage(int width, int height) : w_(width), h_(height), claimed_(std::size_t(width) * height, 0) {}
+
+  bool fits(const Footprint& fp, int padding, int x, int y) const {
+    return claims(fp, padding, x, y, [&](int px, int py) { return !claimed_[std::size_t(py) * w_ + px]; });
+  }
+  void occupy(const Footprint& fp, int padding, int x, int y) {
+    claims(fp, padding, x, y, [&](int px, int py) { return claimed_[std::size_t(py) * w_ + px] = 1, true; });
+  }
+  struct Place {
+    bool found = false;
+    int x = 0, y = 0;
+  };
+  // The lowest top edge, then the leftmost place (y first: every orientation has the same height).
+  Place best(const Footprint& fp, int padding) const {
+    for (int y = 0; y + fp.height <= h_; ++y)
+      for (int x = 0; x + fp.width <= w_; ++x)
+        if (fits(fp, padding, x, y)) return {true, x, y};
+    return {};
+  }
+
+ private:
+  // Calls f on every claimed texel on the page; false as soon as f says so.
+  template <class F>
+  bool claims(const Footprint& fp, int padding, int x, int y, F&& f) const {
+    for (int ty = 0; ty < fp.height; ++ty)
+      for (int tx = 0; tx < fp.width; ++tx) {
+        if (!fp.at(tx, ty)) continue;
+        for (int py = y + ty; py <= std::min(h_ - 1, y + ty + padding); ++py)
+          for (int px = x + tx; px <= std::min(w_ - 1, x + tx + padding); ++px)
+            if (!f(px, py)) return false;
+      }
+    return true;
+  }
+  int w_, h_;
+  mutable std::vector<std::uint8_t> claimed_;
+};
+
+Footprint turned(Footprint fp) {
+  std::reverse(fp.mask.begin(), fp.mask.end());
+  return fp;
+}
+
+// A random footprint: a box with notches cut from its sides and holes, at least one texel set; sometimes
+// symmetric under the half turn (a full box), the shapes of architecture.
+Footprint random_footprint(std::mt19937& rng, int max_side) {
+  std::uniform_int_distribution<int> side(1, max_side);
+  Footprint fp;
+  fp.width = side(rng);
+  fp.height = side(rng);
+  fp.mask.assign(std::size_t(fp.width) * fp.height, 1);
+  if (rng() % 3 != 0) {
+    const int cuts = int(rng() % 6);
+    for (int k = 0; k < cuts; ++k) {
+      const int cw = 1 + int(rng() % fp.width), ch = 1 + int(rng() % fp.height);
+      const int cx = rng() % 2 ? 0 : fp.width - cw, cy = int(rng() % fp.height);
+      for (int y = cy; y < std::min(fp.height, cy + ch); ++y)
+        for (int x = cx; x < cx + cw; ++x) fp.mask[std::size_t(y) * fp.width + x] = 0;
+    }
+    if (std::find(fp.mask.begin(), fp.mask.end(), 1) == fp.mask.end()) fp.mask[0] = 1;
+  }
+  return fp;
+}
+
+TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
+  std::mt19937 rng(20261213);
+  int placed = 0, refused = 0, turned_wins = 0, memo_runs = 0;
+  for (int page = 0; page < 40; ++page) {
+    // Widths across blocks of 32 columns; wide footprints split their search in halves.
+    const int width = 40 + int(rng() % 120), height = 30 + int(rng() % 50);
+    const int padding = int(rng() % 4);
+    const int max_side = page % 4 == 0 ? 40 : page % 4 == 1 ? 4 : 14;
+    auto packer = make_horizon_packer(width, height);
+    TexelPage reference(width, height);
+    Footprint last = random_footprint(rng, max_side);
+    for (int chart = 0; chart < 60; ++chart) {
+      // Runs of alike footprints, either way up, as the memo sees them in a sorted atlas.
+      Footprint fp = rng() % 5 < 2 ? (rng() % 2 ? last : turned(last)) : random_footprint(rng, max_side);
+      if (fp.mask == last.mask || fp.mask == turned(last).mask) ++memo_runs;
+      last = fp;
+      const bool one_way = fp.width <= 2 && fp.height <= 2;
+      const TexelPage::Place as_is = reference.best(fp, padding);
+      const TexelPage::Place other = one_way ? TexelPage::Place{} : reference.best(turned(fp), padding);
+      const bool use_turned =
+          other.found && (!as_is.found || std::tie(other.y, other.x) < std::tie(as_is.y, as_is.x));
+      const TexelPage::Place want = use_turned ? other : as_is;
+      const Footprint want_fp = use_turned ? turned(fp) : fp;
+
+      Footprint mine = fp;
+      int x = -1, y = -1;
+      const bool ok = packer->try_place(mine, padding, x, y);
+      ASSERT_EQ(ok, want.found) << "page " << page << " chart " << chart;
+      if (!ok) {
+        ++refused;
+        continue;
+      }
+      ASSERT_EQ(x, want.x) << "page " << page << " chart " << chart;
+      ASSERT_EQ(y, want.y) << "page " << page << " chart " << chart;
+      ASSERT_EQ(mine.mask, want_fp.mask) << "page " << page << " chart " << chart << ": orientation";
+      reference.occupy(want_fp, padding, x, y);
+      ++placed;
+      turned_wins += use_turned;
+    }
+  }
+  // The cases the search must get right all occurred.
+  EXPECT_GT(placed, 1000);
+  EXPECT_GT(refused, 100);
+  EXPECT_GT(turned_wins, 200);
+  EXPECT_GT(memo_runs, 500);
+}
+
+}  // namespace
+}  // namespace kiln::atlas::detail
