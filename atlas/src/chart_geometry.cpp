@@ -154,8 +154,7 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
       int x0, x1;
       if (!touched_span(a, b, cc, y, x0, x1)) continue;
       x0 = std::max(x0, 0), x1 = std::min(x1, fp.width - 1);
-      std::uint8_t* row = &fp.mask[std::size_t(y) * fp.width];
-      for (int x = x0; x <= x1; ++x) row[x] = 1;
+      if (x0 <= x1) std::memset(&fp.mask[std::size_t(y) * fp.width + x0], 1, std::size_t(x1 - x0 + 1));
     }
   }
   index_columns(fp);

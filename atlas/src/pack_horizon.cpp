@@ -80,6 +80,8 @@ class HorizonPacker final : public PagePacker {
         build_profile(o.shape, padding, o.profile);
         o.row.assign(std::size_t(positions), INT_MAX);
         for (int x = 0; x < positions; ++x) o.row[x] = resting_row(o.profile, height, x);
+        o.block_min.resize(std::size_t((positions + kBlock - 1) / kBlock));
+        for (int b = 0; b < int(o.block_min.size()); ++b) update_block_min(o, b);
       }
     } else {
       // Positions whose columns reach a changed column, each recomputed once.
@@ -91,18 +93,21 @@ class HorizonPacker final : public PagePacker {
         for (int c : dirty_)
           for (int x = std::max(done + 1, c - reach + 1); x <= std::min(positions - 1, c); ++x) {
             o.row[x] = resting_row(o.profile, height, x);
+            if (x / kBlock != done / kBlock && done >= 0) update_block_min(o, done / kBlock);
             done = x;
           }
+        if (done >= 0) update_block_min(o, done / kBlock);
       }
     }
     dirty_.clear();
     Best best[2];
     for (int k = 0; k < orientations; ++k) {
-      const std::vector<int>& row = memo_.o[k].row;
-      int best_x = -1;
-      for (int x = 0; x < positions; ++x)
-        if (row[x] != INT_MAX && (best_x < 0 || row[x] < row[best_x])) best_x = x;
-      if (best_x >= 0) best[k] = {row[best_x] + height, best_x, row[best_x]};
+      // The leftmost block with the lowest row holds the leftmost position with it.
+      const Memo::Orientation& o = memo_.o[k];
+      const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
+      if (o.block_min[b] == INT_MAX) continue;
+      const int x = int(std::find(o.row.begin() + b * kBlock, o.row.end(), o.block_min[b]) - o.row.begin());
+      best[k] = {o.row[x] + height, x, o.row[x]};
     }
     return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
   }
@@ -431,9 +436,14 @@ class HorizonPacker final : public PagePacker {
     struct Orientation {
       Shape shape;
       Profile profile;
-      std::vector<int> row;  // per column: resting row, INT_MAX when it does not fit
+      std::vector<int> row;        // per column: resting row, INT_MAX when it does not fit
+      std::vector<int> block_min;  // per block of kBlock columns: its least row
     } o[2];
   } memo_;
+  static void update_block_min(Memo::Orientation& o, int b) {
+    const auto first = o.row.begin() + std::ptrdiff_t(b) * kBlock;
+    o.block_min[std::size_t(b)] = *std::min_element(first, first + std::min<std::ptrdiff_t>(kBlock, o.row.end() - first));
+  }
   std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
   // The shape of the last chart searched.
   bool last_valid_ = false;
