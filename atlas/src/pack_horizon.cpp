@@ -8,8 +8,8 @@
 // (ties: the leftmost). Both upright orientations are tried. The search is exact but skips what cannot
 // win: positions are bounded from below per block of 32 and then one by one from the first long-enough
 // gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
-// the best so far are not tried. Runs of alike symmetric footprints reuse the resting rows of the one
-// before (place_memoized).
+// the best so far are not tried. Runs of alike footprints (symmetric ones, and small asymmetric ones
+// either way up) reuse the resting rows of the one before (place_memoized).
 #include <algorithm>
 #include <climits>
 #include <numeric>
@@ -444,7 +444,7 @@ class HorizonPacker final : public PagePacker {
     const auto first = o.row.begin() + std::ptrdiff_t(b) * kBlock;
     o.block_min[std::size_t(b)] = *std::min_element(first, first + std::min<std::ptrdiff_t>(kBlock, o.row.end() - first));
   }
-  std::vector<int> dirty_;  // columns changed since memo_.row was brought up to date
+  std::vector<int> dirty_;  // columns changed since memo_'s rows were brought up to date
   // The shape of the last chart searched.
   bool last_valid_ = false;
   int last_padding_ = 0;
