@@ -49,7 +49,7 @@ class TexelPage {
     return true;
   }
   int w_, h_;
-  mutable std::vector<std::uint8_t> claimed_;
+  std::vector<std::uint8_t> claimed_;
 };
 
 Footprint turned(Footprint fp) {
