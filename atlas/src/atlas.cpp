@@ -28,6 +28,8 @@ using namespace detail;
 using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxRefinedCharts = 2000;  // above this, no refinement of the density search
+// The share of the charts' padded box area a fixed-page trial places before it counts as a candidate.
+constexpr double kPrefixArea = 0.8;
 
 // The segmentations tried: the shared-edge bonus of region growing (segment.cpp). 0.05 is the default;
 // 0.09 makes straighter borders, which on bench/atlas's meshes lifts spot from 73% to 76% and drops the
@@ -81,24 +83,76 @@ std::unique_ptr<PagePacker> make_packer(Packer kind, int w, int h) {
   return kind == Packer::kdtree ? make_kdtree_packer(w, h) : make_horizon_packer(w, h);
 }
 
-// Packs every chart into one w × h page. `placed`, when given, receives the padded box area of the
-// charts that found room (all of it on success).
+// Packs every chart into one w × h page; `failed`, when given, receives the chart that found no room.
 bool pack_one_page(std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
-                   int w, int h, std::vector<Placement>& placement, double* placed = nullptr,
-                   std::size_t* failed = nullptr) {
+                   int w, int h, std::vector<Placement>& placement, std::size_t* failed = nullptr) {
   auto packer = make_packer(o.packer, w, h);
   placement.assign(fps.size(), Placement{});
-  if (placed) *placed = 0.0;
   for (std::size_t c : order) {
     if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) {
       if (failed) *failed = c;
       return false;
     }
     placement[c].page = 0;
-    if (placed) *placed += double(fps[c].width + o.padding) * double(fps[c].height + o.padding);
   }
   return true;
 }
+
+// One page packed at one density, chart by chart, that can stop after a prefix of its order and go on
+// later where it stopped. On many pages the fit is decided by the largest charts, which come first: the
+// density search then places only a prefix of each trial's order and finishes a candidate only when the
+// bracket has closed above it (a failure in the prefix is exact — the whole packing would fail at the
+// same chart — while a prefix that fits proves nothing yet).
+struct Trial {
+  double density = 0.0;
+  std::vector<Footprint> footprints;  // this trial's own copies (the packer turns them)
+  std::vector<std::size_t> order;
+  std::vector<Placement> placement;
+  std::unique_ptr<PagePacker> packer;
+  std::size_t placed = 0;            // charts of `order` placed so far
+  bool failed = false;
+  std::size_t failed_at = 0;         // position in `order` of the chart that found no room
+  double placed_area = 0.0, total_area = 0.0;  // padded box areas
+
+  void start(const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
+    order = std::move(chart_order);
+    packer = make_packer(o.packer, w, h);
+    placement.assign(footprints.size(), Placement{});
+    placed = 0, failed = false, placed_area = 0.0, total_area = 0.0;
+    for (const auto& fp : footprints) total_area += double(fp.width + o.padding) * double(fp.height + o.padding);
+  }
+  // Places the charts of the order up to position `limit` (or until one finds no room).
+  void run(std::size_t limit, int padding) {
+    for (limit = std::min(limit, order.size()); !failed && placed < limit; ++placed) {
+      const std::size_t c = order[placed];
+      if (!packer->try_place(footprints[c], padding, placement[c].x, placement[c].y)) {
+        failed = true;
+        failed_at = placed;
+        return;
+      }
+      placement[c].page = 0;
+      placed_area += double(footprints[c].width + padding) * double(footprints[c].height + padding);
+    }
+  }
+  bool fits() const { return !failed && placed == order.size(); }
+  bool pending() const { return !failed && placed < order.size(); }
+  // Rows from the bottom of the page up to the top of the highest chart placed.
+  int rows_used() const {
+    int rows = 1;
+    for (std::size_t k = 0; k < placed; ++k) rows = std::max(rows, placement[order[k]].y + footprints[order[k]].height);
+    return rows;
+  }
+  PackResult result(int side) && {
+    PackResult r;
+    r.ok = fits();
+    r.width = r.height = side;
+    r.pages = 1;
+    r.placed_share = total_area > 0.0 ? placed_area / total_area : 1.0;
+    r.placement = std::move(placement);
+    r.footprints = std::move(footprints);
+    return r;
+  }
+};
 
 class AtlasBuilder {
  public:
@@ -134,11 +188,12 @@ class AtlasBuilder {
     splits_ = set.splits;
   }
   ChartSet take() { return {std::move(charts_), std::move(angle_), std::move(extent_), splits_}; }
-  Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0) const;
+  Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0);
   void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
-  Result<PackResult> pack_fixed_page(double density) const;
+  Trial fixed_page_trial(double density) const;
   PackResult pack_fixed_page_harder(double density, std::size_t& packs) const;
+  std::size_t prefix_length(const Trial& t) const;
   Result<PackResult> pack_at_density(double density) const;
   Result<void> check_progress(const char* stage, double f) const {
     if (!report(o_.progress, stage, f)) return Error{ErrorCode::cancelled, "atlas: cancelled"};
@@ -153,6 +208,9 @@ class AtlasBuilder {
   std::vector<glm::dvec2> extent_;  // per chart: size in metres after the rotation
   std::vector<double> fit_scale_;   // per mesh: 1, or less when the mesh alone would overflow a page
   std::size_t splits_ = 0;          // of the charts in use
+  // Whether a fixed-page trial whose largest charts fit counts as a candidate (prefix_length), decided by
+  // the first trial of the search that fits its prefix.
+  enum class Depth { undecided, prefix, whole } depth_ = Depth::undecided;
 };
 
 // Whether mesh m's charts fit one empty max_size page at `density` (the kd-tree packer: fast, and no
@@ -202,17 +260,34 @@ void AtlasBuilder::fit_meshes_to_pages(double density, std::vector<std::string>&
   }
 }
 
-Result<PackResult> AtlasBuilder::pack_fixed_page(double density) const {
-  PackResult r;
-  if (!charts_fit(density, o_.resolution, o_.resolution)) return r;
-  r.footprints = footprints(density);
-  r.width = r.height = o_.resolution;
-  r.pages = 1;
-  double placed = 0.0, total = 0.0;
-  r.ok = pack_one_page(r.footprints, packing_order(r.footprints), o_, r.width, r.height, r.placement, &placed);
-  for (const auto& fp : r.footprints) total += double(fp.width + o_.padding) * double(fp.height + o_.padding);
-  r.placed_share = total > 0.0 ? placed / total : 1.0;
-  return r;
+// A trial of the density search: every chart rasterized at this density, tallest first, nothing placed
+// yet; failed from the start when a chart is larger than the page (nothing placed: the search halves).
+Trial AtlasBuilder::fixed_page_trial(double density) const {
+  Trial t;
+  t.density = density;
+  if (!charts_fit(density, o_.resolution, o_.resolution)) {
+    t.failed = true;
+    return t;
+  }
+  t.footprints = footprints(density);
+  t.start(o_, o_.resolution, o_.resolution, packing_order(t.footprints));
+  return t;
+}
+
+// How much of a trial's order is placed before it counts as a candidate: the charts that hold
+// kPrefixArea of the padded box area (the largest, first in the order). Pages where the small charts at
+// the end of the order decide are packed whole: those of thousands of charts, and those where the first
+// trial found the small charts raising the top of the page above the largest ones, or where a candidate
+// failed when finished.
+std::size_t AtlasBuilder::prefix_length(const Trial& t) const {
+  const std::size_t n = t.order.size();
+  if (n > kMaxRefinedCharts || depth_ == Depth::whole) return n;
+  std::size_t k = 0;
+  for (double area = 0.0; k < n && area < kPrefixArea * t.total_area; ++k) {
+    const Footprint& fp = t.footprints[t.order[k]];
+    area += double(fp.width + o_.padding) * double(fp.height + o_.padding);
+  }
+  return k;
 }
 
 // The refinement's fit test: two orders (tallest first, largest box first), run side by side; in each,
@@ -239,7 +314,7 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
     for (int attempt = 0; attempt <= o_.pack_retries && first_fit.load() > v; ++attempt) {
       std::size_t chart = 0;
       ++tried[v];
-      r.ok = pack_one_page(r.footprints, order, o_, r.width, r.height, r.placement, nullptr, &chart);
+      r.ok = pack_one_page(r.footprints, order, o_, r.width, r.height, r.placement, &chart);
       if (r.ok) {
         for (std::size_t f = first_fit.load(); v < f && !first_fit.compare_exchange_weak(f, v);) {
         }
@@ -383,18 +458,21 @@ ChartSet AtlasBuilder::unfold_all(const std::vector<std::vector<std::uint32_t>>&
 // steps up by 1%; a failure above a fit takes the bracket's geometric mean. Stops when the last fit (lo)
 // and the lowest failure above it (hi) are within 0.3%. With `beat` > 0 only a density above it counts:
 // the first trial is just above it, and when that fails the search ends with nothing (density 0).
+//
+// Each trial places only its prefix (prefix_length): one that fails there fails; one that fits it is a
+// candidate and counts as a fit for the next trial. When the bracket closes above the highest candidate,
+// that one is finished: it either fits (the result) or fails further down its order, and then the next
+// candidate below is the top of the bracket, and so on.
 Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std::size_t& packs,
-                                          double beat) const {
+                                          double beat) {
   double area = 0.0;
   for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
   const double tolerance = 1.003;
   double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
-  double lo_d = 0.0;
-  auto used_rows = [&](const PackResult& r) {
-    int rows = 1;
-    for (std::size_t c = 0; c < r.placement.size(); ++c) rows = std::max(rows, r.placement[c].y + r.footprints[c].height);
-    return rows;
-  };
+  double lo_d = 0.0;  // the last finished fit
+  Trial fitted;
+  std::vector<Trial> candidates;  // above lo_d, by density
+  auto top = [&] { return candidates.empty() ? lo_d : candidates.back().density; };
   const int max_trials = 40;
   double trial = beat > 0.0 ? beat * tolerance : hi_d * 0.8, exponent = 2.0;
   int lo_rows = 0;
@@ -405,33 +483,68 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
                                              std::to_string(o_.resolution) + "² page with padding " +
                                              std::to_string(o_.padding) + " even at a tiny texel density"};
     }
-    auto r = pack_fixed_page(trial);
-    if (!r) return r.error();
+    Trial t = fixed_page_trial(trial);
     ++packs;
-    const bool fit = r->ok;
+    if (!t.failed) {
+      t.run(prefix_length(t), o_.padding);
+      if (depth_ == Depth::undecided && t.pending()) {
+        // The first trial whose largest charts fit goes on with the rest: where they all hide under the
+        // top of the largest, a fit of the largest decides, and trials stop after them from now on.
+        const int prefix_rows = t.rows_used();
+        t.run(t.order.size(), o_.padding);
+        depth_ = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
+      }
+    }
     double next;
-    if (fit) {
-      const int rows = used_rows(*r);
+    if (!t.failed) {
+      const int rows = t.rows_used();
       // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
       // where the tallest charts set the height; k is measured from the last two fits.
-      if (lo_d > 0.0 && trial > lo_d * 1.0001 && rows > lo_rows)
-        exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo_d), 0.5, 3.0);
-      lo_d = trial;
+      const double lo = top();
+      if (lo > 0.0 && trial > lo * 1.0001 && rows > lo_rows)
+        exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo), 0.5, 3.0);
       lo_rows = rows;
       next = trial * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
-      if (!(next > lo_d * 1.001 && next < hi_d / 1.001)) next = std::min(lo_d * 1.01, std::sqrt(lo_d * hi_d));
-      best = std::move(*r);
-      density = trial;
+      if (!(next > trial * 1.001 && next < hi_d / 1.001)) next = std::min(trial * 1.01, std::sqrt(trial * hi_d));
+      if (t.fits()) {
+        lo_d = trial;
+        fitted = std::move(t);
+        candidates.clear();
+      } else {
+        candidates.push_back(std::move(t));
+      }
     } else {
-      if (beat > 0.0 && lo_d == 0.0) return {};
+      if (beat > 0.0 && top() == 0.0) return {};
       hi_d = trial;
       // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
       // halve the density.
-      const bool halve = r->placed_share <= 0.0 || i >= 10;
-      next = lo_d > 0.0 ? std::sqrt(lo_d * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(r->placed_share)));
+      const double share = t.total_area > 0.0 ? t.placed_area / t.total_area : 0.0;
+      const bool halve = share <= 0.0 || i >= 10;
+      next = top() > 0.0 ? std::sqrt(top() * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(share)));
+    }
+    // The bracket has closed above the highest candidate: finish it, and the next below while they fail.
+    while (!candidates.empty() && hi_d <= candidates.back().density * tolerance) {
+      Trial& c = candidates.back();
+      c.run(c.order.size(), o_.padding);
+      if (c.fits()) {
+        lo_d = c.density;
+        fitted = std::move(c);
+        candidates.clear();
+        break;
+      }
+      hi_d = c.density;
+      depth_ = Depth::whole;  // this page's fit is decided by its small charts too
+      const double share = c.placed_area / c.total_area;
+      candidates.pop_back();
+      if (beat > 0.0 && top() == 0.0) return {};
+      next = top() > 0.0 ? std::sqrt(top() * hi_d) : hi_d * std::min(0.97, std::sqrt(share));
     }
     if (auto c = check_progress("atlas: pack", std::min(1.0, double(i + 1) / 8.0)); !c) return c.error();
-    if (lo_d > 0.0 && hi_d <= lo_d * tolerance) return {};
+    if (lo_d > 0.0 && hi_d <= lo_d * tolerance) {
+      density = lo_d;
+      best = std::move(fitted).result(o_.resolution);
+      return {};
+    }
     trial = next;
   }
 }
