@@ -13,7 +13,7 @@ kiln_add_module(scene
     src/scene/scene.cpp
     src/scene/stats.cpp
   PUBLIC kiln::core glm::glm
-  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader OpenImageIO::OpenImageIO)
+  PRIVATE TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader)
 
 # --- kiln::bake -------------------------------------------------------------------------------------
 kiln_add_module(bake
@@ -41,8 +41,7 @@ add_executable(kiln
   src/cli/probe_files.cpp
   src/cli/probes_command.cpp
   src/cli/view_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11 nlohmann_json::nlohmann_json
-                                   OpenImageIO::OpenImageIO)
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)
 

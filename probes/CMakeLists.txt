@@ -9,4 +9,4 @@ kiln_add_module(probes
     src/sh.cpp
     src/specular.cpp
   PUBLIC kiln::core glm::glm
-  PRIVATE OpenImageIO::OpenImageIO TBB::tbb)
+  PRIVATE TBB::tbb)

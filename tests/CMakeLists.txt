@@ -23,7 +23,8 @@ function(kiln_add_test name)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
-kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp core/sampling_test.cpp LIBS kiln::core)
+kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp core/sampling_test.cpp core/image_io_test.cpp
+  LIBS kiln::core)
 kiln_add_test(scene_test
   SOURCES scene/accessor_suite_test.cpp scene/features_test.cpp scene/corpus_test.cpp
           scene/save_test.cpp scene/shared_scenes_test.cpp scene/obj_test.cpp
@@ -44,7 +45,7 @@ add_test(NAME runtime_bakes
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/runtime_bakes.cmake)
 set_tests_properties(runtime_bakes PROPERTIES FIXTURES_SETUP runtime_bakes TIMEOUT 300)
 kiln_add_test(runtime_test SOURCES runtime/view_test.cpp
-  LIBS kiln::runtime kiln::scene OpenImageIO::OpenImageIO OpenEXR::OpenEXR
+  LIBS kiln::runtime kiln::scene OpenEXR::OpenEXR
   PROPERTIES FIXTURES_REQUIRED runtime_bakes)
 add_dependencies(runtime_test kiln)
 

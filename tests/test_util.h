@@ -63,11 +63,13 @@ struct RunResult {
   std::string err;
 };
 
-// Runs the kiln executable with `args` (already shell-quoted where needed).
-inline RunResult run_kiln(const std::string& args) {
+// Runs the kiln executable with `args` (already shell-quoted where needed); `env`, when given, is put
+// before it ("NAME=value ...", quoted likewise).
+inline RunResult run_kiln(const std::string& args, const std::string& env = "") {
   TempDir dir;
   auto out = dir.path() / "out", err = dir.path() / "err";
-  std::string cmd = std::string("'") + KILN_EXE + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  std::string cmd = (env.empty() ? "" : "env " + env + " ") + "'" + KILN_EXE + "' " + args + " >'" + out.string() +
+                    "' 2>'" + err.string() + "'";
   int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -1,9 +1,11 @@
-// Equirectangular environment maps: loading through OpenImageIO and the DESIGN.md direction mapping.
+// Equirectangular environment maps: loading through OpenImageIO (kiln/core/image_io.h's plugin) and the
+// DESIGN.md direction mapping.
 #include "kiln/probes/environment.h"
 
+#include <algorithm>
 #include <cmath>
 
-#include <OpenImageIO/imageio.h>
+#include "kiln/core/image_io.h"
 
 namespace kiln::probes {
 
@@ -11,26 +13,20 @@ Result<EquirectMap> load_equirect(const std::filesystem::path& path, std::size_t
   const std::string file = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return bad_input(file, "no such file");
-  auto in = OIIO::ImageInput::open(file);
-  if (!in) {
-    std::string why = OIIO::geterror();
-    return bad_input(file, "cannot read the image: " + why.substr(0, why.find('\n')));
+  auto image = image_io::read_file(path);
+  if (!image) {
+    const Error& e = image.error();
+    return e.code == ErrorCode::bad_input ? bad_input(file, e.message) : e;
   }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width < 2 || spec.height < 1 || spec.nchannels < 1 ||
-      std::uint64_t(spec.width) * std::uint64_t(spec.height) > (std::uint64_t(1) << 28)) {
-    return bad_input(file, "implausible image size " + std::to_string(spec.width) + "x" + std::to_string(spec.height));
+  if (image->width < 2) {
+    return bad_input(file, "implausible image size " + std::to_string(image->width) + "x" + std::to_string(image->height));
   }
-  const int nch = spec.nchannels;
-  std::vector<float> pixels(std::size_t(spec.width) * spec.height * nch);
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data())) {
-    std::string why = in->geterror();
-    return bad_input(file, "cannot decode: " + why.substr(0, why.find('\n')));
-  }
+  const int nch = image->channels;
+  const std::vector<float>& pixels = image->pixels;
   EquirectMap map;
-  map.width = spec.width;
-  map.height = spec.height;
-  map.radiance.resize(std::size_t(spec.width) * spec.height);
+  map.width = image->width;
+  map.height = image->height;
+  map.radiance.resize(std::size_t(map.width) * map.height);
   std::size_t bad = 0;
   for (std::size_t i = 0; i < map.radiance.size(); ++i) {
     const float* p = &pixels[i * nch];

@@ -11,11 +11,11 @@
 #include <set>
 
 #include <OpenEXR/ImfOutputFile.h>
-#include <OpenImageIO/imageio.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include "cli/exr_util.h"
+#include "kiln/core/image_io.h"
 #include "kiln/runtime/view.h"
 #include "kiln/scene/load.h"
 #include "test_util.h"
@@ -35,27 +35,24 @@ struct Rgb8 {
 };
 
 bool read_png(const fs::path& path, Rgb8& out) {
-  auto in = OIIO::ImageInput::open(path.string());
+  auto in = image_io::read_file(path);
   if (!in) return false;
-  const auto& spec = in->spec();
-  out.width = spec.width;
-  out.height = spec.height;
-  std::vector<unsigned char> all(std::size_t(spec.width) * spec.height * std::size_t(spec.nchannels));
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, all.data())) return false;
-  out.rgb.resize(std::size_t(spec.width) * spec.height * 3);
-  for (std::size_t i = 0; i < std::size_t(spec.width) * spec.height; ++i)
-    for (int c = 0; c < 3; ++c)
-      out.rgb[3 * i + std::size_t(c)] = all[i * std::size_t(spec.nchannels) + std::size_t(std::min(c, spec.nchannels - 1))];
+  const int nch = in->channels;
+  out.width = in->width;
+  out.height = in->height;
+  out.rgb.resize(std::size_t(in->width) * in->height * 3);
+  for (std::size_t i = 0; i < std::size_t(in->width) * in->height; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const float v = in->pixels[i * std::size_t(nch) + std::size_t(std::min(c, nch - 1))];
+      out.rgb[3 * i + std::size_t(c)] = static_cast<unsigned char>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+    }
   return true;
 }
 
 void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
   fs::create_directories(path.parent_path());
-  auto out = OIIO::ImageOutput::create(path.string());
-  ASSERT_TRUE(out);
-  ASSERT_TRUE(out->open(path.string(), OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
-  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rgb.data()));
-  out->close();
+  auto r = image_io::write_file(path, w, h, 3, rgb.data());
+  ASSERT_TRUE(r) << r.error().message;
 }
 
 std::vector<unsigned char> rgb_of(const runtime::Frame& f) {

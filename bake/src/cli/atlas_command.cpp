@@ -8,6 +8,7 @@
 #include "output.h"
 #include "kiln/atlas/atlas.h"
 #include "kiln/bake/scene_atlas.h"
+#include "kiln/core/image_io.h"
 #include "kiln/core/log.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
@@ -67,6 +68,8 @@ atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress) {
 
 int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
   const auto start = std::chrono::steady_clock::now();
+  // The debug image is written last: without the image plugin, fail before writing anything.
+  if (std::string why; !args.debug_image.empty() && !image_io::available(&why)) return fail(Error{ErrorCode::internal, why});
   scene::LoadOptions load_options;
   load_options.decode_images = false;  // the atlas needs geometry only
   load_options.progress = progress.callback();

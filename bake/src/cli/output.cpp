@@ -1,10 +1,11 @@
 // Output files written whole or not at all (output.h).
 #include "output.h"
 
+#include <algorithm>
 #include <fstream>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
+#include "kiln/core/image_io.h"
 
 namespace kiln::cli {
 
@@ -45,16 +46,16 @@ Result<void> write_text(const fs::path& path, const std::string& text) {
 
 namespace {
 
-Result<void> write_image(const fs::path& path, int width, int height, int channels, OIIO::TypeDesc type,
-                         const void* pixels) {
+template <class T>
+Result<void> write_image(const fs::path& path, int width, int height, const std::vector<T>& rgb,
+                         image_io::Type type) {
   std::error_code ec;
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   const fs::path tmp = temporary_name(path);
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  OIIO::ImageSpec spec(width, height, channels, type);
-  if (!out || !out->open(tmp.string(), spec) || !out->write_image(type, pixels) || !out->close()) {
+  if (auto r = image_io::write_file(tmp, width, height, 3, rgb.data(), type); !r) {
     fs::remove(tmp, ec);
-    return Error{ErrorCode::io, path.string() + ": cannot write the image"};
+    if (r.error().code == ErrorCode::internal) return r.error();
+    return Error{ErrorCode::io, path.string() + ": " + r.error().message};
   }
   return rename_into_place(tmp, path);
 }
@@ -62,11 +63,11 @@ Result<void> write_image(const fs::path& path, int width, int height, int channe
 }  // namespace
 
 Result<void> write_png(const fs::path& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-  return write_image(path, width, height, 3, OIIO::TypeDesc::UINT8, rgb.data());
+  return write_image(path, width, height, rgb, image_io::Type::uint8);
 }
 
 Result<void> write_exr(const fs::path& path, int width, int height, const std::vector<float>& rgb) {
-  return write_image(path, width, height, 3, OIIO::TypeDesc::FLOAT, rgb.data());
+  return write_image(path, width, height, rgb, image_io::Type::float32);
 }
 
 Result<StagedDirectory> StagedDirectory::open(const fs::path& dir) {

@@ -1,14 +1,13 @@
-// Image decoding with OpenImageIO from memory (IOMemReader), to linear RGBA float. The sRGB → linear
-// conversion is OpenImageIO's own colour processor; alpha is left linear, as glTF 2.0 §3.9.2 says.
+// Image decoding from memory with OpenImageIO (through kiln/core/image_io.h's plugin), to linear RGBA
+// float. The sRGB → linear conversion is OpenImageIO's own colour processor; alpha is left linear, as
+// glTF 2.0 §3.9.2 says.
 #include <cstdio>
 #include <cstring>
 #include <limits>
 #include <mutex>
 #include <unistd.h>
 
-#include <OpenImageIO/color.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "kiln/core/image_io.h"
 
 #include "loaders.h"
 
@@ -63,39 +62,23 @@ class QuietStderr {
   int saved_ = -1;
 };
 
-std::string oiio_error(const std::string& text) {
-  std::string line = text.substr(0, text.find('\n'));
-  return line.empty() ? "unknown decoder error" : line;
-}
-
 }  // namespace
 
 Result<Image> decode_image(const unsigned char* data, std::size_t size, bool srgb, const std::string& file,
                            const std::string& what) {
   const char* name = name_for_magic(data, size);
   if (!name) return bad_input(file, what + ": not an image format kiln can decode (PNG, JPEG, BMP, GIF, HDR, EXR, WebP)");
-  OIIO::Filesystem::IOMemReader reader(data, size);
-  QuietStderr quiet;
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // glTF alpha is straight: keep colour unpremultiplied
-  auto in = OIIO::ImageInput::create(name, false, &config, &reader);
-  OIIO::ImageSpec spec;
-  if (!in) return bad_input(file, what + ": cannot decode: " + oiio_error(OIIO::geterror()));
-  if (!in->set_ioproxy(&reader) || !in->open(name, spec, config)) {
-    return bad_input(file, what + ": cannot decode: " + oiio_error(in->geterror()));
+  Result<image_io::Image> decoded = Error{};
+  {
+    QuietStderr quiet;
+    decoded = image_io::read_memory(data, size, name, true);  // glTF alpha is straight: keep colour unpremultiplied
   }
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      std::uint64_t(spec.width) * std::uint64_t(spec.height) > (std::uint64_t(1) << 28)) {
-    return bad_input(file, what + ": implausible image size " + std::to_string(spec.width) + "x" +
-                               std::to_string(spec.height));
+  if (!decoded) {
+    const Error& e = decoded.error();
+    return e.code == ErrorCode::bad_input ? bad_input(file, what + ": " + e.message) : e;
   }
-  const int w = spec.width, h = spec.height, nch = spec.nchannels;
-  std::vector<float> pixels(std::size_t(w) * h * nch);
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data())) {
-    return bad_input(file, what + ": cannot decode: " + oiio_error(in->geterror()));
-  }
-  in->close();
-
+  const int w = decoded->width, h = decoded->height, nch = decoded->channels;
+  const std::vector<float>& pixels = decoded->pixels;
   Image img;
   img.width = w;
   img.height = h;
@@ -115,10 +98,7 @@ Result<Image> decode_image(const unsigned char* data, std::size_t size, bool srg
     img.texels[i] = t;
   }
   if (srgb) {
-    static OIIO::ColorConfig config;
-    auto processor = config.createColorProcessor("sRGB", "linear");
-    if (!processor) return Error{ErrorCode::internal, "OpenImageIO has no sRGB to linear conversion"};
-    processor->apply(&img.texels[0].x, w, h, 4, sizeof(float), sizeof(glm::vec4), sizeof(glm::vec4) * w);
+    if (auto r = image_io::srgb_to_linear(&img.texels[0].x, img.texels.size()); !r) return r.error();
   }
   return img;
 }
