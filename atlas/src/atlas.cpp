@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
@@ -83,19 +84,59 @@ std::unique_ptr<PagePacker> make_packer(Packer kind, int w, int h) {
   return kind == Packer::kdtree ? make_kdtree_packer(w, h) : make_horizon_packer(w, h);
 }
 
+// Page packers kept for the next packing of the same page size, emptied when taken again: a new horizon
+// packer allocates each column's list of intervals anew as the page fills, a tenth of a packing's time on
+// the living room. Thread-safe (the refinement packs two orders side by side).
+class PackerPool {
+ public:
+  explicit PackerPool(Packer kind) : kind_(kind) {}
+  std::unique_ptr<PagePacker> take(int w, int h) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = spare_.begin(); it != spare_.end(); ++it) {
+        if (it->w != w || it->h != h) continue;
+        auto packer = std::move(it->packer);
+        spare_.erase(it);
+        packer->reset();
+        return packer;
+      }
+    }
+    return make_packer(kind_, w, h);
+  }
+  void give(std::unique_ptr<PagePacker> packer, int w, int h) {
+    if (!packer) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < kSpare) spare_.push_back({w, h, std::move(packer)});
+  }
+
+ private:
+  static constexpr std::size_t kSpare = 4;
+  struct Spare {
+    int w, h;
+    std::unique_ptr<PagePacker> packer;
+  };
+  Packer kind_;
+  std::mutex mutex_;
+  std::vector<Spare> spare_;
+};
+
 // Packs every chart into one w × h page; `failed`, when given, receives the chart that found no room.
-bool pack_one_page(std::vector<Footprint>& fps, const std::vector<std::size_t>& order, const AtlasOptions& o,
-                   int w, int h, std::vector<Placement>& placement, std::size_t* failed = nullptr) {
-  auto packer = make_packer(o.packer, w, h);
+bool pack_one_page(PackerPool& pool, std::vector<Footprint>& fps, const std::vector<std::size_t>& order,
+                   const AtlasOptions& o, int w, int h, std::vector<Placement>& placement,
+                   std::size_t* failed = nullptr) {
+  auto packer = pool.take(w, h);
   placement.assign(fps.size(), Placement{});
+  bool ok = true;
   for (std::size_t c : order) {
     if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) {
       if (failed) *failed = c;
-      return false;
+      ok = false;
+      break;
     }
     placement[c].page = 0;
   }
-  return true;
+  pool.give(std::move(packer), w, h);
+  return ok;
 }
 
 // One page packed at one density, chart by chart, that can stop after a prefix of its order and go on
@@ -104,6 +145,15 @@ bool pack_one_page(std::vector<Footprint>& fps, const std::vector<std::size_t>& 
 // bracket has closed above it (a failure in the prefix is exact — the whole packing would fail at the
 // same chart — while a prefix that fits proves nothing yet).
 struct Trial {
+  Trial() = default;
+  Trial(Trial&&) = default;
+  Trial& operator=(Trial&&) = default;
+  ~Trial() {
+    if (pool) pool->give(std::move(packer), width, height);
+  }
+
+  PackerPool* pool = nullptr;  // where the packer comes from and goes back to
+  int width = 0, height = 0;
   double density = 0.0;
   std::vector<Footprint> footprints;  // this trial's own copies (the packer turns them)
   std::vector<std::size_t> order;
@@ -114,9 +164,10 @@ struct Trial {
   std::size_t failed_at = 0;         // position in `order` of the chart that found no room
   double placed_area = 0.0, total_area = 0.0;  // padded box areas
 
-  void start(const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
+  void start(PackerPool& from, const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
     order = std::move(chart_order);
-    packer = make_packer(o.packer, w, h);
+    pool = &from, width = w, height = h;
+    packer = pool->take(w, h);
     placement.assign(footprints.size(), Placement{});
     placed = 0, failed = false, placed_area = 0.0, total_area = 0.0;
     for (const auto& fp : footprints) total_area += double(fp.width + o.padding) * double(fp.height + o.padding);
@@ -156,7 +207,7 @@ struct Trial {
 
 class AtlasBuilder {
  public:
-  AtlasBuilder(std::span<const MeshInput> meshes, const AtlasOptions& o) : meshes_(meshes), o_(o) {}
+  AtlasBuilder(std::span<const MeshInput> meshes, const AtlasOptions& o) : meshes_(meshes), o_(o), pool_(o.packer) {}
 
   Result<Atlas> run();
 
@@ -202,6 +253,7 @@ class AtlasBuilder {
 
   std::span<const MeshInput> meshes_;
   const AtlasOptions& o_;
+  mutable PackerPool pool_;  // before anything that packs: trials give their packers back to it
   std::vector<WeldedMesh> welded_;
   std::vector<UnfoldedChart> charts_;
   std::vector<double> angle_;
@@ -270,7 +322,7 @@ Trial AtlasBuilder::fixed_page_trial(double density) const {
     return t;
   }
   t.footprints = footprints(density);
-  t.start(o_, o_.resolution, o_.resolution, packing_order(t.footprints));
+  t.start(pool_, o_, o_.resolution, o_.resolution, packing_order(t.footprints));
   return t;
 }
 
@@ -314,7 +366,7 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
     for (int attempt = 0; attempt <= o_.pack_retries && first_fit.load() > v; ++attempt) {
       std::size_t chart = 0;
       ++tried[v];
-      r.ok = pack_one_page(r.footprints, order, o_, r.width, r.height, r.placement, &chart);
+      r.ok = pack_one_page(pool_, r.footprints, order, o_, r.width, r.height, r.placement, &chart);
       if (r.ok) {
         for (std::size_t f = first_fit.load(); v < f && !first_fit.compare_exchange_weak(f, v);) {
         }
@@ -351,7 +403,7 @@ Result<PackResult> AtlasBuilder::pack_at_density(double density) const {
   auto round4 = [](double v) { return int(std::ceil(v / 4.0)) * 4; };
   int side = std::max({round4(std::sqrt(area)), round4(widest), round4(tallest)});
   while (side <= o_.max_size) {
-    if (pack_one_page(r.footprints, order, o_, side, side, r.placement)) {
+    if (pack_one_page(pool_, r.footprints, order, o_, side, side, r.placement)) {
       int used_w = 0, used_h = 0;
       for (std::size_t c = 0; c < r.placement.size(); ++c) {
         used_w = std::max(used_w, r.placement[c].x + r.footprints[c].width);

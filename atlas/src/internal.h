@@ -108,13 +108,15 @@ struct Placement {
 
 // A page being filled; `try_place` puts a footprint (with `padding` empty texels to its right and below
 // it) somewhere free and returns false when it does not fit; it may turn the footprint by 180° (mask and
-// UVs together) when that fits better. snapshot/restore undo a failed group.
+// UVs together) when that fits better. snapshot/restore undo a failed group; reset empties the page
+// (keeping what it allocated, for the next packing).
 class PagePacker {
  public:
   virtual ~PagePacker() = default;
   virtual bool try_place(Footprint& fp, int padding, int& x, int& y) = 0;
   virtual void snapshot() = 0;
   virtual void restore() = 0;
+  virtual void reset() = 0;
 };
 std::unique_ptr<PagePacker> make_kdtree_packer(int width, int height);
 std::unique_ptr<PagePacker> make_horizon_packer(int width, int height);

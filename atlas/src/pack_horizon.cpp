@@ -28,8 +28,9 @@ using Interval = RowRun;  // rows [lo, hi)
 class HorizonPacker final : public PagePacker {
  public:
   HorizonPacker(int width, int height)
-      : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), columns_(std::size_t(width)),
-        first_gap_(std::size_t(width) * kCachedLengths, 0), block_gap_(std::size_t(blocks_) * kCachedLengths, 0) {}
+      : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), stride_(gap_stride(width)),
+        columns_(std::size_t(width)), first_gap_(std::size_t(stride_) * kCachedLengths, 0),
+        block_gap_(std::size_t(blocks_) * kCachedLengths, 0) {}
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
@@ -121,6 +122,14 @@ class HorizonPacker final : public PagePacker {
     columns_ = saved_;
     first_gap_ = saved_gaps_;
     block_gap_ = saved_block_gaps_;
+    memo_.valid = false;
+    dirty_.clear();
+    last_valid_ = false;
+  }
+  void reset() override {
+    for (auto& c : columns_) c.clear();  // keeping their capacity
+    std::fill(first_gap_.begin(), first_gap_.end(), 0);
+    std::fill(block_gap_.begin(), block_gap_.end(), 0);
     memo_.valid = false;
     dirty_.clear();
     last_valid_ = false;
@@ -217,7 +226,7 @@ class HorizonPacker final : public PagePacker {
   void update_block_gaps(int b0, int b1) {
     for (int len = 1; len <= kCachedLengths; ++len)
       for (int b = b0; b <= b1; ++b) {
-        const int* g = &first_gap_[std::size_t(len - 1) * width_ + std::size_t(b) * kBlock];
+        const int* g = &first_gap_[std::size_t(len - 1) * stride_ + std::size_t(b) * kBlock];
         const int n = std::min(kBlock, width_ - b * kBlock);
         block_gap_[std::size_t(len - 1) * blocks_ + b] = *std::min_element(g, g + n);
       }
@@ -240,8 +249,12 @@ class HorizonPacker final : public PagePacker {
 
   // The first row of column x where a gap of `length` (1 … kCachedLengths) rows starts; stored by
   // length, then column, so that a sweep over the columns reads one row.
-  int& first_gap(int length, int x) { return first_gap_[std::size_t(length - 1) * width_ + x]; }
-  int first_gap(int length, int x) const { return first_gap_[std::size_t(length - 1) * width_ + x]; }
+  int& first_gap(int length, int x) { return first_gap_[std::size_t(length - 1) * stride_ + x]; }
+  int first_gap(int length, int x) const { return first_gap_[std::size_t(length - 1) * stride_ + x]; }
+  // The rows of first_gap_ are a cache line longer than a whole number of lines: with 1,024 columns a
+  // row is 4 KiB, and the 64 lengths of one column would all fall in one set of the L1 cache (commit()
+  // writes them together; that alone was a quarter of a packing's time on the living room).
+  static int gap_stride(int width) { return (width + 15) / 16 * 16 + 16; }
 
   int lowest_free_cached(int x, int y, int length) const {
     if (length >= 1 && length <= kCachedLengths) {
@@ -380,7 +393,7 @@ class HorizonPacker final : public PagePacker {
         lower_[x] = lower;
       }
       for (const Bound& b : bounds_) {
-        const int* gaps = &first_gap_[std::size_t(b.length - 1) * width_ + b.column];  // column x + i
+        const int* gaps = &first_gap_[std::size_t(b.length - 1) * stride_ + b.column];  // column x + i
         for (int x = x0; x < x1; ++x) lower_[x] = std::max(lower_[x], gaps[x] - b.lo);
       }
     };
@@ -423,8 +436,9 @@ class HorizonPacker final : public PagePacker {
 
   int width_, height_;
   int blocks_;  // blocks of kBlock columns
+  int stride_;  // ints per row of first_gap_ (gap_stride())
   std::vector<std::vector<Interval>> columns_, saved_;
-  std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `width`: see first_gap()
+  std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `stride_`: see first_gap()
   std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
   Shape shape_[2];      // the footprint being placed, as it is and turned
   Profile profile_[2];  // the same with their padding

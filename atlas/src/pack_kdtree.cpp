@@ -12,10 +12,10 @@ namespace {
 
 class KdTreePacker final : public PagePacker {
  public:
-  KdTreePacker(int width, int height) : width_(width), height_(height) { reset(); }
+  KdTreePacker(int width, int height) : width_(width), height_(height) {}
 
   bool try_place(Footprint& fp, int padding, int& x, int& y) override {
-    if (nodes_.empty()) reset(padding);
+    if (nodes_.empty()) start(padding);
     const int rw = fp.width + padding, rh = fp.height + padding;
     std::vector<int> stack{0};
     while (!stack.empty()) {
@@ -63,6 +63,10 @@ class KdTreePacker final : public PagePacker {
 
   void snapshot() override { saved_ = nodes_; }
   void restore() override { nodes_ = saved_; }
+  void reset() override {
+    nodes_.clear();
+    saved_.clear();
+  }
 
  private:
   struct Node {
@@ -72,9 +76,9 @@ class KdTreePacker final : public PagePacker {
     int max_w = 0, max_h = 0;  // largest free leaf below (componentwise)
   };
 
-  void reset(int padding = -1) {
+  // The root, on the first placement (which brings the padding).
+  void start(int padding) {
     nodes_.clear();
-    if (padding < 0) return;
     // The padding to the right of and below a chart may hang over the page edge.
     Node root;
     root.w = width_ + padding;
