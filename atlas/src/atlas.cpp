@@ -11,6 +11,7 @@
 #include <numeric>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include "internal.h"
 
@@ -144,6 +145,9 @@ bool pack_one_page(PackerPool& pool, std::vector<Footprint>& fps, const std::vec
 // density search then places only a prefix of each trial's order and finishes a candidate only when the
 // bracket has closed above it (a failure in the prefix is exact — the whole packing would fail at the
 // same chart — while a prefix that fits proves nothing yet).
+// How far the density search packs a trial (prefix_length): undecided until a trial's largest charts fit.
+enum class Depth { undecided, prefix, whole };
+
 struct Trial {
   Trial() = default;
   Trial(Trial&&) = default;
@@ -163,6 +167,7 @@ struct Trial {
   bool failed = false;
   std::size_t failed_at = 0;         // position in `order` of the chart that found no room
   double placed_area = 0.0, total_area = 0.0;  // padded box areas
+  Depth verdict = Depth::undecided;  // what this trial, packed whole while undecided, showed
 
   void start(PackerPool& from, const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
     order = std::move(chart_order);
@@ -243,6 +248,7 @@ class AtlasBuilder {
   void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
+  Trial evaluate_trial(double density) const;
   PackResult pack_fixed_page_harder(double density, std::size_t& packs) const;
   std::size_t prefix_length(const Trial& t) const;
   Result<PackResult> pack_at_density(double density) const;
@@ -262,7 +268,7 @@ class AtlasBuilder {
   std::size_t splits_ = 0;          // of the charts in use
   // Whether a fixed-page trial whose largest charts fit counts as a candidate (prefix_length), decided by
   // the first trial of the search that fits its prefix.
-  enum class Depth { undecided, prefix, whole } depth_ = Depth::undecided;
+  Depth depth_ = Depth::undecided;
 };
 
 // Whether mesh m's charts fit one empty max_size page at `density` (the kd-tree packer: fast, and no
@@ -323,6 +329,21 @@ Trial AtlasBuilder::fixed_page_trial(double density) const {
   }
   t.footprints = footprints(density);
   t.start(pool_, o_, o_.resolution, o_.resolution, packing_order(t.footprints));
+  return t;
+}
+
+// One trial of the density search, packed as far as prefix_length() says. While the depth is undecided,
+// a trial whose largest charts fit goes on with the rest: where they all hide under the top of the largest,
+// a fit of the largest decides, and trials stop after them from then on (its verdict).
+Trial AtlasBuilder::evaluate_trial(double density) const {
+  Trial t = fixed_page_trial(density);
+  if (t.failed) return t;
+  t.run(prefix_length(t), o_.padding);
+  if (depth_ == Depth::undecided && t.pending()) {
+    const int prefix_rows = t.rows_used();
+    t.run(t.order.size(), o_.padding);
+    t.verdict = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
+  }
   return t;
 }
 
@@ -522,7 +543,8 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
   const double tolerance = 1.003;
   double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
   double lo_d = 0.0;  // the last finished fit
-  Trial fitted;
+  Trial fitted, spare;  // spare: the partner of the last pair (see below), at spare_density
+  double spare_density = 0.0;
   std::vector<Trial> candidates;  // above lo_d, by density
   auto top = [&] { return candidates.empty() ? lo_d : candidates.back().density; };
   const int max_trials = 40;
@@ -535,18 +557,24 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
                                              std::to_string(o_.resolution) + "² page with padding " +
                                              std::to_string(o_.padding) + " even at a tiny texel density"};
     }
-    Trial t = fixed_page_trial(trial);
-    ++packs;
-    if (!t.failed) {
-      t.run(prefix_length(t), o_.padding);
-      if (depth_ == Depth::undecided && t.pending()) {
-        // The first trial whose largest charts fit goes on with the rest: where they all hide under the
-        // top of the largest, a fit of the largest decides, and trials stop after them from now on.
-        const int prefix_rows = t.rows_used();
-        t.run(t.order.size(), o_.padding);
-        depth_ = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
-      }
+    // A packing of thousands of small charts runs on one core: beside each such trial the search packs
+    // the one it would try next if this one failed (the bracket's geometric mean, or before any fit 3%
+    // lower), and takes it from there when it comes to it. The pairs do not depend on the thread count,
+    // so neither does the result. (Fewer, larger charts keep both cores busy already: wide ones search
+    // their positions in two halves, and a second trial beside them only slows both.)
+    Trial t;
+    if (spare_density == trial) {
+      t = std::move(spare);
+      spare_density = 0.0;
+    } else if (charts_.size() <= kMaxRefinedCharts) {
+      t = evaluate_trial(trial);
+      ++packs;
+    } else {
+      spare_density = top() > 0.0 ? std::sqrt(top() * trial) : trial * 0.97;
+      tbb::parallel_invoke([&] { t = evaluate_trial(trial); }, [&] { spare = evaluate_trial(spare_density); });
+      packs += 2;
     }
+    if (depth_ == Depth::undecided && t.verdict != Depth::undecided) depth_ = t.verdict;
     double next;
     if (!t.failed) {
       const int rows = t.rows_used();

@@ -251,17 +251,19 @@ TEST(AtlasBroken, EmptyInput) {
 
 // --- determinism --------------------------------------------------------------------------------------
 
-TEST(Atlas, SameInputSameOutputWithOneThreadOrMany) {
-  std::size_t caps = 0;
-  std::vector<Mesh> meshes{test::cylinder(48, 0.5f, 1.0f, caps), test::cube(), test::plane(8, 2.0f)};
+// Packs `meshes` on one thread and on four; `first`, when given, receives the first atlas.
+void expect_same_with_one_thread_or_many(const std::vector<Mesh>& meshes, int resolution, Atlas* first = nullptr) {
   auto run = [&](int threads) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     AtlasOptions o;
-    o.resolution = 256;
+    o.resolution = resolution;
     o.packer = Packer::horizon;
     return build(meshes, o);
   };
   Atlas a = run(1), b = run(4);
+  if (first) *first = a;
+  EXPECT_EQ(a.texel_density, b.texel_density);
+  EXPECT_EQ(a.stats.charts, b.stats.charts);
   ASSERT_EQ(a.meshes.size(), b.meshes.size());
   for (std::size_t m = 0; m < a.meshes.size(); ++m) {
     EXPECT_EQ(a.meshes[m].vertex_ref, b.meshes[m].vertex_ref);
@@ -269,6 +271,25 @@ TEST(Atlas, SameInputSameOutputWithOneThreadOrMany) {
     ASSERT_EQ(a.meshes[m].uv.size(), b.meshes[m].uv.size());
     EXPECT_EQ(std::memcmp(a.meshes[m].uv.data(), b.meshes[m].uv.data(), a.meshes[m].uv.size() * sizeof(glm::vec2)), 0);
   }
+}
+
+TEST(Atlas, SameInputSameOutputWithOneThreadOrMany) {
+  std::size_t caps = 0;
+  expect_same_with_one_thread_or_many({test::cylinder(48, 0.5f, 1.0f, caps), test::cube(), test::plane(8, 2.0f)}, 256);
+}
+
+// Above 2,000 charts the density search packs two trials side by side (the next one if the first fails).
+TEST(Atlas, ThousandsOfChartsSameOutputWithOneThreadOrMany) {
+  Mesh m;
+  for (int i = 0; i < 2100; ++i) {
+    const float x = float(i % 50) * 1.5f, z = float(i / 50) * 1.5f, s = 0.2f + 0.6f * float((i * 7) % 11) / 11.0f;
+    m.tri({x, 0, z}, {x + s, 0, z}, {x, 0, z + s});
+  }
+  Atlas a;
+  expect_same_with_one_thread_or_many({m}, 256, &a);
+  EXPECT_GT(a.stats.charts, 2000u);
+  EXPECT_GT(a.stats.packs, 0u);
+  expect_valid(a, {m});
 }
 
 }  // namespace
