@@ -29,7 +29,7 @@ class HorizonPacker final : public PagePacker {
  public:
   HorizonPacker(int width, int height)
       : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), stride_(gap_stride(width)),
-        columns_(std::size_t(width)), first_gap_(std::size_t(stride_) * kCachedLengths, 0),
+        columns_(std::size_t(width)), top_(std::size_t(width), 0), first_gap_(std::size_t(stride_) * kCachedLengths, 0),
         block_gap_(std::size_t(blocks_) * kCachedLengths, 0) {}
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
@@ -115,11 +115,13 @@ class HorizonPacker final : public PagePacker {
 
   void snapshot() override {
     saved_ = columns_;
+    saved_top_ = top_;
     saved_gaps_ = first_gap_;
     saved_block_gaps_ = block_gap_;
   }
   void restore() override {
     columns_ = saved_;
+    top_ = saved_top_;
     first_gap_ = saved_gaps_;
     block_gap_ = saved_block_gaps_;
     memo_.valid = false;
@@ -128,6 +130,7 @@ class HorizonPacker final : public PagePacker {
   }
   void reset() override {
     for (auto& c : columns_) c.clear();  // keeping their capacity
+    std::fill(top_.begin(), top_.end(), 0);
     std::fill(first_gap_.begin(), first_gap_.end(), 0);
     std::fill(block_gap_.begin(), block_gap_.end(), 0);
     memo_.valid = false;
@@ -203,6 +206,7 @@ class HorizonPacker final : public PagePacker {
       if (prof.column(i).empty()) continue;
       for (const Interval& r : prof.column(i))
         if (y + r.lo < height_) insert(columns_[x + i], {y + r.lo, std::min(height_, y + r.hi)});
+      top_[std::size_t(x + i)] = columns_[x + i].empty() ? 0 : columns_[x + i].back().hi;
       update_first_gaps(x + i);
       dirty_.push_back(x + i);
     }
@@ -261,6 +265,9 @@ class HorizonPacker final : public PagePacker {
       int g = first_gap(length, x);
       if (g >= y) return g;
     }
+    // Most queries the first gap cannot answer lie above everything in the column (half of them on
+    // collision_world, three quarters on the living room).
+    if (y >= top_[std::size_t(x)]) return y;
     return lowest_free(columns_[x], y, length);
   }
 
@@ -438,6 +445,7 @@ class HorizonPacker final : public PagePacker {
   int blocks_;  // blocks of kBlock columns
   int stride_;  // ints per row of first_gap_ (gap_stride())
   std::vector<std::vector<Interval>> columns_, saved_;
+  std::vector<int> top_, saved_top_;  // per column: the end of its last interval (0 when empty)
   std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `stride_`: see first_gap()
   std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
   Shape shape_[2];      // the footprint being placed, as it is and turned
