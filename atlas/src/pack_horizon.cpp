@@ -273,7 +273,15 @@ class HorizonPacker final : public PagePacker {
 
   // The lowest row ≥ y where [row, row + length) is free in column c.
   static int lowest_free(const std::vector<Interval>& c, int y, int length) {
-    auto it = std::upper_bound(c.begin(), c.end(), y, [](int v, const Interval& iv) { return v < iv.hi; });
+    // The first interval ending above y. Queries come mostly near the top (a few intervals down, of a
+    // dozen on zdm2's crowded page), where a walk down from it beats a binary search's mispredicted
+    // branches; long columns are searched.
+    auto it = c.end();
+    if (c.size() > 32) {
+      it = std::upper_bound(c.begin(), c.end(), y, [](int v, const Interval& iv) { return v < iv.hi; });
+    } else {
+      while (it != c.begin() && std::prev(it)->hi > y) --it;
+    }
     for (; it != c.end(); ++it) {
       if (y + length <= it->lo) return y;
       y = std::max(y, it->hi);
