@@ -261,13 +261,14 @@ class HorizonPacker final : public PagePacker {
   static int gap_stride(int width) { return (width + 15) / 16 * 16 + 16; }
 
   int lowest_free_cached(int x, int y, int length) const {
+    // Most queries lie above everything in the column (half of those the first gap cannot answer on
+    // collision_world, nearly all on the living room): there the answer is y (and the first gap of
+    // any length is at most the top).
+    if (y >= top_[std::size_t(x)]) return y;
     if (length >= 1 && length <= kCachedLengths) {
       int g = first_gap(length, x);
       if (g >= y) return g;
     }
-    // Most queries the first gap cannot answer lie above everything in the column (half of them on
-    // collision_world, three quarters on the living room).
-    if (y >= top_[std::size_t(x)]) return y;
     return lowest_free(columns_[x], y, length);
   }
 
