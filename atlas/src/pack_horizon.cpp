@@ -9,7 +9,8 @@
 // win: positions are bounded from below per block of 32 and then one by one from the first long-enough
 // gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
 // the best so far are not tried. Runs of alike footprints (symmetric ones, and small asymmetric ones
-// either way up) reuse the resting rows of the one before (place_memoized).
+// either way up) keep, per position, the resting row or a lower bound of it between them
+// (place_memoized).
 #include <algorithm>
 #include <climits>
 #include <numeric>
@@ -57,9 +58,10 @@ class HorizonPacker final : public PagePacker {
   }
 
   // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike charts are
-  // common (sorted by height, architecture's strips). For them the resting row of every column is kept
-  // between calls (per footprint shape and orientation) and recomputed only where placements since the
-  // last call changed the page; the lowest one wins (ties: the leftmost), as search() would choose.
+  // common (sorted by height, architecture's strips). For them each position's resting row is kept
+  // between calls (per footprint shape and orientation), or a lower bound of it: at first search()'s
+  // bounds, and where a placement since changed the page, the row it had. Only the least entries are
+  // made exact (memo_best); the lowest row wins (ties: the leftmost), as search() would choose.
   // `orientations` is 1 (as it is: symmetric shapes, and the half turn changes little on a texel or two)
   // or 2 (also turned, which wins only when strictly better, as in try_place()).
   bool place_memoized(Footprint& fp, int padding, int orientations, int& out_x, int& out_y) {
@@ -79,37 +81,31 @@ class HorizonPacker final : public PagePacker {
         Memo::Orientation& o = memo_.o[k];
         o.shape = shape_[k];
         build_profile(o.shape, padding, o.profile);
-        o.row.assign(std::size_t(positions), INT_MAX);
-        for (int x = 0; x < positions; ++x) o.row[x] = resting_row(o.profile, height, x);
-        o.block_min.resize(std::size_t((positions + kBlock - 1) / kBlock));
-        for (int b = 0; b < int(o.block_min.size()); ++b) update_block_min(o, b);
+        bounds_of(o.profile, o.shape.width(), padding, o.bounds);
+        block_bounds(o.bounds, positions, o.block_min);
+        o.row.resize(std::size_t(positions));
+        for (int x = 0; x < positions; ++x) o.row[x] = o.block_min[std::size_t(x / kBlock)];
+        o.exact.assign(std::size_t(positions), 0);
+        o.opened.assign(o.block_min.size(), 0);
       }
     } else {
-      // Positions whose columns reach a changed column, each recomputed once.
+      // The rows of positions whose columns reach a changed column are lower bounds now (placements
+      // only take room, so a resting row can only rise).
       std::sort(dirty_.begin(), dirty_.end());
       for (int k = 0; k < orientations; ++k) {
         Memo::Orientation& o = memo_.o[k];
         const int reach = o.profile.width();
-        int done = -1;  // positions up to here are up to date
-        for (int c : dirty_)
-          for (int x = std::max(done + 1, c - reach + 1); x <= std::min(positions - 1, c); ++x) {
-            o.row[x] = resting_row(o.profile, height, x);
-            if (x / kBlock != done / kBlock && done >= 0) update_block_min(o, done / kBlock);
-            done = x;
-          }
-        if (done >= 0) update_block_min(o, done / kBlock);
+        int done = -1;  // positions up to here are marked
+        for (int c : dirty_) {
+          const int x0 = std::max(done + 1, c - reach + 1), x1 = std::min(positions - 1, c);
+          if (x0 <= x1) std::fill(o.exact.begin() + x0, o.exact.begin() + x1 + 1, std::uint8_t(0));
+          done = std::max(done, x1);
+        }
       }
     }
     dirty_.clear();
     Best best[2];
-    for (int k = 0; k < orientations; ++k) {
-      // The leftmost block with the lowest row holds the leftmost position with it.
-      const Memo::Orientation& o = memo_.o[k];
-      const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
-      if (o.block_min[b] == INT_MAX) continue;
-      const int x = int(std::find(o.row.begin() + b * kBlock, o.row.end(), o.block_min[b]) - o.row.begin());
-      best[k] = {o.row[x] + height, x, o.row[x]};
-    }
+    for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, padding);
     return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
   }
 
@@ -360,6 +356,67 @@ class HorizonPacker final : public PagePacker {
     return y;
   }
 
+  // What bounds a profile's resting rows from below: a column of it (at most kBoundColumns of them,
+  // evenly spaced) whose longest run's own rows (padding rows left out, which may hang over the page's
+  // top edge) must start in a gap at least that long, and the chart's longest run of any length (the
+  // probe: one lookup there bounds each position it is tried at).
+  struct Bound {
+    int column, lo, length;  // a chart column, its longest run's first row and own rows (≤ kCachedLengths)
+  };
+  struct Bounds {
+    std::vector<Bound> columns;
+    int probe = -1;
+    Interval probe_run{0, 0};
+  };
+  static void bounds_of(const Profile& prof, int fp_width, int padding, Bounds& out) {
+    out.columns.clear();
+    out.probe = -1;
+    out.probe_run = {0, 0};
+    const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
+    for (int i = 0; i < prof.width(); ++i) {
+      const Interval* longest = nullptr;
+      for (const Interval& r : prof.column(i))
+        if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
+      if (!longest) continue;
+      if (out.probe < 0 || longest->hi - longest->lo > out.probe_run.hi - out.probe_run.lo) out.probe = i, out.probe_run = *longest;
+      const int len = std::min(longest->hi - longest->lo - padding, kCachedLengths);
+      if (i < fp_width && i % step == 0 && len >= 1) out.columns.push_back({i, longest->lo, len});
+    }
+  }
+  // Per block of kBlock positions, a lower bound on their resting rows (from the blocks' least first gaps).
+  void block_bounds(const Bounds& bounds, int positions, std::vector<int>& block_lower) const {
+    const int nblocks = (positions + kBlock - 1) / kBlock;
+    block_lower.assign(std::size_t(nblocks), 0);
+    for (const Bound& b : bounds.columns) {
+      const int* gaps = &block_gap_[std::size_t(b.length - 1) * blocks_];
+      for (int k = 0; k < nblocks; ++k) {
+        // The columns x + i of this block's positions lie in at most two blocks of columns.
+        const int first = k * kBlock + b.column, last = std::min(positions - 1, k * kBlock + kBlock - 1) + b.column;
+        const int least = std::min(gaps[first / kBlock], gaps[last / kBlock]);
+        block_lower[k] = std::max(block_lower[k], least - b.lo);
+      }
+    }
+  }
+  // Per position of block k, a lower bound on its resting row (at least `block_lower`; into `lower`,
+  // indexed by position): the probe's lookup, and the first long-enough gap of each bounding column.
+  void position_bounds(const Bounds& bounds, int w, int block_lower, int k, int positions,
+                       std::vector<int>& lower) const {
+    const int x0 = k * kBlock, x1 = std::min(positions, x0 + kBlock);
+    if (lower.size() < std::size_t(positions)) lower.resize(std::size_t(positions));
+    for (int x = x0; x < x1; ++x) {
+      int least = block_lower;
+      if (bounds.probe >= 0 && bounds.probe < std::min(w, width_ - x)) {
+        const int length = std::max(1, std::min(bounds.probe_run.hi, height_) - bounds.probe_run.lo);
+        least = lowest_free_cached(x + bounds.probe, bounds.probe_run.lo, length) - bounds.probe_run.lo;
+      }
+      lower[x] = least;
+    }
+    for (const Bound& b : bounds.columns) {
+      const int* gaps = &first_gap_[std::size_t(b.length - 1) * stride_ + b.column];  // column x + i
+      for (int x = x0; x < x1; ++x) lower[x] = std::max(lower[x], gaps[x] - b.lo);
+    }
+  }
+
   // The least (top edge, x) over every position x where the profile fits. Positions are bounded from
   // below twice: per block of kBlock positions (from the blocks' least first gaps) and, in the blocks
   // that may still win, per position; each column of the chart (at most kBoundColumns of them, evenly
@@ -371,48 +428,11 @@ class HorizonPacker final : public PagePacker {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
     if (positions <= 0) return {};
-    // One pass over the profile's columns: the bounding columns, and the chart's longest run of any
-    // length (the probe: one lookup there bounds each position it is tried at).
-    bounds_.clear();
-    const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
-    int probe = -1;
-    Interval probe_run{0, 0};
-    for (int i = 0; i < w; ++i) {
-      const Interval* longest = nullptr;
-      for (const Interval& r : prof.column(i))
-        if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
-      if (!longest) continue;
-      if (probe < 0 || longest->hi - longest->lo > probe_run.hi - probe_run.lo) probe = i, probe_run = *longest;
-      const int len = std::min(longest->hi - longest->lo - padding, kCachedLengths);
-      if (i < fp_width && i % step == 0 && len >= 1) bounds_.push_back({i, longest->lo, len});
-    }
+    bounds_of(prof, fp_width, padding, search_bounds_);
     const int nblocks = (positions + kBlock - 1) / kBlock;
-    block_lower_.assign(std::size_t(nblocks), 0);
-    for (const Bound& b : bounds_) {
-      const int* gaps = &block_gap_[std::size_t(b.length - 1) * blocks_];
-      for (int k = 0; k < nblocks; ++k) {
-        // The columns x + i of this block's positions lie in at most two blocks of columns.
-        const int first = k * kBlock + b.column, last = std::min(positions - 1, k * kBlock + kBlock - 1) + b.column;
-        const int least = std::min(gaps[first / kBlock], gaps[last / kBlock]);
-        block_lower_[k] = std::max(block_lower_[k], least - b.lo);
-      }
-    }
+    block_bounds(search_bounds_, positions, block_lower_);
     lower_.resize(std::size_t(positions));
-    auto open_block = [&](int k) {  // per-position bounds of block k
-      const int x0 = k * kBlock, x1 = std::min(positions, x0 + kBlock);
-      for (int x = x0; x < x1; ++x) {
-        int lower = block_lower_[k];
-        if (probe >= 0 && probe < std::min(w, width_ - x)) {
-          const int length = std::max(1, std::min(probe_run.hi, height_) - probe_run.lo);
-          lower = std::max(lower, lowest_free_cached(x + probe, probe_run.lo, length) - probe_run.lo);
-        }
-        lower_[x] = lower;
-      }
-      for (const Bound& b : bounds_) {
-        const int* gaps = &first_gap_[std::size_t(b.length - 1) * stride_ + b.column];  // column x + i
-        for (int x = x0; x < x1; ++x) lower_[x] = std::max(lower_[x], gaps[x] - b.lo);
-      }
-    };
+    auto open_block = [&](int k) { position_bounds(search_bounds_, w, block_lower_[k], k, positions, lower_); };
     // The winner is the least (top edge, x) over all positions, whatever order they are tried in: a
     // wide footprint's blocks are split in two halves searched side by side.
     auto search_blocks = [&](int k0, int k1, std::vector<int>& by_bound) {
@@ -467,24 +487,49 @@ class HorizonPacker final : public PagePacker {
     struct Orientation {
       Shape shape;
       Profile profile;
-      std::vector<int> row;        // per column: resting row, INT_MAX when it does not fit
-      std::vector<int> block_min;  // per block of kBlock columns: its least row
+      Bounds bounds;                     // of the profile (see search())
+      std::vector<int> row;              // per position: resting row (INT_MAX when it does not fit) where
+      std::vector<std::uint8_t> exact;   // exact, else a lower bound of it (see memo_best())
+      std::vector<int> block_min;        // per block of kBlock positions: its least row
+      std::vector<std::uint8_t> opened;  // per block: whether its positions' own bounds were applied
     } o[2];
   } memo_;
   static void update_block_min(Memo::Orientation& o, int b) {
     const auto first = o.row.begin() + std::ptrdiff_t(b) * kBlock;
     o.block_min[std::size_t(b)] = *std::min_element(first, first + std::min<std::ptrdiff_t>(kBlock, o.row.end() - first));
   }
+  // The least (top edge, x) of a memoized orientation. Each position holds its resting row, or a lower
+  // bound of it (from the blocks' and positions' bounds of search(), or a row that a placement since
+  // has made stale); the least entry, leftmost first, is made exact until an exact one is least, which
+  // is then the answer: every other position rests at its entry or higher.
+  Best memo_best(Memo::Orientation& o, int height, int padding) {
+    for (;;) {
+      const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
+      if (o.block_min[b] == INT_MAX) return {};
+      const int x0 = b * kBlock, x1 = std::min(int(o.row.size()), x0 + kBlock);
+      if (!o.opened[std::size_t(b)]) {
+        position_bounds(o.bounds, o.profile.width(), 0, b, int(o.row.size()), lower_);
+        for (int x = x0; x < x1; ++x)
+          if (!o.exact[x]) o.row[x] = std::max(o.row[x], lower_[x]);
+        o.opened[std::size_t(b)] = 1;
+        update_block_min(o, b);
+        continue;
+      }
+      const int x = int(std::find(o.row.begin() + x0, o.row.begin() + x1, o.block_min[b]) - o.row.begin());
+      if (o.exact[x]) return {o.row[x] + height, x, o.row[x]};
+      o.row[x] = resting_row(o.profile, height, x, o.row[x]);
+      o.exact[x] = 1;
+      update_block_min(o, b);
+    }
+  }
+
   std::vector<int> dirty_;  // columns changed since memo_'s rows were brought up to date
   // The shape of the last chart searched.
   bool last_valid_ = false;
   int last_padding_ = 0;
   Shape last_shape_;
-  // Scratch of search(): its bounding columns, per position and per block bounds, blocks by bound.
-  struct Bound {
-    int column, lo, length;  // a chart column, its longest run's first row and own rows (≤ kCachedLengths)
-  };
-  mutable std::vector<Bound> bounds_;
+  // Scratch of search(): its bounds, per position and per block bounds, blocks by bound.
+  mutable Bounds search_bounds_;
   mutable std::vector<int> lower_, block_lower_, by_bound_[2];
 };
 
