@@ -7,9 +7,10 @@ the same page size and the same padding.
 
 For each case:
 
-- kiln, once per packer: `kiln atlas SCENE -o OUT/NAME-PACKER.glb --resolution R --padding P
+- kiln, per packer: `kiln atlas SCENE -o OUT/NAME-PACKER.glb --resolution R --padding P
   --packer kdtree|horizon --report OUT/NAME-PACKER.json --quiet`, timed as the wall clock of the process
-  (loading and writing the scene included). The UVs are read back from the .glb.
+  (loading and writing the scene included), the least of --repeats runs (the output is the same each
+  time; its report's build_atlas() time is the least too). The UVs are read back from the .glb.
 - xatlas (PyPI bindings), one add_mesh per lightmapped instance (node x primitive) in world space, so that,
   as in kiln, every instance has its own charts:
     * "xatlas-fit": PackOptions(resolution=R, padding=P, texels_per_unit=t) with t searched by bisection for
@@ -18,7 +19,7 @@ For each case:
       whole search is reported too.
     * "xatlas-default": ChartOptions() and PackOptions() defaults with only resolution = R (so padding 0 and
       an atlas size that xatlas estimates near R). The issue's speed target is kiln's wall time <= this
-      run's generate() time.
+      run's generate() time, the least of --repeats runs as kiln's (one run when it takes over 5 s).
 - The quality figures are computed here from the UVs of every tool, never taken from kiln's report (which
   gives only the chart count, the page count and kiln's time per stage): delivered texel density,
   utilization, L2 / L-infinity stretch (Sander et al. 2001), flipped triangles, overlapping texels and
@@ -50,7 +51,7 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import make_cases  # noqa: E402  (beside this file)
 
-BENCH_VERSION = 2  # bump when a figure's definition changes: invalidates the xatlas cache
+BENCH_VERSION = 3  # bump when a figure's definition changes: invalidates the xatlas cache
 
 # name -> path relative to the scenes folder (../shared/scenes from the repository root).
 REAL_CASES = {
@@ -588,13 +589,19 @@ def xatlas_figures(atlas, instances, t_gen, t_add, resolution, padding, layout_p
     return f
 
 
-def run_xatlas(instances, resolution, padding, steps, tolerance, out_dir, name):
+def run_xatlas(instances, resolution, padding, steps, tolerance, out_dir, name, repeats=1):
     """xatlas-default and xatlas-fit for one case. Returns {"xatlas-default": figures, "xatlas-fit": ...}."""
     res = {}
     os.makedirs(os.path.join(out_dir, "layouts"), exist_ok=True)
     lay = lambda tool: os.path.join(out_dir, "layouts", f"{name}-{tool}.png")  # noqa: E731
 
     atlas, t_gen, t_add = xatlas_generate(instances, resolution)
+    for _ in range(repeats - 1):  # the least of `repeats` generate() times, as for kiln
+        if t_gen > 5.0:
+            break
+        again, t_again, _ = xatlas_generate(instances, resolution)
+        t_gen = min(t_gen, t_again)
+        del again
     log(f"  xatlas-default: {t_gen:.2f} s, {atlas.width}x{atlas.height} x {atlas.atlas_count}, "
         f"{atlas.chart_count} charts, texels_per_unit {atlas.texels_per_unit:.4g}")
     res["xatlas-default"] = xatlas_figures(atlas, instances, t_gen, t_add, resolution, padding,
@@ -675,7 +682,25 @@ def kiln_has_atlas(kiln):
     return False, f"{kiln} has no 'atlas' subcommand (it has: {', '.join(subs) or 'none'})"
 
 
-def run_kiln(kiln, scene, name, packer, resolution, padding, out_dir, timeout, scene_instances):
+def run_kiln(kiln, scene, name, packer, resolution, padding, out_dir, timeout, scene_instances, repeats=1):
+    """run_kiln_once `repeats` times (the output is deterministic): the figures of the last run, with the
+    least wall time and the least of each of the report's stage times."""
+    best = None
+    for _ in range(max(1, repeats)):
+        r = run_kiln_once(kiln, scene, name, packer, resolution, padding, out_dir, timeout, scene_instances)
+        if r.get("status") != "ok":
+            return r
+        if best is not None:
+            r["wall_seconds"] = min(r["wall_seconds"], best["wall_seconds"])
+            if isinstance(r.get("kiln_seconds"), dict) and isinstance(best.get("kiln_seconds"), dict):
+                r["kiln_seconds"] = {k: min(v, best["kiln_seconds"].get(k, v)) if isinstance(v, (int, float)) else v
+                                     for k, v in r["kiln_seconds"].items()}
+        best = r
+    best["repeats"] = max(1, repeats)
+    return best
+
+
+def run_kiln_once(kiln, scene, name, packer, resolution, padding, out_dir, timeout, scene_instances):
     glb = os.path.join(out_dir, f"{name}-{packer}.glb")
     report_path = os.path.join(out_dir, f"{name}-{packer}.json")
     for p in (glb, report_path):
@@ -915,9 +940,13 @@ def main(argv=None):
     ap.add_argument("--xatlas-tolerance", type=float, default=0.002,
                     help="stop the search when the bracket's ratio is below 1 + this")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds before a kiln run counts as failed")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="runs of each kiln case and of xatlas-default (under 5 s); the least time is kept")
     args = ap.parse_args(argv)
     if args.resolution < 8 or args.padding < 0:
         ap.error("--resolution must be >= 8 and --padding >= 0")
+    if args.repeats < 1:
+        ap.error("--repeats must be >= 1")
 
     # Defaults are relative to the repository root; paths given on the command line, to the working directory.
     out_dir = os.path.join(REPO, DEFAULT_OUT) if args.out == DEFAULT_OUT else os.path.abspath(args.out)
@@ -1009,7 +1038,7 @@ def main(argv=None):
             t0 = time.perf_counter()
             try:
                 xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, args.xatlas_tolerance,
-                                out_dir, name)
+                                out_dir, name, args.repeats)
             except Exception as exc:
                 xr = {t: {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
                       for t in ("xatlas-fit", "xatlas-default")}
@@ -1027,7 +1056,8 @@ def main(argv=None):
 
         if has_kiln:
             for packer in PACKERS:
-                r = run_kiln(kiln, scene, name, packer, args.resolution, args.padding, out_dir, args.timeout, lm)
+                r = run_kiln(kiln, scene, name, packer, args.resolution, args.padding, out_dir, args.timeout, lm,
+                             args.repeats)
                 case["tools"][f"kiln-{packer}"] = r
                 if r.get("status") == "ok":
                     log(f"  kiln-{packer}: {r['wall_seconds']:.2f} s, utilization {100 * r['utilization']:.1f}%, "
