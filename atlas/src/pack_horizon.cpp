@@ -5,7 +5,8 @@
 // intervals, the horizon being the top of the last one, and a chart may settle into a gap under the
 // horizon — inside a ring-shaped chart, beside a tall one — as well as rest on it. For every column the
 // lowest place where all of the chart's columns fit is found, and the place whose top edge is lowest wins
-// (ties: the leftmost). Both upright orientations are tried. The search is exact but skips what cannot
+// (ties: the leftmost). Both upright orientations are tried, the turned one only for a strictly better
+// place than the upright one's (which is all it could win with). The search is exact but skips what cannot
 // win: positions are bounded from below per block of 32 and then one by one from the first long-enough
 // gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
 // the best so far are not tried. Runs of alike footprints (symmetric ones, and small asymmetric ones
@@ -15,6 +16,8 @@
 #include <climits>
 #include <numeric>
 #include <span>
+#include <tuple>
+#include <utility>
 
 #include <tbb/parallel_invoke.h>
 
@@ -52,7 +55,7 @@ class HorizonPacker final : public PagePacker {
     Best turned;
     if (!symmetric) {
       build_profile(shape_[1], padding, profile_[1]);
-      turned = search(profile_[1], fp.width, fp.height, padding);
+      turned = search(profile_[1], fp.width, fp.height, padding, &as_is);  // the turn must do better
     }
     return place_best(fp, as_is, turned, profile_[0], profile_[1], out_x, out_y);
   }
@@ -105,7 +108,7 @@ class HorizonPacker final : public PagePacker {
     }
     dirty_.clear();
     Best best[2];
-    for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, padding);
+    for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, padding, k == 0 ? nullptr : &best[0]);
     return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
   }
 
@@ -424,7 +427,9 @@ class HorizonPacker final : public PagePacker {
   // edge) must start in a gap at least that long, so no position rests below the first such gap less the
   // run's offset. Blocks are opened lowest bound first, positions in them lowest bound first and then
   // left to right; a bound that cannot beat the best so far closes them (a tie goes to the leftmost).
-  Best search(const Profile& prof, int fp_width, int fp_height, int padding) const {
+  // With a `rival` (the other orientation's place), only a place strictly better than it counts: the
+  // result is then that place or none.
+  Best search(const Profile& prof, int fp_width, int fp_height, int padding, const Best* rival = nullptr) const {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
     if (positions <= 0) return {};
@@ -439,7 +444,7 @@ class HorizonPacker final : public PagePacker {
       by_bound.resize(std::size_t(k1 - k0));
       std::iota(by_bound.begin(), by_bound.end(), k0);
       std::stable_sort(by_bound.begin(), by_bound.end(), [&](int a, int b) { return block_lower_[a] < block_lower_[b]; });
-      Best best;
+      Best best = rival ? *rival : Best{};
       int blocker = -1;  // the page column that last raised a position: likely to raise the next one
       auto try_column = [&](int x) {
         // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
@@ -461,13 +466,19 @@ class HorizonPacker final : public PagePacker {
       }
       return best;
     };
-    if (w < kSplitWidth || nblocks < 2) return search_blocks(0, nblocks, by_bound_[0]);
-    const int mid = nblocks / 2;
-    Best left, right;
-    tbb::parallel_invoke([&] { left = search_blocks(0, mid, by_bound_[0]); },
-                         [&] { right = search_blocks(mid, nblocks, by_bound_[1]); });
-    if (right.x >= 0 && (left.x < 0 || right.top < left.top)) return right;
-    return left;
+    Best found;
+    if (w < kSplitWidth || nblocks < 2) {
+      found = search_blocks(0, nblocks, by_bound_[0]);
+    } else {
+      const int mid = nblocks / 2;
+      Best left, right;
+      tbb::parallel_invoke([&] { left = search_blocks(0, mid, by_bound_[0]); },
+                           [&] { right = search_blocks(mid, nblocks, by_bound_[1]); });
+      // Either may still be the rival, which need not lie in its half: the least (top, x) of the two.
+      found = right.x >= 0 && (left.x < 0 || std::tie(right.top, right.x) < std::tie(left.top, left.x)) ? right : left;
+    }
+    if (rival && rival->x >= 0 && found.x == rival->x && found.top == rival->top) return {};
+    return found;
   }
 
   int width_, height_;
@@ -502,10 +513,12 @@ class HorizonPacker final : public PagePacker {
   // bound of it (from the blocks' and positions' bounds of search(), or a row that a placement since
   // has made stale); the least entry, leftmost first, is made exact until an exact one is least, which
   // is then the answer: every other position rests at its entry or higher.
-  Best memo_best(Memo::Orientation& o, int height, int padding) {
+  // With a `rival`, it gives up once the least entry could not place it strictly better than that.
+  Best memo_best(Memo::Orientation& o, int height, int padding, const Best* rival = nullptr) {
     for (;;) {
       const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
       if (o.block_min[b] == INT_MAX) return {};
+      if (rival && rival->x >= 0 && o.block_min[b] + height > rival->top) return {};
       const int x0 = b * kBlock, x1 = std::min(int(o.row.size()), x0 + kBlock);
       if (!o.opened[std::size_t(b)]) {
         position_bounds(o.bounds, o.profile.width(), 0, b, int(o.row.size()), lower_);
@@ -516,6 +529,7 @@ class HorizonPacker final : public PagePacker {
         continue;
       }
       const int x = int(std::find(o.row.begin() + x0, o.row.begin() + x1, o.block_min[b]) - o.row.begin());
+      if (rival && rival->x >= 0 && std::make_pair(o.row[x] + height, x) >= std::make_pair(rival->top, rival->x)) return {};
       if (o.exact[x]) return {o.row[x] + height, x, o.row[x]};
       o.row[x] = resting_row(o.profile, height, x, o.row[x]);
       o.exact[x] = 1;
