@@ -50,7 +50,6 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 struct PackResult {
   bool ok = false;
-  double placed_share = 0.0;          // fixed page: padded box area placed ÷ that of every chart
   int width = 0, height = 0, pages = 0;
   std::vector<Placement> placement;   // per chart
   std::vector<Footprint> footprints;  // per chart, at this density
@@ -203,7 +202,6 @@ struct Trial {
     r.ok = fits();
     r.width = r.height = side;
     r.pages = 1;
-    r.placed_share = total_area > 0.0 ? placed_area / total_area : 1.0;
     r.placement = std::move(placement);
     r.footprints = std::move(footprints);
     return r;
