@@ -1,6 +1,6 @@
 // Chart geometry for packing: the minimal-area bounding rectangle (rotating calipers over the convex
 // hull: the optimal rectangle has a side on a hull edge, Freeman & Shapira 1975) and the conservative
-// texel footprint (every texel a triangle touches: the separating-axis test defines it, spans per row
+// texel footprint (every texel a triangle touches: the separating-axis test defines it, spans per column
 // compute it).
 #include <algorithm>
 #include <cmath>
@@ -94,27 +94,41 @@ bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm:
   return true;
 }
 
-bool touched_span(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int y, int& x0, int& x1) {
-  // The triangle meets the grown square of (x, y) exactly when its part inside the grown row
-  // [y − m, y + 1 + m] reaches [x − m, x + 1 + m] in x: that part is convex, so its x-extent is that of its
-  // corners inside the row and of the points where its edges cross the row's two lines.
-  const double lo = y - kFootprintMargin, hi = y + 1 + kFootprintMargin;
-  const glm::dvec2 v[3] = {a, b, c};
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
-  for (int e = 0; e < 3; ++e) {
-    const glm::dvec2 &p = v[e], &q = v[(e + 1) % 3];
-    if (p.y >= lo && p.y <= hi) xmin = std::min(xmin, p.x), xmax = std::max(xmax, p.x);
-    for (double line : {lo, hi}) {
-      if ((p.y < line && q.y > line) || (p.y > line && q.y < line)) {
-        const double x = p.x + (q.x - p.x) * ((line - p.y) / (q.y - p.y));
-        xmin = std::min(xmin, x), xmax = std::max(xmax, x);
-      }
-    }
-  }
-  if (!(xmin <= xmax)) return false;
-  x0 = int(std::ceil(xmin - 1.0 - kFootprintMargin));
-  x1 = int(std::floor(xmax + kFootprintMargin));
-  return x0 <= x1;
+TriangleColumns::TriangleColumns(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) : a_(a), b_(b), c_(c) {
+  if (b_.x < a_.x) std::swap(a_, b_);
+  if (c_.x < b_.x) std::swap(b_, c_);
+  if (b_.x < a_.x) std::swap(a_, b_);
+  if (c_.x > a_.x) ac_ = (c_.y - a_.y) / (c_.x - a_.x);
+  if (b_.x > a_.x) ab_ = (b_.y - a_.y) / (b_.x - a_.x);
+  if (c_.x > b_.x) bc_ = (c_.y - b_.y) / (c_.x - b_.x);
+  // Column x's grown square reaches [x − m, x + 1 + m] in x.
+  first = int(std::ceil(a_.x - 1.0 - kFootprintMargin));
+  last = int(std::floor(c_.x + kFootprintMargin));
+}
+
+void TriangleColumns::cross_section(double u, double& lo, double& hi) const {
+  // One end on the long edge a–c (both ends when it is vertical), the other on a–b or b–c (at b's own
+  // x, b: a vertical edge there has its other end on the long edge).
+  auto take = [&](double y) { lo = std::min(lo, y), hi = std::max(hi, y); };
+  if (u <= a_.x) take(a_.y);
+  if (u >= c_.x) take(c_.y);
+  if (u > a_.x && u < c_.x) take(a_.y + (u - a_.x) * ac_);
+  take(u < b_.x ? a_.y + (u - a_.x) * ab_ : u == b_.x ? b_.y : b_.y + (u - b_.x) * bc_);
+}
+
+bool TriangleColumns::rows(int x, int& y0, int& y1) const {
+  // The triangle meets the grown square of (x, y) exactly when its part inside the grown column
+  // [x − m, x + 1 + m] reaches [y − m, y + 1 + m] in y: that part is convex, and its y-extent is that of
+  // its cross-sections at the column's (clamped) sides and at b when b lies between them.
+  const double u0 = std::max(x - kFootprintMargin, a_.x), u1 = std::min(x + 1 + kFootprintMargin, c_.x);
+  if (!(u0 <= u1)) return false;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  cross_section(u0, lo, hi);
+  cross_section(u1, lo, hi);
+  if (b_.x > u0 && b_.x < u1) lo = std::min(lo, b_.y), hi = std::max(hi, b_.y);
+  y0 = int(std::ceil(lo - 1.0 - kFootprintMargin));
+  y1 = int(std::floor(hi + kFootprintMargin));
+  return y0 <= y1;
 }
 
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale) {
@@ -134,7 +148,6 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
   // Centre the chart in its whole-texel box.
   const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
   for (auto& p : fp.uv) p += offset;
-  fp.mask.assign(std::size_t(fp.width) * fp.height, 0);
 
   // Local index of each welded vertex of the chart (the chart's vertex list is small and unique).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> local;
@@ -144,20 +157,47 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
   auto find = [&](std::uint32_t w) {
     return std::lower_bound(local.begin(), local.end(), std::make_pair(w, 0u))->second;
   };
+  // Each triangle's rows per column, gathered by column (counted, then placed), each column's sorted by
+  // first row and merged into runs (touching ones too).
+  struct Span {
+    int x;
+    RowRun rows;
+  };
+  std::vector<Span> spans;
+  spans.reserve(chart.faces.size() * 4);
   for (std::uint32_t f : chart.faces) {
     const auto& t = mesh.tris[f];
-    const glm::dvec2 a = fp.uv[find(t[0])], b = fp.uv[find(t[1])], cc = fp.uv[find(t[2])];
-    const double m = kFootprintMargin;
-    const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, cc.y}) - m)));
-    const int y1 = std::min(fp.height - 1, int(std::floor(std::max({a.y, b.y, cc.y}) + m)));
-    for (int y = y0; y <= y1; ++y) {
-      int x0, x1;
-      if (!touched_span(a, b, cc, y, x0, x1)) continue;
-      x0 = std::max(x0, 0), x1 = std::min(x1, fp.width - 1);
-      if (x0 <= x1) std::memset(&fp.mask[std::size_t(y) * fp.width + x0], 1, std::size_t(x1 - x0 + 1));
+    const TriangleColumns tri(fp.uv[find(t[0])], fp.uv[find(t[1])], fp.uv[find(t[2])]);
+    for (int x = std::max(0, tri.first); x <= std::min(fp.width - 1, tri.last); ++x) {
+      int y0, y1;
+      if (!tri.rows(x, y0, y1)) continue;
+      y0 = std::max(y0, 0), y1 = std::min(y1, fp.height - 1);
+      if (y0 <= y1) spans.push_back({x, {y0, y1 + 1}});
     }
   }
-  index_columns(fp);
+  std::vector<int> start(std::size_t(fp.width) + 1, 0);
+  for (const Span& sp : spans) ++start[std::size_t(sp.x) + 1];
+  for (int x = 0; x < fp.width; ++x) start[std::size_t(x) + 1] += start[std::size_t(x)];
+  std::vector<RowRun> by_column(spans.size());
+  {
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (const Span& sp : spans) by_column[std::size_t(next[std::size_t(sp.x)]++)] = sp.rows;
+  }
+  fp.run_begin.assign(std::size_t(fp.width) + 1, 0);
+  fp.runs.reserve(std::size_t(fp.width));
+  for (int x = 0; x < fp.width; ++x) {
+    const auto first = by_column.begin() + start[std::size_t(x)], end = by_column.begin() + start[std::size_t(x) + 1];
+    std::sort(first, end, [](const RowRun& p, const RowRun& q) { return p.lo < q.lo; });
+    const std::size_t column_start = fp.runs.size();
+    for (auto it = first; it != end; ++it) {
+      if (fp.runs.size() > column_start && it->lo <= fp.runs.back().hi) {
+        fp.runs.back().hi = std::max(fp.runs.back().hi, it->hi);
+      } else {
+        fp.runs.push_back(*it);
+      }
+    }
+    fp.run_begin[std::size_t(x) + 1] = int(fp.runs.size());
+  }
   return fp;
 }
 
@@ -200,7 +240,7 @@ void index_columns(Footprint& fp) {
 void rotate_half_turn(Footprint& fp) {
   std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
-  if (fp.run_begin.size() != std::size_t(fp.width) + 1) return;
+  if (!fp.indexed()) return;
   // Columns in reverse order, each one's runs upside down: the whole list reversed and each run flipped.
   std::reverse(fp.runs.begin(), fp.runs.end());
   for (auto& r : fp.runs) r = {fp.height - r.hi, fp.height - r.lo};

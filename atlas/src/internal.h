@@ -62,35 +62,54 @@ bool lscm(const std::vector<glm::dvec3>& positions, const std::vector<std::array
 // with the rectangle's longer side vertical (rotating calipers).
 double min_area_rect_angle(const std::vector<glm::dvec2>& points);
 
-// A chart rasterized at one density: the texels its triangles touch (conservatively), in a w × h box.
+// A chart rasterized at one density: the texels its triangles touch (conservatively), in a w × h box,
+// as runs of rows per column (what the horizon packer reads): column x's runs, top to bottom, are
+// runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. rasterize() makes them directly; a footprint made by
+// hand (tests) sets `mask` instead and index_columns() makes the runs from it.
 struct RowRun {
   int lo, hi;  // rows [lo, hi)
 };
 struct Footprint {
   int width = 0, height = 0;
-  std::vector<std::uint8_t> mask;   // width * height, row-major
+  std::vector<std::uint8_t> mask;   // empty, or width * height, row-major
   std::vector<glm::dvec2> uv;       // per local vertex, texel units inside the box
-  // The mask by columns (what the horizon packer reads): column x's runs of set texels, top to bottom,
-  // are runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. Set by index_columns(); empty until then.
   std::vector<RowRun> runs;
-  std::vector<int> run_begin;
-  bool at(int x, int y) const { return mask[std::size_t(y) * width + x] != 0; }
+  std::vector<int> run_begin;       // width + 1 entries once indexed
+  bool indexed() const { return run_begin.size() == std::size_t(width) + 1; }
+  bool at(int x, int y) const {
+    if (!mask.empty()) return mask[std::size_t(y) * width + x] != 0;
+    for (int k = run_begin[std::size_t(x)]; k < run_begin[std::size_t(x) + 1]; ++k)
+      if (y >= runs[std::size_t(k)].lo && y < runs[std::size_t(k)].hi) return true;
+    return false;
+  }
 };
-// Ends with index_columns().
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+// The runs of the mask.
 void index_columns(Footprint& fp);
-// Turns mask, UVs and (when indexed) column runs by 180°.
+// Turns the mask (when set), UVs and (when indexed) column runs by 180°.
 void rotate_half_turn(Footprint& fp);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
 // [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
 bool triangle_touches_texel(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int x, int y);
-// The texels of row y that triangle_touches_texel accepts: x0 … x1 (unclipped); false when none.
-bool touched_span(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, int y, int& x0, int& x1);
+// The texels that triangle_touches_texel accepts, column by column: columns first … last may be reached,
+// and rows(x, y0, y1) gives column x's rows y0 … y1 (unclipped), false when it has none.
+class TriangleColumns {
+ public:
+  TriangleColumns(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c);
+  int first, last;
+  bool rows(int x, int& y0, int& y1) const;
+
+ private:
+  // The triangle's vertical cross-section at u (a.x ≤ u ≤ c.x), widened into [lo, hi].
+  void cross_section(double u, double& lo, double& hi) const;
+  glm::dvec2 a_, b_, c_;          // sorted by x
+  double ac_ = 0, ab_ = 0, bc_ = 0;  // slopes dy/dx of the edges that are not vertical
+};
 
 // --- metrics.cpp -------------------------------------------------------------------------------------------
 // Overlapping texels (a texel held by a chart before, or off the page) and texels with another chart's
-// texel within `padding` (Chebyshev), of footprints placed on one width × height page.
+// texel within `padding` (Chebyshev), of (indexed) footprints placed on one width × height page.
 struct PlacedFootprint {
   const Footprint* fp;
   int x, y;

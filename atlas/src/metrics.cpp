@@ -104,16 +104,16 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
   for (std::size_t i = 0; i < charts.size(); ++i) {
     const PlacedFootprint& c = charts[i];
     Box& b = own[i] = box_of(c, 0);
-    for (int y = 0; y < c.fp->height; ++y)
-      for (int x = 0; x < c.fp->width; ++x) {
-        if (!c.fp->at(x, y)) continue;
-        const int px = c.x + x, py = c.y + y;
-        if (px < 0 || py < 0 || px >= width || py >= height) {
-          ++out.overlaps;
-          continue;
+    for (int x = 0; x < c.fp->width; ++x)
+      for (int k = c.fp->run_begin[std::size_t(x)]; k < c.fp->run_begin[std::size_t(x) + 1]; ++k)
+        for (int y = c.fp->runs[std::size_t(k)].lo; y < c.fp->runs[std::size_t(k)].hi; ++y) {
+          const int px = c.x + x, py = c.y + y;
+          if (px < 0 || py < 0 || px >= width || py >= height) {
+            ++out.overlaps;
+            continue;
+          }
+          set(b.row(py) - b.w0, px);
         }
-        set(b.row(py) - b.w0, px);
-      }
     for (int y = b.y0; y < b.y0 + b.rows; ++y) {
       std::uint64_t* p = &page[std::size_t(y) * words + b.w0];
       std::uint64_t* v = &violating[std::size_t(y) * words + b.w0];  // two charts on a texel: too close

@@ -108,7 +108,7 @@ class HorizonPacker final : public PagePacker {
     }
     dirty_.clear();
     Best best[2];
-    for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, padding, k == 0 ? nullptr : &best[0]);
+    for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, k == 0 ? nullptr : &best[0]);
     return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
   }
 
@@ -160,7 +160,7 @@ class HorizonPacker final : public PagePacker {
 
   // The footprint's column runs (indexed once per footprint, see index_columns()).
   static void shape_of(Footprint& fp, Shape& shape) {
-    if (fp.run_begin.size() != std::size_t(fp.width) + 1) index_columns(fp);
+    if (!fp.indexed()) index_columns(fp);
     shape.height = fp.height;
     shape.runs = fp.runs;
     shape.begin = fp.run_begin;
@@ -514,7 +514,7 @@ class HorizonPacker final : public PagePacker {
   // has made stale); the least entry, leftmost first, is made exact until an exact one is least, which
   // is then the answer: every other position rests at its entry or higher.
   // With a `rival`, it gives up once the least entry could not place it strictly better than that.
-  Best memo_best(Memo::Orientation& o, int height, int padding, const Best* rival = nullptr) {
+  Best memo_best(Memo::Orientation& o, int height, const Best* rival = nullptr) {
     for (;;) {
       const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
       if (o.block_min[b] == INT_MAX) return {};

@@ -1,5 +1,5 @@
-// White-box test of the chart footprint: the per-row spans that rasterize() fills must be exactly the
-// texels that the separating-axis test (the footprint's definition) accepts.
+// White-box test of the chart footprint: the per-column spans that rasterize() gathers must be exactly
+// the texels that the separating-axis test (the footprint's definition) accepts.
 #include <random>
 
 #include <gtest/gtest.h>
@@ -11,11 +11,12 @@ namespace {
 
 // Every texel of a 12 × 12 window, both ways, for one triangle.
 void expect_same_texels(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
-  for (int y = -1; y < 12; ++y) {
-    int x0 = 0, x1 = -1;
-    const bool any = touched_span(a, b, c, y, x0, x1);
-    for (int x = -2; x < 13; ++x) {
-      const bool by_span = any && x >= x0 && x <= x1;
+  const TriangleColumns tri(a, b, c);
+  for (int x = -2; x < 13; ++x) {
+    int y0 = 0, y1 = -1;
+    const bool any = tri.rows(x, y0, y1);
+    for (int y = -2; y < 13; ++y) {
+      const bool by_span = any && x >= tri.first && x <= tri.last && y >= y0 && y <= y1;
       ASSERT_EQ(by_span, triangle_touches_texel(a, b, c, x, y))
           << "texel (" << x << ", " << y << ") of triangle (" << a.x << ", " << a.y << ") (" << b.x << ", " << b.y
           << ") (" << c.x << ", " << c.y << ")";
@@ -23,7 +24,7 @@ void expect_same_texels(const glm::dvec2& a, const glm::dvec2& b, const glm::dve
   }
 }
 
-TEST(Footprint, RowSpansMatchTheSeparatingAxisTest) {
+TEST(Footprint, ColumnSpansMatchTheSeparatingAxisTest) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> coord(0.0, 10.0), small(-0.6, 0.6);
   for (int i = 0; i < 3000; ++i) {

@@ -56,6 +56,7 @@ TEST(PageCheck, MatchesTheTexelDefinition) {
       fp.mask.resize(std::size_t(fp.width) * fp.height);
       const int density = 1 + int(rng() % 4);  // 1: full box … 4: a quarter of the texels
       for (auto& m : fp.mask) m = rng() % density == 0 ? 1 : 0;
+      index_columns(fp);  // check_page reads the runs, by_texels the mask
       // Mostly on the page, some hanging over an edge.
       const int x = int(rng() % (width + 20)) - 10, y = int(rng() % (height + 20)) - 10;
       charts.push_back({&fp, x, y});
@@ -73,6 +74,7 @@ TEST(PageCheck, ApartByThePaddingIsClean) {
   Footprint bar;
   bar.width = 70, bar.height = 3;
   bar.mask.assign(std::size_t(bar.width) * bar.height, 1);
+  index_columns(bar);
   for (int padding : {1, 2, 5, 64}) {
     const std::vector<PlacedFootprint> apart = {{&bar, 0, 1}, {&bar, 70 + padding, 1}};
     EXPECT_EQ(check_page(apart, 300, 6, padding).padding_violations, 0u) << padding;
