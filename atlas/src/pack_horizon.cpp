@@ -84,7 +84,7 @@ class HorizonPacker final : public PagePacker {
         Memo::Orientation& o = memo_.o[k];
         o.shape = shape_[k];
         build_profile(o.shape, padding, o.profile);
-        bounds_of(o.profile, o.shape.width(), padding, o.bounds);
+        bounds_of(o.profile, o.shape.width(), o.bounds);
         block_bounds(o.bounds, positions, o.block_min);
         o.row.resize(std::size_t(positions));
         for (int x = 0; x < positions; ++x) o.row[x] = o.block_min[std::size_t(x / kBlock)];
@@ -360,18 +360,19 @@ class HorizonPacker final : public PagePacker {
   }
 
   // What bounds a profile's resting rows from below: a column of it (at most kBoundColumns of them,
-  // evenly spaced) whose longest run's own rows (padding rows left out, which may hang over the page's
-  // top edge) must start in a gap at least that long, and the chart's longest run of any length (the
-  // probe: one lookup there bounds each position it is tried at).
+  // evenly spaced) whose longest run, padding rows included, must start in a gap at least that long (a
+  // run cut by the page's top edge lies in the column's open gap above everything, which is longer than
+  // any), and the chart's longest run of any length (the probe: one lookup there bounds each position it
+  // is tried at).
   struct Bound {
-    int column, lo, length;  // a chart column, its longest run's first row and own rows (≤ kCachedLengths)
+    int column, lo, length;  // a chart column, its longest run's first row and length (≤ kCachedLengths)
   };
   struct Bounds {
     std::vector<Bound> columns;
     int probe = -1;
     Interval probe_run{0, 0};
   };
-  static void bounds_of(const Profile& prof, int fp_width, int padding, Bounds& out) {
+  static void bounds_of(const Profile& prof, int fp_width, Bounds& out) {
     out.columns.clear();
     out.probe = -1;
     out.probe_run = {0, 0};
@@ -382,7 +383,7 @@ class HorizonPacker final : public PagePacker {
         if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
       if (!longest) continue;
       if (out.probe < 0 || longest->hi - longest->lo > out.probe_run.hi - out.probe_run.lo) out.probe = i, out.probe_run = *longest;
-      const int len = std::min(longest->hi - longest->lo - padding, kCachedLengths);
+      const int len = std::min(longest->hi - longest->lo, kCachedLengths);
       if (i < fp_width && i % step == 0 && len >= 1) out.columns.push_back({i, longest->lo, len});
     }
   }
@@ -423,9 +424,8 @@ class HorizonPacker final : public PagePacker {
   // The least (top edge, x) over every position x where the profile fits. Positions are bounded from
   // below twice: per block of kBlock positions (from the blocks' least first gaps) and, in the blocks
   // that may still win, per position; each column of the chart (at most kBoundColumns of them, evenly
-  // spaced) has a longest run whose own rows (padding rows left out, which may hang over the page's top
-  // edge) must start in a gap at least that long, so no position rests below the first such gap less the
-  // run's offset. Blocks are opened lowest bound first, positions in them lowest bound first and then
+  // spaced) has a longest run that must start in a gap at least that long (see Bound), so no position
+  // rests below the first such gap less the run's offset. Blocks are opened lowest bound first, positions in them lowest bound first and then
   // left to right; a bound that cannot beat the best so far closes them (a tie goes to the leftmost).
   // With a `rival` (the other orientation's place), only a place strictly better than it counts: the
   // result is then that place or none.
@@ -433,7 +433,7 @@ class HorizonPacker final : public PagePacker {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
     if (positions <= 0) return {};
-    bounds_of(prof, fp_width, padding, search_bounds_);
+    bounds_of(prof, fp_width, search_bounds_);
     const int nblocks = (positions + kBlock - 1) / kBlock;
     block_bounds(search_bounds_, positions, block_lower_);
     lower_.resize(std::size_t(positions));
