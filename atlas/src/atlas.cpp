@@ -243,6 +243,9 @@ class AtlasBuilder {
   }
   ChartSet take() { return {std::move(charts_), std::move(angle_), std::move(extent_), splits_}; }
   Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0);
+  Result<void> search_density_in_pairs(PackResult& best, double& density, std::size_t& packs);
+  double padded_area(double density) const;
+  double density_for_area(double area, double lo, double hi) const;
   void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
@@ -536,13 +539,13 @@ ChartSet AtlasBuilder::unfold_all(const std::vector<std::vector<std::uint32_t>>&
 // candidate below is the top of the bracket, and so on.
 Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std::size_t& packs,
                                           double beat) {
+  if (charts_.size() > kMaxRefinedCharts && beat <= 0.0) return search_density_in_pairs(best, density, packs);
   double area = 0.0;
   for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
   const double tolerance = 1.003;
   double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
   double lo_d = 0.0;  // the last finished fit
-  Trial fitted, spare;  // spare: the partner of the last pair (see below), at spare_density
-  double spare_density = 0.0;
+  Trial fitted;
   std::vector<Trial> candidates;  // above lo_d, by density
   auto top = [&] { return candidates.empty() ? lo_d : candidates.back().density; };
   const int max_trials = 40;
@@ -555,23 +558,8 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
                                              std::to_string(o_.resolution) + "² page with padding " +
                                              std::to_string(o_.padding) + " even at a tiny texel density"};
     }
-    // A packing of thousands of small charts runs on one core: beside each such trial the search packs
-    // the one it would try next if this one failed (the bracket's geometric mean, or before any fit 3%
-    // lower), and takes it from there when it comes to it. The pairs do not depend on the thread count,
-    // so neither does the result. (Fewer, larger charts keep both cores busy already: wide ones search
-    // their positions in two halves, and a second trial beside them only slows both.)
-    Trial t;
-    if (spare_density == trial) {
-      t = std::move(spare);
-      spare_density = 0.0;
-    } else if (charts_.size() <= kMaxRefinedCharts) {
-      t = evaluate_trial(trial);
-      ++packs;
-    } else {
-      spare_density = top() > 0.0 ? std::sqrt(top() * trial) : trial * 0.97;
-      tbb::parallel_invoke([&] { t = evaluate_trial(trial); }, [&] { spare = evaluate_trial(spare_density); });
-      packs += 2;
-    }
+    Trial t = evaluate_trial(trial);
+    ++packs;
     if (depth_ == Depth::undecided && t.verdict != Depth::undecided) depth_ = t.verdict;
     double next;
     if (!t.failed) {
@@ -624,6 +612,112 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
       return {};
     }
     trial = next;
+  }
+}
+
+// The charts' padded box area at a density, from their extents: a trial's total_area, before rasterizing.
+double AtlasBuilder::padded_area(double density) const {
+  double area = 0.0;
+  for (std::size_t c = 0; c < charts_.size(); ++c) {
+    const double scale = density * mesh_scale(charts_[c].mesh);
+    area += double(footprint_side(extent_[c].x * scale) + o_.padding) *
+            double(footprint_side(extent_[c].y * scale) + o_.padding);
+  }
+  return area;
+}
+
+// The density in [lo, hi] at which the padded box area reaches `area` (to 0.01%; hi when it does not).
+double AtlasBuilder::density_for_area(double area, double lo, double hi) const {
+  while (hi > lo * 1.0001) {
+    const double mid = std::sqrt(lo * hi);
+    (padded_area(mid) < area ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// The density search for pages of thousands of charts. Every trial is packed whole there (the small
+// charts decide the fit) and a packing runs on one core, so each round packs two densities side by side.
+// Where they go comes from the padded box area A(d) of the charts, computed from their extents: a fit
+// whose charts reach `rows` of the page's rows shows a capacity of about A(d) × page rows ÷ rows (the
+// rows above would fill as the ones below did), a failure one of the area it placed (more than the page
+// holds at the limit: what was left would not fit around it). Each round packs the density where A meets
+// the best capacity a fit showed and one step of the tolerance above it; before any fit, densities 1%
+// and 4% under what the failures showed (half the lowest failure after five rounds); in the first
+// round, A = the page's area (padded boxes with no waste: a likely fit) and 80% of the bound of the
+// charts' own area. A bracket within three steps of the tolerance is cut in three. Stops when the
+// highest fit and the lowest failure above it are within the tolerance (0.3%), as search_density()
+// does, or after 20 rounds with the highest fit. The pairs do not depend on the thread count, so
+// neither does the result.
+Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& density, std::size_t& packs) {
+  double own_area = 0.0;
+  for (const auto& c : charts_) own_area += c.area * mesh_scale(c.mesh) * mesh_scale(c.mesh);
+  const double tolerance = 1.003, page = double(o_.resolution) * double(o_.resolution);
+  const double bound = double(o_.resolution) / std::sqrt(std::max(own_area, 1e-300));
+  struct Failure {
+    double density, placed_area;
+  };
+  std::vector<Failure> failures;
+  double lo_d = 0.0;           // the highest fit
+  double fit_capacity = 0.0;   // the most a fit short of the page's top showed (0: none yet)
+  Trial fitted;
+  density = 0.0;
+  const int max_rounds = 20;
+  for (int round = 0;; ++round) {
+    // The lowest failure above the highest fit, and the capacity it showed (0: a chart larger than the page).
+    double hi_d = bound, fail_capacity = std::numeric_limits<double>::infinity();
+    for (const Failure& f : failures)
+      if (f.density > lo_d && f.density <= hi_d) hi_d = f.density, fail_capacity = f.placed_area;
+    if (lo_d > 0.0 && (hi_d <= lo_d * tolerance || round == max_rounds)) {
+      density = lo_d;
+      best = std::move(fitted).result(o_.resolution);
+      return {};
+    }
+    auto in_three = [&](double lo, double hi, double* d) {
+      const double q = std::cbrt(hi / lo);
+      d[0] = lo * q, d[1] = lo * q * q;
+    };
+    double d[2];
+    if (lo_d > 0.0) {
+      const double p = fit_capacity > 0.0 ? density_for_area(fit_capacity, lo_d, hi_d) : 0.0;
+      if (hi_d > lo_d * std::pow(tolerance, 3) && p > lo_d * tolerance && p * tolerance < hi_d) {
+        d[0] = p, d[1] = p * tolerance;
+      } else {
+        // No rows to go by (the fit reached the page's top, or its capacity points at the fit itself):
+        // the bracket up to what the failure showed, in three.
+        double top = hi_d;
+        if (std::isfinite(fail_capacity) && fail_capacity > 0.0) top = std::min(top, density_for_area(fail_capacity, lo_d, hi_d));
+        in_three(lo_d, std::max(top, std::min(hi_d, lo_d * std::pow(tolerance, 3))), d);
+      }
+    } else if (failures.empty()) {
+      d[1] = bound * 0.8;
+      d[0] = std::min(density_for_area(page, bound * 1e-3, bound), d[1] * 0.95);
+    } else {
+      // Nothing fits yet: a chart larger than the page, or five rounds of failures, halve the density.
+      const bool halve = !(fail_capacity > 0.0) || round >= 5;
+      const double p = halve ? hi_d * 0.5 : density_for_area(fail_capacity, bound * 1e-6, hi_d);
+      d[1] = std::min(p / 1.01, hi_d / tolerance), d[0] = d[1] / 1.03;
+    }
+    if (round == max_rounds || !(d[0] > 0.0) || !std::isfinite(d[1])) {
+      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
+                                             std::to_string(o_.resolution) + "² page with padding " +
+                                             std::to_string(o_.padding) + " even at a tiny texel density"};
+    }
+    Trial t[2];
+    tbb::parallel_invoke([&] { t[0] = evaluate_trial(d[0]); }, [&] { t[1] = evaluate_trial(d[1]); });
+    packs += 2;
+    for (Trial& r : t) {
+      if (r.fits()) {
+        const int rows = r.rows_used();
+        if (rows < o_.resolution) fit_capacity = std::max(fit_capacity, r.total_area * double(o_.resolution) / double(rows));
+        if (r.density > lo_d) {
+          lo_d = r.density;
+          fitted = std::move(r);
+        }
+      } else {
+        failures.push_back({r.density, r.placed_area});
+      }
+    }
+    if (auto c = check_progress("atlas: pack", std::min(1.0, double(round + 1) / 4.0)); !c) return c.error();
   }
 }
 

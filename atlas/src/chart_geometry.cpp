@@ -131,6 +131,11 @@ bool TriangleColumns::rows(int x, int& y0, int& y1) const {
   return y0 <= y1;
 }
 
+int footprint_side(double size) {
+  // Whole texels with at least the margin free on each side, so no rounded vertex leaves the box.
+  return std::max(1, int(std::ceil(size + 4.0 * kFootprintMargin)));
+}
+
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale) {
   Footprint fp;
   const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
@@ -142,9 +147,8 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
     lo = glm::min(lo, fp.uv[i]), hi = glm::max(hi, fp.uv[i]);
   }
   const glm::dvec2 size = hi - lo;
-  // Whole texels with at least the margin free on each side, so no rounded vertex leaves the box.
-  fp.width = std::max(1, int(std::ceil(size.x + 4.0 * kFootprintMargin)));
-  fp.height = std::max(1, int(std::ceil(size.y + 4.0 * kFootprintMargin)));
+  fp.width = footprint_side(size.x);
+  fp.height = footprint_side(size.y);
   // Centre the chart in its whole-texel box.
   const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
   for (auto& p : fp.uv) p += offset;

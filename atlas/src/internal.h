@@ -84,6 +84,8 @@ struct Footprint {
   }
 };
 Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+// The side in texels of the box of a chart `size` texels long on that side (rasterize()'s width and height).
+int footprint_side(double size);
 // The runs of the mask.
 void index_columns(Footprint& fp);
 // Turns the mask (when set), UVs and (when indexed) column runs by 180°.

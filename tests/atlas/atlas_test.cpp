@@ -278,7 +278,7 @@ TEST(Atlas, SameInputSameOutputWithOneThreadOrMany) {
   expect_same_with_one_thread_or_many({test::cylinder(48, 0.5f, 1.0f, caps), test::cube(), test::plane(8, 2.0f)}, 256);
 }
 
-// Above 2,000 charts the density search packs two trials side by side (the next one if the first fails).
+// Above 2,000 charts the density search packs two densities side by side in each round.
 TEST(Atlas, ThousandsOfChartsSameOutputWithOneThreadOrMany) {
   Mesh m;
   for (int i = 0; i < 2100; ++i) {
