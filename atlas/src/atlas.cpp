@@ -385,6 +385,16 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
     r.width = r.height = o_.resolution;
     r.pages = 1;
     std::vector<std::size_t>& order = orders[v];
+    // What an attempt starts from: the order, and which charts the attempts before left turned. Packing
+    // is deterministic, so once a start comes round again, every attempt after it fails as before.
+    using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
+    std::vector<Start> seen;
+    auto start = [&] {
+      Start s{order, std::vector<bool>(fps.size())};
+      for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = r.footprints[c].uv != fps[c].uv;
+      return s;
+    };
+    seen.push_back(start());
     for (int attempt = 0; attempt <= o_.pack_retries && first_fit.load() > v; ++attempt) {
       std::size_t chart = 0;
       ++tried[v];
@@ -396,6 +406,9 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
       }
       auto it = std::find(order.begin(), order.end(), chart);
       std::rotate(order.begin(), it, it + 1);
+      Start next = start();
+      if (std::find(seen.begin(), seen.end(), next) != seen.end()) break;
+      seen.push_back(std::move(next));
     }
   });
   for (std::size_t t : tried) packs += t;
