@@ -41,7 +41,8 @@ add_executable(kiln
   src/cli/probe_files.cpp
   src/cli/probes_command.cpp
   src/cli/view_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11 nlohmann_json::nlohmann_json
+                              TBB::tbb)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)
 

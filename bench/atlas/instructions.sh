@@ -1,7 +1,9 @@
 #!/bin/bash
 # Instructions executed inside build_atlas() per mesh (valgrind's callgrind), with the utilization and the
 # packings of the same run: the A/B measure for packer changes on a noisy shared machine, where wall times
-# drift by ±30% between runs; instruction counts move by a few per cent (TBB threads spin when idle).
+# drift by ±30% between runs. kiln runs with --threads 1 (the same atlas as with all cores), so the count
+# is all the work, on the thread callgrind follows, without idle threads spinning (a build without
+# --threads counts the main thread only, and moves by tens of per cent where trials run in pairs).
 #
 #   bench/atlas/instructions.sh [-r RETRIES] [-k KILN] [MESH ...]     (from the repository root)
 #
@@ -26,6 +28,9 @@ command -v valgrind >/dev/null || { echo "instructions.sh: valgrind is not insta
 declare -A file=([zdm2]=zdm2-sauerbraten/zdm2.glb [living_room]=living-room-godot/living_room.glb
   [collision_world]=collision-world-threejs/collision-world.glb [spot]=meshes/spot/spot.glb
   [bunny]=meshes/stanford-bunny/stanford-bunny.glb [teapot]=meshes/teapot/teapot.glb)
+threads=""
+"$kiln" atlas --help 2>/dev/null | grep -q -- "--threads" && threads="--threads 1"
+[ -n "$threads" ] || echo "instructions.sh: $kiln has no --threads: counting its main thread only" >&2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 printf "%-16s %12s %6s %8s\n" mesh utilization packs Ginstr
@@ -34,7 +39,7 @@ for mesh in "${@:-zdm2 living_room collision_world}"; do
     [ -n "${file[$m]:-}" ] || { echo "instructions.sh: unknown mesh '$m'" >&2; exit 2; }
     valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.out" --toggle-collect='kiln::atlas::build_atlas*' \
       "$kiln" atlas -q "$scenes/${file[$m]}" -o "$tmp/out.glb" --resolution 1024 --padding 2 --packer horizon \
-      $retries --report "$tmp/r.json" >/dev/null 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
+      $retries $threads --report "$tmp/r.json" >/dev/null 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
     gir=$(awk '/^(summary|totals):/ {print $2 / 1e9; exit}' "$tmp/cg.out")
     read -r util packs < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(round(100*j['utilization'],2), j['packs'])" "$tmp/r.json")
     printf "%-16s %11s%% %6s %8.3f\n" "$m" "$util" "$packs" "$gir"

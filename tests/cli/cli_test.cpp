@@ -11,7 +11,12 @@ namespace {
 
 using test::run_kiln;
 
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+std::string q(const std::filesystem::path& p) {
+  std::string quoted(1, '\'');  // (not "'" + … + "'": GCC 12 warns of a memcpy overlap that is not there)
+  quoted += p.string();
+  quoted += '\'';
+  return quoted;
+}
 
 TEST(Cli, HelpOnEveryCommand) {
   auto top = run_kiln("--help");
@@ -185,6 +190,13 @@ TEST(CliAtlas, SameInputGivesByteIdenticalOutput) {
     ASSERT_EQ(b.exit_code, 0) << b.err;
     EXPECT_EQ(test::read_text(dir.path() / "a.glb"), test::read_text(dir.path() / "b.glb")) << packer;
   }
+  // --threads 1 gives the atlas of all cores, byte for byte (with --resolution: the density search).
+  const std::string room = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
+  auto many = run_kiln("atlas -q " + room + " -o " + q(dir.path() / "many.glb") + " --packer horizon --resolution 128");
+  auto one = run_kiln("atlas -q " + room + " -o " + q(dir.path() / "one.glb") + " --packer horizon --resolution 128 --threads 1");
+  ASSERT_EQ(many.exit_code, 0) << many.err;
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(test::read_text(dir.path() / "many.glb"), test::read_text(dir.path() / "one.glb"));
 }
 
 TEST(CliAtlas, BadArgumentsAndInputs) {
@@ -196,6 +208,7 @@ TEST(CliAtlas, BadArgumentsAndInputs) {
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --resolution 256 --texel-density 10").exit_code, 2);
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --padding -1").exit_code, 2);
   EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --resolution 256 --pack-retries 65").exit_code, 2);
+  EXPECT_EQ(run_kiln("atlas " + box + " -o " + out + " --threads -1").exit_code, 2);
   auto bad = run_kiln("atlas " + q(test::source_dir() / "tests/corpus/nan_positions.gltf") + " -o " + out);
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;

@@ -1,8 +1,10 @@
 // `kiln atlas SCENE -o OUT.glb`: lightmap UVs for every lightmapped instance, the atlas report and a
 // debug picture of the pages.
 #include <chrono>
+#include <optional>
 
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "commands.h"
 #include "output.h"
@@ -68,6 +70,8 @@ atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress) {
 
 int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
   const auto start = std::chrono::steady_clock::now();
+  std::optional<tbb::global_control> thread_limit;
+  if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, args.threads);
   // The debug image is written last: without the image plugin, fail before writing anything.
   if (std::string why; !args.debug_image.empty() && !image_io::available(&why)) return fail(Error{ErrorCode::internal, why});
   scene::LoadOptions load_options;

@@ -40,6 +40,7 @@ struct AtlasArgs {
   float hard_angle = 60.0f;
   float max_chart_area = 0.0f;
   float max_chart_size = 0.0f;
+  int threads = 0;           // kiln atlas only (kiln bake has its own); 0: all cores
 };
 
 int run_atlas(const CommonArgs& common, const AtlasArgs& args, ProgressReporter& progress);

@@ -95,6 +95,8 @@ int main(int argc, char** argv) {
   add_atlas_options(atlas, atlas_args);
   atlas->add_option("--report", atlas_args.report, "Write the quality figures as JSON (atlas.json)");
   atlas->add_option("--debug-image", atlas_args.debug_image, "Write a PNG of the pages, each chart in its own colour");
+  atlas->add_option("--threads", atlas_args.threads, "Worker threads (0: all cores; the atlas is the same with any)")
+      ->capture_default_str()->check(CLI::Range(0, 4096));
   atlas->add_flag("-q,--quiet", common.quiet, "No progress or info lines (warnings and errors still print)");
 
   kiln::cli::BakeArgs bake_args;
