@@ -101,33 +101,46 @@ TriangleColumns::TriangleColumns(const glm::dvec2& a, const glm::dvec2& b, const
   if (c_.x > a_.x) ac_ = (c_.y - a_.y) / (c_.x - a_.x);
   if (b_.x > a_.x) ab_ = (b_.y - a_.y) / (b_.x - a_.x);
   if (c_.x > b_.x) bc_ = (c_.y - b_.y) / (c_.x - b_.x);
+  ymin_ = std::min({a_.y, b_.y, c_.y});
+  ymax_ = std::max({a_.y, b_.y, c_.y});
   // Column x's grown square reaches [x − m, x + 1 + m] in x.
   first = int(std::ceil(a_.x - 1.0 - kFootprintMargin));
   last = int(std::floor(c_.x + kFootprintMargin));
 }
 
-void TriangleColumns::cross_section(double u, double& lo, double& hi) const {
-  // One end on the long edge a–c (both ends when it is vertical), the other on a–b or b–c (at b's own
-  // x, b: a vertical edge there has its other end on the long edge).
-  auto take = [&](double y) { lo = std::min(lo, y), hi = std::max(hi, y); };
-  if (u <= a_.x) take(a_.y);
-  if (u >= c_.x) take(c_.y);
-  if (u > a_.x && u < c_.x) take(a_.y + (u - a_.x) * ac_);
-  take(u < b_.x ? a_.y + (u - a_.x) * ab_ : u == b_.x ? b_.y : b_.y + (u - b_.x) * bc_);
+namespace {
+// floor and ceil of texel coordinates (small: no overflow), without the library calls.
+int floor_int(double v) {
+  const int i = int(v);
+  return i - (v < double(i) ? 1 : 0);
 }
+int ceil_int(double v) {
+  const int i = int(v);
+  return i + (v > double(i) ? 1 : 0);
+}
+}  // namespace
 
 bool TriangleColumns::rows(int x, int& y0, int& y1) const {
   // The triangle meets the grown square of (x, y) exactly when its part inside the grown column
   // [x − m, x + 1 + m] reaches [y − m, y + 1 + m] in y: that part is convex, and its y-extent is that of
-  // its cross-sections at the column's (clamped) sides and at b when b lies between them.
+  // its cross-sections at the column's sides (clamped to the triangle: u0, u1 lie in [a.x, c.x]) and of
+  // b when b lies between them. A cross-section has one end on the long edge a–c and the other on a–b
+  // or b–c; a vertical edge is a whole triangle in one column (or its other end is on the long edge).
   const double u0 = std::max(x - kFootprintMargin, a_.x), u1 = std::min(x + 1 + kFootprintMargin, c_.x);
   if (!(u0 <= u1)) return false;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  cross_section(u0, lo, hi);
-  cross_section(u1, lo, hi);
-  if (b_.x > u0 && b_.x < u1) lo = std::min(lo, b_.y), hi = std::max(hi, b_.y);
-  y0 = int(std::ceil(lo - 1.0 - kFootprintMargin));
-  y1 = int(std::floor(hi + kFootprintMargin));
+  double lo, hi;
+  if (u0 == a_.x && u1 == c_.x) {  // the whole triangle lies in the column
+    lo = ymin_, hi = ymax_;
+  } else {
+    const double l0 = a_.y + (u0 - a_.x) * ac_, l1 = a_.y + (u1 - a_.x) * ac_;
+    const double s0 = u0 < b_.x ? a_.y + (u0 - a_.x) * ab_ : b_.y + (u0 - b_.x) * bc_;
+    const double s1 = u1 < b_.x ? a_.y + (u1 - a_.x) * ab_ : b_.y + (u1 - b_.x) * bc_;
+    lo = std::min(std::min(l0, l1), std::min(s0, s1));
+    hi = std::max(std::max(l0, l1), std::max(s0, s1));
+    if (b_.x > u0 && b_.x < u1) lo = std::min(lo, b_.y), hi = std::max(hi, b_.y);
+  }
+  y0 = ceil_int(lo - 1.0 - kFootprintMargin);
+  y1 = floor_int(hi + kFootprintMargin);
   return y0 <= y1;
 }
 

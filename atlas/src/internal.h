@@ -103,10 +103,9 @@ class TriangleColumns {
   bool rows(int x, int& y0, int& y1) const;
 
  private:
-  // The triangle's vertical cross-section at u (a.x ≤ u ≤ c.x), widened into [lo, hi].
-  void cross_section(double u, double& lo, double& hi) const;
   glm::dvec2 a_, b_, c_;          // sorted by x
   double ac_ = 0, ab_ = 0, bc_ = 0;  // slopes dy/dx of the edges that are not vertical
+  double ymin_, ymax_;
 };
 
 // --- metrics.cpp -------------------------------------------------------------------------------------------
