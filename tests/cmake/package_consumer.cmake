@@ -3,13 +3,7 @@
 set(prefix "${BUILD_DIR}/test-install")
 set(consumer_build "${BUILD_DIR}/test-consumer")
 
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(last_output "${out}" PARENT_SCOPE)
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/run_command.cmake")
 
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
 foreach(f bin/kiln include/kiln/scene/scene.h include/kiln/core/result.h lib/cmake/Kiln/KilnConfig.cmake

@@ -2,19 +2,7 @@
 # the same on three small pages, the same with its tall block lit by the probes instead of the lightmap, and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
 # golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
 #   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
-# Under SANITIZE=1, LeakSanitizer's leak check at exit can itself crash ("Tracer caught signal 11 …
-# LeakSanitizer has encountered a fatal error", google/sanitizers#1353: intermittent, while worker threads
-# exit): that one failure, and only it, is run once more. A leak report, or any other failure, fails.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0 AND err MATCHES "LeakSanitizer has encountered a fatal error" AND NOT err MATCHES "detected memory leaks")
-    message(STATUS "LeakSanitizer's tracer crashed (not a leak): running once more: ${ARGN}")
-    execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  endif()
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/run_command.cmake")
 
 run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-box"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
