@@ -245,6 +245,17 @@ class AtlasBuilder {
   Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0);
   Result<void> search_density_in_pairs(PackResult& best, double& density, std::size_t& packs);
   double padded_area(double density) const;
+  // The density at which the charts' own area fills the resolution² page: the search's upper bound.
+  double density_bound() const {
+    double area = 0.0;
+    for (const auto& c : charts_) area += c.area * mesh_scale(c.mesh) * mesh_scale(c.mesh);
+    return double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
+  }
+  Error does_not_fit() const {
+    return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
+                                           std::to_string(o_.resolution) + "² page with padding " +
+                                           std::to_string(o_.padding) + " even at a tiny texel density"};
+  }
   double density_for_area(double area, double lo, double hi) const;
   void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
@@ -553,10 +564,8 @@ ChartSet AtlasBuilder::unfold_all(const std::vector<std::vector<std::uint32_t>>&
 Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std::size_t& packs,
                                           double beat) {
   if (charts_.size() > kMaxRefinedCharts && beat <= 0.0) return search_density_in_pairs(best, density, packs);
-  double area = 0.0;
-  for (const auto& c : charts_) area += c.area * double(meshes_[c.mesh].texel_scale) * double(meshes_[c.mesh].texel_scale);
   const double tolerance = 1.003;
-  double hi_d = double(o_.resolution) / std::sqrt(std::max(area, 1e-300));
+  double hi_d = density_bound();
   double lo_d = 0.0;  // the last finished fit
   Trial fitted;
   std::vector<Trial> candidates;  // above lo_d, by density
@@ -567,9 +576,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
   density = 0.0;
   for (int i = 0;; ++i) {
     if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
-      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
-                                             std::to_string(o_.resolution) + "² page with padding " +
-                                             std::to_string(o_.padding) + " even at a tiny texel density"};
+      return does_not_fit();
     }
     Trial t = evaluate_trial(trial);
     ++packs;
@@ -662,10 +669,8 @@ double AtlasBuilder::density_for_area(double area, double lo, double hi) const {
 // does, or after 20 rounds with the highest fit. The pairs do not depend on the thread count, so
 // neither does the result.
 Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& density, std::size_t& packs) {
-  double own_area = 0.0;
-  for (const auto& c : charts_) own_area += c.area * mesh_scale(c.mesh) * mesh_scale(c.mesh);
   const double tolerance = 1.003, page = double(o_.resolution) * double(o_.resolution);
-  const double bound = double(o_.resolution) / std::sqrt(std::max(own_area, 1e-300));
+  const double bound = density_bound();
   struct Failure {
     double density, placed_area;
   };
@@ -711,9 +716,7 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
       d[1] = std::min(p / 1.01, hi_d / tolerance), d[0] = d[1] / 1.03;
     }
     if (round == max_rounds || !(d[0] > 0.0) || !std::isfinite(d[1])) {
-      return Error{ErrorCode::bad_input, std::to_string(charts_.size()) + " charts do not fit one " +
-                                             std::to_string(o_.resolution) + "² page with padding " +
-                                             std::to_string(o_.padding) + " even at a tiny texel density"};
+      return does_not_fit();
     }
     Trial t[2];
     tbb::parallel_invoke([&] { t[0] = evaluate_trial(d[0]); }, [&] { t[1] = evaluate_trial(d[1]); });
