@@ -6,7 +6,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <mutex>
 #include <numeric>
 
@@ -883,22 +882,27 @@ Result<Atlas> AtlasBuilder::run() {
     out.chart.assign(nt, kNone);
     out.page = charts_of_mesh[m].empty() ? 0 : atlas.charts[charts_of_mesh[m][0]].page;
     out.texel_density = density * mesh_scale(int(m));
-    // (chart, local vertex) of each face corner, and a UV for every welded vertex that is in a chart.
+    // Each face corner's page UV, and a UV for every welded vertex that is in a chart (for degenerate
+    // triangles).
     std::vector<std::uint32_t> face_chart(nt, kNone);
-    std::vector<glm::dvec2> welded_uv(w.positions.size(), glm::dvec2(-1.0));
-    std::map<std::pair<std::uint32_t, std::uint32_t>, glm::dvec2> local_uv;  // (chart, welded) → page uv
+    std::vector<glm::dvec2> corner_uv(nt * 3), welded_uv(w.positions.size(), glm::dvec2(-1.0));
+    std::vector<std::uint32_t> local(w.positions.size(), kNone);  // welded vertex → local, chart by chart
     for (std::size_t c : charts_of_mesh[m]) {
       const auto& uc = charts_[c];
       const Footprint& fp = best.footprints[c];
       const glm::dvec2 origin(best.placement[c].x, best.placement[c].y);
       for (std::size_t v = 0; v < uc.vertices.size(); ++v) {
-        glm::dvec2 uv = (origin + fp.uv[v]) / page_size;
-        local_uv[{std::uint32_t(c), uc.vertices[v]}] = uv;
-        if (welded_uv[uc.vertices[v]].x < 0.0) welded_uv[uc.vertices[v]] = uv;
+        local[uc.vertices[v]] = std::uint32_t(v);
+        if (welded_uv[uc.vertices[v]].x < 0.0) welded_uv[uc.vertices[v]] = (origin + fp.uv[v]) / page_size;
       }
-      for (std::uint32_t f : uc.faces) face_chart[f] = std::uint32_t(c);
+      for (std::uint32_t f : uc.faces) {
+        face_chart[f] = std::uint32_t(c);
+        for (int k = 0; k < 3; ++k) corner_uv[3 * f + k] = (origin + fp.uv[local[w.tris[f][k]]]) / page_size;
+      }
     }
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> vertex_of;  // (chart, input vertex) → output
+    // Output vertices: one per (chart, input vertex), in order of first use; those of one input vertex
+    // are chained (a vertex lies in a chart or a few).
+    std::vector<std::uint32_t> first_of(meshes_[m].positions.size(), kNone), next_of, vertex_chart;
     for (std::size_t t = 0; t < nt; ++t) {
       const std::uint32_t c = face_chart[t];
       out.chart[t] = c;
@@ -912,18 +916,19 @@ Result<Atlas> AtlasBuilder::run() {
       }
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t input = meshes_[m].indices[3 * t + k];
-        glm::dvec2 uv = c == kNone ? point : local_uv.at({c, w.tris[t][k]});
-        auto key = std::make_pair(c, input);
-        auto it = vertex_of.find(key);
-        if (it == vertex_of.end() || c == kNone) {
-          std::uint32_t id = std::uint32_t(out.vertex_ref.size());
+        std::uint32_t id = kNone;
+        if (c != kNone)
+          for (id = first_of[input]; id != kNone && vertex_chart[id] != c; id = next_of[id]) {
+          }
+        if (id == kNone) {
+          id = std::uint32_t(out.vertex_ref.size());
           out.vertex_ref.push_back(input);
-          out.uv.emplace_back(glm::vec2(uv));
-          if (c != kNone) vertex_of.emplace(key, id);
-          out.indices[3 * t + k] = id;
-        } else {
-          out.indices[3 * t + k] = it->second;
+          out.uv.emplace_back(glm::vec2(c == kNone ? point : corner_uv[3 * t + k]));
+          vertex_chart.push_back(c);
+          next_of.push_back(kNone);
+          if (c != kNone) next_of[id] = first_of[input], first_of[input] = id;
         }
+        out.indices[3 * t + k] = id;
       }
     }
   }
