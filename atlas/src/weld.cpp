@@ -1,12 +1,12 @@
 // Stage 1: weld positions and find triangle adjacency with an OpenMesh halfedge mesh.
 //
-// Positions closer than the tolerance merge (a grid of cell size = tolerance, searching the 27 cells
-// around each point, so no pair is missed at a cell border). Faces OpenMesh refuses — complex edges where
-// three or more triangles meet, duplicate faces, inconsistent winding — are added on their own copies of
-// their vertices, so they become charts of their own borders instead of breaking the mesh.
+// Positions closer than the tolerance merge (a grid of cells twice the tolerance wide, searching the 8
+// cells that the tolerance box around each point meets, so no pair is missed at a cell border). Faces
+// OpenMesh refuses — complex edges where three or more triangles meet, duplicate faces, inconsistent
+// winding — are added on their own copies of their vertices, so they become charts of their own borders
+// instead of breaking the mesh.
 #include <cmath>
 #include <mutex>
-#include <unordered_map>
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -42,19 +42,35 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
   const std::size_t nt = input.indices.size() / 3;
   std::vector<std::uint32_t> weld_of(input.positions.size(), kNone);
   {
-    const double cell = tolerance > 0.0 ? tolerance : 1e-12;
-    std::unordered_map<glm::i64vec3, std::vector<std::uint32_t>, CellHash> grid;
-    grid.reserve(input.positions.size());
+    // The grid: an open-addressing table of the cells that hold welded vertices, each cell's vertices
+    // chained in the order they were made (the first within the tolerance wins, cells in a fixed order).
+    // Cells are twice the tolerance wide: what lies within it of a point is in the 2 × 2 × 2 cells that
+    // the box of half-width tolerance around the point meets.
+    const double cell = tolerance > 0.0 ? 2.0 * tolerance : 1e-12;
+    std::size_t capacity = 16;
+    while (capacity < 2 * input.positions.size()) capacity *= 2;
+    struct Cell {
+      glm::i64vec3 key;
+      std::uint32_t first = kNone, last = kNone;
+    };
+    std::vector<Cell> table(capacity);
+    std::vector<std::uint32_t> next;  // per welded vertex: the next one of its cell
+    auto slot = [&](const glm::i64vec3& c) {
+      std::size_t i = CellHash{}(c) & (capacity - 1);
+      while (table[i].first != kNone && table[i].key != c) i = (i + 1) & (capacity - 1);
+      return i;
+    };
     for (std::uint32_t i = 0; i < input.positions.size(); ++i) {
       glm::dvec3 p(input.positions[i]);
-      glm::i64vec3 c(std::llround(p.x / cell), std::llround(p.y / cell), std::llround(p.z / cell));
+      auto cell_of = [&](const glm::dvec3& q) {
+        return glm::i64vec3(std::floor(q.x / cell), std::floor(q.y / cell), std::floor(q.z / cell));
+      };
+      const glm::i64vec3 c = cell_of(p), lo = cell_of(p - tolerance), hi = cell_of(p + tolerance);
       std::uint32_t found = kNone;
-      for (int dz = -1; dz <= 1 && found == kNone; ++dz)
-        for (int dy = -1; dy <= 1 && found == kNone; ++dy)
-          for (int dx = -1; dx <= 1 && found == kNone; ++dx) {
-            auto it = grid.find(c + glm::i64vec3(dx, dy, dz));
-            if (it == grid.end()) continue;
-            for (std::uint32_t w : it->second) {
+      for (auto z = lo.z; z <= hi.z && found == kNone; ++z)
+        for (auto y = lo.y; y <= hi.y && found == kNone; ++y)
+          for (auto x = lo.x; x <= hi.x && found == kNone; ++x) {
+            for (std::uint32_t w = table[slot({x, y, z})].first; w != kNone; w = next[w]) {
               if (glm::length(out.positions[w] - p) <= tolerance) {
                 found = w;
                 break;
@@ -64,12 +80,18 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
       if (found == kNone) {
         found = std::uint32_t(out.positions.size());
         out.positions.push_back(p);
-        grid[c].push_back(found);
+        next.push_back(kNone);
+        Cell& home = table[slot(c)];
+        if (home.first == kNone) {
+          home.key = c, home.first = found;
+        } else {
+          next[home.last] = found;
+        }
+        home.last = found;
       }
       weld_of[i] = found;
     }
   }
-
   out.tris.resize(nt);
   out.normal.assign(nt, glm::dvec3(0.0));
   out.area.assign(nt, 0.0);
@@ -95,6 +117,7 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
 
   // Adjacency from OpenMesh's halfedges.
   TriMesh mesh;
+  mesh.reserve(out.positions.size(), 3 * nt / 2 + 3, nt);
   std::vector<TriMesh::VertexHandle> vh(out.positions.size());
   for (std::size_t v = 0; v < out.positions.size(); ++v) {
     const auto& p = out.positions[v];
