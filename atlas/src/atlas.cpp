@@ -8,6 +8,7 @@
 #include <cmath>
 #include <mutex>
 #include <numeric>
+#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
@@ -55,13 +56,46 @@ struct PackResult {
   int failed_mesh = -1;               // density mode: a mesh no empty page could hold
 };
 
-// Charts in packing order: tallest first (the horizon packer's order), wider first, then by index.
+// A hash of a footprint's shape (its column runs) that it shares with its half turn: alike footprints,
+// either way up, hash alike.
+std::uint64_t shape_hash(const Footprint& fp) {
+  auto mix = [](std::uint64_t h, std::uint64_t v) { return (h ^ v) * 0x100000001b3ull; };
+  std::uint64_t as_is = 0xcbf29ce484222325ull, turned = as_is;
+  for (int x = 0; x < fp.width; ++x) {
+    for (int k = fp.run_begin[std::size_t(x)]; k < fp.run_begin[std::size_t(x) + 1]; ++k)
+      as_is = mix(as_is, std::uint64_t(fp.runs[std::size_t(k)].lo) << 32 | std::uint32_t(fp.runs[std::size_t(k)].hi));
+    as_is = mix(as_is, 0xffffffffull);
+    const int t = fp.width - 1 - x;  // column x of the turned footprint: column t upside down
+    for (int k = fp.run_begin[std::size_t(t) + 1] - 1; k >= fp.run_begin[std::size_t(t)]; --k) {
+      const RowRun& r = fp.runs[std::size_t(k)];
+      turned = mix(turned, std::uint64_t(fp.height - r.hi) << 32 | std::uint32_t(fp.height - r.lo));
+    }
+    turned = mix(turned, 0xffffffffull);
+  }
+  return std::min(as_is, turned);
+}
+
+// Charts in packing order: tallest first (the horizon packer's order), wider first, then alike shapes
+// together (either way up; groups in order of their first chart), then by index. Alike footprints in a
+// row are what the horizon packer's memo reuses: on zdm2 most of its mid-sized charts have a twin
+// somewhere among those of their size.
 std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps) {
-  std::vector<std::size_t> order(fps.size());
+  std::vector<std::size_t> order(fps.size()), group(fps.size());
+  {
+    std::unordered_map<std::uint64_t, std::size_t> first;  // shape hash → its first chart
+    for (std::size_t c = 0; c < fps.size(); ++c) {
+      if (!fps[c].indexed()) {  // hand-made footprints (tests): no runs to compare
+        group[c] = c;
+        continue;
+      }
+      group[c] = first.try_emplace(shape_hash(fps[c]), c).first->second;
+    }
+  }
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     if (fps[a].height != fps[b].height) return fps[a].height > fps[b].height;
-    return fps[a].width > fps[b].width;
+    if (fps[a].width != fps[b].width) return fps[a].width > fps[b].width;
+    return group[a] < group[b];
   });
   return order;
 }
