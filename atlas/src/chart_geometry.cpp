@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numeric>
 
 #include "internal.h"
 
@@ -165,6 +166,12 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
   // Centre the chart in its whole-texel box.
   const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
   for (auto& p : fp.uv) p += offset;
+  if (fp.width <= kBoxedSide && fp.height <= kBoxedSide) {  // claims its whole box
+    fp.runs.assign(std::size_t(fp.width), RowRun{0, fp.height});
+    fp.run_begin.resize(std::size_t(fp.width) + 1);
+    std::iota(fp.run_begin.begin(), fp.run_begin.end(), 0);
+    return fp;
+  }
 
   // Local index of each welded vertex of the chart (the chart's vertex list is small and unique).
   std::vector<std::pair<std::uint32_t, std::uint32_t>> local;

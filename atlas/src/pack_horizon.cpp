@@ -11,8 +11,7 @@
 // gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
 // the best so far are not tried. Runs of alike footprints (symmetric ones, and small asymmetric ones
 // either way up) keep, per position, the resting row or a lower bound of it between them
-// (place_memoized); footprints of at most 4 × 4 texels claim their whole box, so that all of one size
-// are alike (kBoxSide).
+// (place_memoized).
 #include <algorithm>
 #include <climits>
 #include <numeric>
@@ -40,10 +39,6 @@ class HorizonPacker final : public PagePacker {
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
     shape_of(fp, shape_[0]);
-    if (fp.width <= kBoxSide && fp.height <= kBoxSide) {  // placed as its whole box
-      shape_[0].runs.assign(std::size_t(fp.width), Interval{0, fp.height});
-      for (int i = 0; i <= fp.width; ++i) shape_[0].begin[std::size_t(i)] = i;
-    }
     half_turn(shape_[0], shape_[1]);
     // A footprint that the half turn leaves as it is (rectangles: most charts of architecture) needs one
     // orientation. When it is the shape of the chart before (either way up), the resting rows of its
@@ -225,11 +220,6 @@ class HorizonPacker final : public PagePacker {
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
   // shorter still below it).
   static constexpr int kCachedLengths = 64;
-  // Footprints of at most kBoxSide × kBoxSide texels claim their whole box: grown by the padding, their
-  // profile is nearly the box anyway (the same densities on every mesh of bench/atlas), and then every
-  // chart of one box size has one shape, so runs of them (sorted by height and width) share the memo
-  // (zdm2: 40% less packing time; before, each of its thousands of 3- and 4-texel shapes rebuilt it).
-  static constexpr int kBoxSide = 4;
   static constexpr int kMemoTurned = 16;    // largest side of an asymmetric footprint the memo keeps
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound

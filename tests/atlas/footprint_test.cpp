@@ -47,6 +47,35 @@ TEST(Footprint, ColumnSpansMatchTheSeparatingAxisTest) {
   }
 }
 
+// A chart of at most kBoxedSide texels both ways claims its whole box; a larger one exactly the texels its
+// triangles touch.
+TEST(Footprint, SmallChartsClaimTheirWholeBox) {
+  WeldedMesh mesh;
+  mesh.tris = {{0, 1, 2}};
+  UnfoldedChart chart;
+  chart.faces = {0};
+  chart.vertices = {0, 1, 2};
+  chart.uv = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};  // a right triangle: half its box
+  for (double scale : {2.5, 3.9, 7.5, 12.0}) {
+    const Footprint fp = rasterize(chart, mesh, 0.0, scale);
+    ASSERT_TRUE(fp.indexed());
+    const bool boxed = fp.width <= kBoxedSide && fp.height <= kBoxedSide;
+    EXPECT_EQ(boxed, scale < 4.0) << "scale " << scale;
+    int claimed = 0;
+    for (int x = 0; x < fp.width; ++x)
+      for (int y = 0; y < fp.height; ++y) {
+        const bool touched = triangle_touches_texel(fp.uv[0], fp.uv[1], fp.uv[2], x, y);
+        claimed += fp.at(x, y) ? 1 : 0;
+        if (boxed) {
+          EXPECT_TRUE(fp.at(x, y)) << "scale " << scale << " texel " << x << ", " << y;
+        } else {
+          EXPECT_EQ(fp.at(x, y), touched) << "scale " << scale << " texel " << x << ", " << y;
+        }
+      }
+    if (!boxed) EXPECT_LT(claimed, fp.width * fp.height) << "scale " << scale;  // the corner off the triangle
+  }
+}
+
 // The column runs (what the horizon packer reads) are the mask's, and the half turn keeps them so.
 TEST(Footprint, ColumnRunsFollowTheMaskThroughAHalfTurn) {
   std::mt19937 rng(3);

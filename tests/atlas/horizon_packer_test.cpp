@@ -3,8 +3,7 @@
 // a texel grid makes. The definition: a chart claims its texels grown by the padding to the right and
 // below (rows and columns past the page's far edges take no room); a place fits where none of its
 // claimed texels is claimed already; the place with the lowest top edge wins, then the leftmost; the
-// half turn is tried too and wins only when strictly better. A footprint of at most 4 × 4 texels claims
-// its whole box (grown by the padding), and so is never turned.
+// half turn is tried too (not for footprints of at most 2 × 2) and wins only when strictly better.
 #include <random>
 
 #include <gtest/gtest.h>
@@ -95,11 +94,9 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
       Footprint fp = rng() % 5 < 2 ? (rng() % 2 ? last : turned(last)) : random_footprint(rng, max_side);
       if (fp.mask == last.mask || fp.mask == turned(last).mask) ++memo_runs;
       last = fp;
-      const bool boxed = fp.width <= 4 && fp.height <= 4;
-      Footprint claimed = fp;  // what the chart claims on the page
-      if (boxed) claimed.mask.assign(claimed.mask.size(), 1);
-      const TexelPage::Place as_is = reference.best(claimed, padding);
-      const TexelPage::Place other = boxed ? TexelPage::Place{} : reference.best(turned(fp), padding);
+      const bool one_way = fp.width <= 2 && fp.height <= 2;
+      const TexelPage::Place as_is = reference.best(fp, padding);
+      const TexelPage::Place other = one_way ? TexelPage::Place{} : reference.best(turned(fp), padding);
       const bool use_turned =
           other.found && (!as_is.found || std::tie(other.y, other.x) < std::tie(as_is.y, as_is.x));
       const TexelPage::Place want = use_turned ? other : as_is;
@@ -116,7 +113,7 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
       ASSERT_EQ(x, want.x) << "page " << page << " chart " << chart;
       ASSERT_EQ(y, want.y) << "page " << page << " chart " << chart;
       ASSERT_EQ(mine.mask, want_fp.mask) << "page " << page << " chart " << chart << ": orientation";
-      reference.occupy(use_turned ? want_fp : claimed, padding, x, y);
+      reference.occupy(want_fp, padding, x, y);
       ++placed;
       turned_wins += use_turned;
     }
