@@ -261,7 +261,7 @@ class AtlasBuilder {
     std::vector<Footprint> fps(charts_.size());
     tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
       double scale = density * mesh_scale(charts_[c].mesh);
-      fps[c] = rasterize(charts_[c], welded_[charts_[c].mesh], angle_[c], scale);
+      fps[c] = rasterize(charts_[c], angle_[c], scale);
     });
     return fps;
   }
@@ -329,7 +329,7 @@ bool AtlasBuilder::mesh_fits_a_page(int m, double density) const {
   }
   std::vector<Footprint> fps(mine.size());
   tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t i) {
-    fps[i] = rasterize(charts_[mine[i]], welded_[m], angle_[mine[i]], density * mesh_scale(m));
+    fps[i] = rasterize(charts_[mine[i]], angle_[mine[i]], density * mesh_scale(m));
   });
   auto packer = make_kdtree_packer(o_.max_size, o_.max_size);
   int x = 0, y = 0;
@@ -920,18 +920,16 @@ Result<Atlas> AtlasBuilder::run() {
     // triangles).
     std::vector<std::uint32_t> face_chart(nt, kNone);
     std::vector<glm::dvec2> corner_uv(nt * 3), welded_uv(w.positions.size(), glm::dvec2(-1.0));
-    std::vector<std::uint32_t> local(w.positions.size(), kNone);  // welded vertex → local, chart by chart
     for (std::size_t c : charts_of_mesh[m]) {
       const auto& uc = charts_[c];
       const Footprint& fp = best.footprints[c];
       const glm::dvec2 origin(best.placement[c].x, best.placement[c].y);
-      for (std::size_t v = 0; v < uc.vertices.size(); ++v) {
-        local[uc.vertices[v]] = std::uint32_t(v);
+      for (std::size_t v = 0; v < uc.vertices.size(); ++v)
         if (welded_uv[uc.vertices[v]].x < 0.0) welded_uv[uc.vertices[v]] = (origin + fp.uv[v]) / page_size;
-      }
-      for (std::uint32_t f : uc.faces) {
+      for (std::size_t i = 0; i < uc.faces.size(); ++i) {
+        const std::uint32_t f = uc.faces[i];
         face_chart[f] = std::uint32_t(c);
-        for (int k = 0; k < 3; ++k) corner_uv[3 * f + k] = (origin + fp.uv[local[w.tris[f][k]]]) / page_size;
+        for (int k = 0; k < 3; ++k) corner_uv[3 * f + k] = (origin + fp.uv[std::size_t(uc.corners[i][k])]) / page_size;
       }
     }
     // Output vertices: one per (chart, input vertex), in order of first use; those of one input vertex

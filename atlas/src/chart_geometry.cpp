@@ -150,7 +150,7 @@ int footprint_side(double size) {
   return std::max(1, int(std::ceil(size + 4.0 * kFootprintMargin)));
 }
 
-Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale) {
+Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
   Footprint fp;
   const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
   fp.uv.resize(chart.uv.size());
@@ -173,14 +173,6 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
     return fp;
   }
 
-  // Local index of each welded vertex of the chart (the chart's vertex list is small and unique).
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> local;
-  local.reserve(chart.vertices.size());
-  for (std::uint32_t i = 0; i < chart.vertices.size(); ++i) local.emplace_back(chart.vertices[i], i);
-  std::sort(local.begin(), local.end());
-  auto find = [&](std::uint32_t w) {
-    return std::lower_bound(local.begin(), local.end(), std::make_pair(w, 0u))->second;
-  };
   // Each triangle's rows per column, gathered by column (counted, then placed), each column's sorted by
   // first row and merged into runs (touching ones too).
   struct Span {
@@ -188,10 +180,9 @@ Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double a
     RowRun rows;
   };
   std::vector<Span> spans;
-  spans.reserve(chart.faces.size() * 4);
-  for (std::uint32_t f : chart.faces) {
-    const auto& t = mesh.tris[f];
-    const TriangleColumns tri(fp.uv[find(t[0])], fp.uv[find(t[1])], fp.uv[find(t[2])]);
+  spans.reserve(chart.corners.size() * 4);
+  for (const auto& t : chart.corners) {
+    const TriangleColumns tri(fp.uv[std::size_t(t[0])], fp.uv[std::size_t(t[1])], fp.uv[std::size_t(t[2])]);
     for (int x = std::max(0, tri.first); x <= std::min(fp.width - 1, tri.last); ++x) {
       int y0, y1;
       if (!tri.rows(x, y0, y1)) continue;

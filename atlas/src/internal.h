@@ -43,6 +43,7 @@ struct UnfoldedChart {
   int mesh = 0;
   std::vector<std::uint32_t> faces;     // triangles of the mesh
   std::vector<std::uint32_t> vertices;  // welded vertex ids; local index = position in this list
+  std::vector<std::array<int, 3>> corners;  // per face: its corners' local indices
   std::vector<glm::dvec2> uv;           // per local vertex, metres of surface (area-preserving scale)
   bool projected = false;
   double area = 0.0;                    // m²
@@ -88,7 +89,7 @@ struct Footprint {
 // of one box size are then alike (the horizon packer's memo places runs of them: zdm2 packs 40% faster),
 // and it needs no rasterizing.
 constexpr int kBoxedSide = 4;
-Footprint rasterize(const UnfoldedChart& chart, const WeldedMesh& mesh, double angle, double scale);
+Footprint rasterize(const UnfoldedChart& chart, double angle, double scale);
 // The side in texels of the box of a chart `size` texels long on that side (rasterize()'s width and height).
 int footprint_side(double size);
 // The runs of the mask.

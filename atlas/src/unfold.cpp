@@ -233,6 +233,7 @@ void unfold_chart(const WeldedMesh& m, int mesh_index, std::vector<std::uint32_t
     for (auto& p : uv) p *= s;
     chart.faces = std::move(piece);
     chart.vertices = std::move(l.vertices);
+    chart.corners = std::move(l.tris);
     chart.uv = std::move(uv);
     out.push_back(std::move(chart));
   }

@@ -50,14 +50,13 @@ TEST(Footprint, ColumnSpansMatchTheSeparatingAxisTest) {
 // A chart of at most kBoxedSide texels both ways claims its whole box; a larger one exactly the texels its
 // triangles touch.
 TEST(Footprint, SmallChartsClaimTheirWholeBox) {
-  WeldedMesh mesh;
-  mesh.tris = {{0, 1, 2}};
   UnfoldedChart chart;
   chart.faces = {0};
   chart.vertices = {0, 1, 2};
+  chart.corners = {{0, 1, 2}};
   chart.uv = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};  // a right triangle: half its box
   for (double scale : {2.5, 3.9, 7.5, 12.0}) {
-    const Footprint fp = rasterize(chart, mesh, 0.0, scale);
+    const Footprint fp = rasterize(chart, 0.0, scale);
     ASSERT_TRUE(fp.indexed());
     const bool boxed = fp.width <= kBoxedSide && fp.height <= kBoxedSide;
     EXPECT_EQ(boxed, scale < 4.0) << "scale " << scale;
@@ -72,7 +71,9 @@ TEST(Footprint, SmallChartsClaimTheirWholeBox) {
           EXPECT_EQ(fp.at(x, y), touched) << "scale " << scale << " texel " << x << ", " << y;
         }
       }
-    if (!boxed) EXPECT_LT(claimed, fp.width * fp.height) << "scale " << scale;  // the corner off the triangle
+    if (!boxed) {
+      EXPECT_LT(claimed, fp.width * fp.height) << "scale " << scale;  // the corner off the triangle
+    }
   }
 }
 
