@@ -174,13 +174,16 @@ Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
   }
 
   // Each triangle's rows per column, gathered by column (counted, then placed), each column's sorted by
-  // first row and merged into runs (touching ones too).
+  // first row and merged into runs (touching ones too). The scratch is kept per thread: a packing
+  // rasterizes thousands of charts.
   struct Span {
     int x;
     RowRun rows;
   };
-  std::vector<Span> spans;
-  spans.reserve(chart.corners.size() * 4);
+  thread_local std::vector<Span> spans;
+  thread_local std::vector<int> start, next;
+  thread_local std::vector<RowRun> by_column;
+  spans.clear();
   for (const auto& t : chart.corners) {
     const TriangleColumns tri(fp.uv[std::size_t(t[0])], fp.uv[std::size_t(t[1])], fp.uv[std::size_t(t[2])]);
     for (int x = std::max(0, tri.first); x <= std::min(fp.width - 1, tri.last); ++x) {
@@ -190,14 +193,12 @@ Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
       if (y0 <= y1) spans.push_back({x, {y0, y1 + 1}});
     }
   }
-  std::vector<int> start(std::size_t(fp.width) + 1, 0);
+  start.assign(std::size_t(fp.width) + 1, 0);
   for (const Span& sp : spans) ++start[std::size_t(sp.x) + 1];
   for (int x = 0; x < fp.width; ++x) start[std::size_t(x) + 1] += start[std::size_t(x)];
-  std::vector<RowRun> by_column(spans.size());
-  {
-    std::vector<int> next(start.begin(), start.end() - 1);
-    for (const Span& sp : spans) by_column[std::size_t(next[std::size_t(sp.x)]++)] = sp.rows;
-  }
+  by_column.resize(spans.size());
+  next.assign(start.begin(), start.end() - 1);
+  for (const Span& sp : spans) by_column[std::size_t(next[std::size_t(sp.x)]++)] = sp.rows;
   fp.run_begin.assign(std::size_t(fp.width) + 1, 0);
   fp.runs.reserve(std::size_t(fp.width));
   for (int x = 0; x < fp.width; ++x) {
@@ -250,9 +251,65 @@ void index_columns(Footprint& fp) {
       fp.runs[std::size_t(next[x]++)].hi = y;
     }
   });
+  fp.claimed_padding = -1;
+}
+
+namespace {
+// Column i of the result gathers the runs of columns i − padding … i of `shape` (w columns), each
+// extended by `padding` rows: the texels claimed with `padding` empty texels to the right and below.
+void grow(const RowRun* runs, const int* begin, int w, int padding, ColumnRuns& out) {
+  thread_local std::vector<RowRun> gather;
+  out.runs.clear();
+  out.begin.assign(1, 0);
+  for (int i = 0; i < w + padding; ++i) {
+    gather.clear();
+    for (int cx = std::max(0, i - padding); cx <= std::min(i, w - 1); ++cx)
+      for (int k = begin[cx]; k < begin[cx + 1]; ++k) gather.push_back({runs[k].lo, runs[k].hi + padding});
+    std::sort(gather.begin(), gather.end(), [](const RowRun& a, const RowRun& b) { return a.lo < b.lo; });
+    const std::size_t first = out.runs.size();
+    for (const RowRun& r : gather) {
+      if (out.runs.size() > first && r.lo <= out.runs.back().hi) {
+        out.runs.back().hi = std::max(out.runs.back().hi, r.hi);
+      } else {
+        out.runs.push_back(r);
+      }
+    }
+    out.begin.push_back(int(out.runs.size()));
+  }
+}
+}  // namespace
+
+void claim(Footprint& fp, int padding) {
+  if (fp.claimed_padding == padding) return;
+  if (!fp.indexed()) index_columns(fp);
+  const int w = fp.width, h = fp.height;
+  const bool box = fp.runs.size() == std::size_t(w) &&
+                   std::all_of(fp.runs.begin(), fp.runs.end(), [&](const RowRun& r) { return r.lo == 0 && r.hi == h; });
+  if (box) {  // the whole box (small charts, see kBoxedSide): the same either way up
+    for (ColumnRuns& c : fp.claimed) {
+      c.runs.assign(std::size_t(w + padding), RowRun{0, h + padding});
+      c.begin.resize(std::size_t(w + padding) + 1);
+      std::iota(c.begin.begin(), c.begin.end(), 0);
+    }
+    fp.claimed_padding = padding;
+    return;
+  }
+  grow(fp.runs.data(), fp.run_begin.data(), w, padding, fp.claimed[0]);
+  // Turned by 180°: column i is column w − 1 − i upside down.
+  thread_local ColumnRuns turned;
+  turned.runs.clear();
+  turned.begin.assign(1, 0);
+  for (int i = w - 1; i >= 0; --i) {
+    for (int k = fp.run_begin[std::size_t(i) + 1] - 1; k >= fp.run_begin[std::size_t(i)]; --k)
+      turned.runs.push_back({h - fp.runs[std::size_t(k)].hi, h - fp.runs[std::size_t(k)].lo});
+    turned.begin.push_back(int(turned.runs.size()));
+  }
+  grow(turned.runs.data(), turned.begin.data(), w, padding, fp.claimed[1]);
+  fp.claimed_padding = padding;
 }
 
 void rotate_half_turn(Footprint& fp) {
+  std::swap(fp.claimed[0], fp.claimed[1]);
   std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
   if (!fp.indexed()) return;

@@ -69,6 +69,17 @@ double min_area_rect_angle(const std::vector<glm::dvec2>& points);
 // hand (tests) sets `mask` instead and index_columns() makes the runs from it.
 struct RowRun {
   int lo, hi;  // rows [lo, hi)
+  bool operator==(const RowRun&) const = default;
+};
+// Runs of rows per column, flat: column i's runs, top to bottom, are runs[begin[i]] … runs[begin[i + 1] − 1].
+struct ColumnRuns {
+  std::vector<RowRun> runs;
+  std::vector<int> begin = {0};
+  int width() const { return int(begin.size()) - 1; }
+  std::span<const RowRun> column(int i) const {
+    return {runs.data() + begin[std::size_t(i)], runs.data() + begin[std::size_t(i) + 1]};
+  }
+  bool operator==(const ColumnRuns&) const = default;
 };
 struct Footprint {
   int width = 0, height = 0;
@@ -76,6 +87,11 @@ struct Footprint {
   std::vector<glm::dvec2> uv;       // per local vertex, texel units inside the box
   std::vector<RowRun> runs;
   std::vector<int> run_begin;       // width + 1 entries once indexed
+  // What it claims with `claimed_padding` empty texels to its right and below (the horizon packer's
+  // profile): width + padding columns of runs, as it is [0] and turned by 180° [1]; made by claim(), swapped
+  // by rotate_half_turn(), made again by claim() after index_columns() (claimed_padding −1: none).
+  int claimed_padding = -1;
+  ColumnRuns claimed[2];
   bool indexed() const { return run_begin.size() == std::size_t(width) + 1; }
   bool at(int x, int y) const {
     if (!mask.empty()) return mask[std::size_t(y) * width + x] != 0;
@@ -94,7 +110,9 @@ Footprint rasterize(const UnfoldedChart& chart, double angle, double scale);
 int footprint_side(double size);
 // The runs of the mask.
 void index_columns(Footprint& fp);
-// Turns the mask (when set), UVs and (when indexed) column runs by 180°.
+// Makes fp.claimed for `padding` (indexing the mask first when the runs are not made yet).
+void claim(Footprint& fp, int padding);
+// Turns the mask (when set), UVs, (when indexed) column runs and what it claims by 180°.
 void rotate_half_turn(Footprint& fp);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square

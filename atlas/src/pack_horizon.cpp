@@ -38,26 +38,22 @@ class HorizonPacker final : public PagePacker {
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
-    shape_of(fp, shape_[0]);
-    half_turn(shape_[0], shape_[1]);
-    // A footprint that the half turn leaves as it is (rectangles: most charts of architecture) needs one
-    // orientation. When it is the shape of the chart before (either way up), the resting rows of its
+    claim(fp, padding);  // kept in the footprint: the refinement places it again and again
+    // A footprint that claims the same either way up (rectangles: most charts of architecture) needs one
+    // orientation. When it claims what the chart before did (either way up), the resting rows of its
     // orientations are kept between them.
-    const bool symmetric = shape_[0] == shape_[1];
-    const bool repeated = last_valid_ && padding == last_padding_ &&
-                          (shape_[0] == last_shape_ || (!symmetric && shape_[1] == last_shape_));
+    const Profile &upright = fp.claimed[0], &turned = fp.claimed[1];
+    const bool symmetric = upright == turned;
+    const bool repeated = last_valid_ && padding == last_padding_ && fp.height == last_height_ &&
+                          (upright == last_profile_ || (!symmetric && turned == last_profile_));
     if (fp.width <= 2 && fp.height <= 2) return place_memoized(fp, padding, 1, out_x, out_y);
     if (repeated) return place_memoized(fp, padding, symmetric ? 1 : 2, out_x, out_y);
     last_valid_ = symmetric || (fp.width <= kMemoTurned && fp.height <= kMemoTurned);
-    last_shape_ = shape_[0], last_padding_ = padding;
-    build_profile(shape_[0], padding, profile_[0]);
-    const Best as_is = search(profile_[0], fp.width, fp.height, padding);
-    Best turned;
-    if (!symmetric) {
-      build_profile(shape_[1], padding, profile_[1]);
-      turned = search(profile_[1], fp.width, fp.height, padding, &as_is);  // the turn must do better
-    }
-    return place_best(fp, as_is, turned, profile_[0], profile_[1], out_x, out_y);
+    last_profile_ = upright, last_padding_ = padding, last_height_ = fp.height;
+    const Best as_is = search(upright, fp.width, fp.height, padding);
+    Best other;
+    if (!symmetric) other = search(turned, fp.width, fp.height, padding, &as_is);  // the turn must do better
+    return place_best(fp, as_is, other, out_x, out_y);
   }
 
   // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike charts are
@@ -68,23 +64,23 @@ class HorizonPacker final : public PagePacker {
   // `orientations` is 1 (as it is: symmetric shapes, and the half turn changes little on a texel or two)
   // or 2 (also turned, which wins only when strictly better, as in try_place()).
   bool place_memoized(Footprint& fp, int padding, int orientations, int& out_x, int& out_y) {
-    const int positions = width_ - shape_[0].width() + 1;
+    const int positions = width_ - fp.width + 1;
     // The memo of the chart before may hold this chart's orientations the other way round.
-    if (orientations == 2 && memo_.valid && memo_.orientations == 2 && !(memo_.o[0].shape == shape_[0]) &&
-        memo_.o[1].shape == shape_[0])
+    if (orientations == 2 && memo_.valid && memo_.orientations == 2 && !(memo_.o[0].profile == fp.claimed[0]) &&
+        memo_.o[1].profile == fp.claimed[0])
       std::swap(memo_.o[0], memo_.o[1]);
+    const int height = fp.height;
     const bool same = memo_.valid && memo_.padding == padding && memo_.orientations == orientations &&
-                      memo_.o[0].shape == shape_[0];
-    const int height = shape_[0].height;
+                      memo_.height == height && memo_.o[0].profile == fp.claimed[0];
     if (!same) {
       memo_.valid = true;
       memo_.padding = padding;
       memo_.orientations = orientations;
+      memo_.height = height;
       for (int k = 0; k < orientations; ++k) {
         Memo::Orientation& o = memo_.o[k];
-        o.shape = shape_[k];
-        build_profile(o.shape, padding, o.profile);
-        bounds_of(o.profile, o.shape.width(), o.bounds);
+        o.profile = fp.claimed[k];
+        bounds_of(o.profile, fp.width, o.bounds);
         block_bounds(o.bounds, positions, o.block_min);
         o.row.resize(std::size_t(positions));
         for (int x = 0; x < positions; ++x) o.row[x] = o.block_min[std::size_t(x / kBlock)];
@@ -109,7 +105,7 @@ class HorizonPacker final : public PagePacker {
     dirty_.clear();
     Best best[2];
     for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, k == 0 ? nullptr : &best[0]);
-    return place_best(fp, best[0], best[1], memo_.o[0].profile, memo_.o[1].profile, out_x, out_y);
+    return place_best(fp, best[0], best[1], out_x, out_y);
   }
 
   void snapshot() override {
@@ -138,45 +134,9 @@ class HorizonPacker final : public PagePacker {
   }
 
  private:
-  // Runs of occupied rows per column, flat: column i's runs are runs[begin[i]] … runs[begin[i + 1] − 1],
-  // top to bottom. A Shape is a footprint's own texels; a Profile the texels it claims with its padding.
-  struct Columns {
-    std::vector<Interval> runs;
-    std::vector<int> begin = {0};
-    int width() const { return int(begin.size()) - 1; }
-    std::span<const Interval> column(int i) const {
-      return {runs.data() + begin[std::size_t(i)], runs.data() + begin[std::size_t(i) + 1]};
-    }
-    bool operator==(const Columns& o) const {
-      return begin == o.begin && std::equal(runs.begin(), runs.end(), o.runs.begin(), o.runs.end(),
-                                            [](const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; });
-    }
-  };
-  struct Shape : Columns {
-    int height = 0;
-    bool operator==(const Shape& o) const { return height == o.height && Columns::operator==(o); }
-  };
-  using Profile = Columns;
+  // A footprint's profile: the texels it claims with its padding (Footprint::claimed).
+  using Profile = ColumnRuns;
 
-  // The footprint's column runs (indexed once per footprint, see index_columns()).
-  static void shape_of(Footprint& fp, Shape& shape) {
-    if (!fp.indexed()) index_columns(fp);
-    shape.height = fp.height;
-    shape.runs = fp.runs;
-    shape.begin = fp.run_begin;
-  }
-  // The shape turned by 180°: column i is column w − 1 − i upside down.
-  static void half_turn(const Shape& from, Shape& to) {
-    const int w = from.width(), h = from.height;
-    to.height = h;
-    to.runs.clear();
-    to.begin.assign(1, 0);
-    for (int i = w - 1; i >= 0; --i) {
-      const auto col = from.column(i);
-      for (auto it = col.rbegin(); it != col.rend(); ++it) to.runs.push_back({h - it->hi, h - it->lo});
-      to.begin.push_back(int(to.runs.size()));
-    }
-  }
   struct Best {
     int top = INT_MAX;  // y + height
     int x = -1, y = 0;
@@ -184,14 +144,13 @@ class HorizonPacker final : public PagePacker {
 
   // Keeps the better of the two orientations' places (the turned one only when strictly better: a lower
   // top edge, or the same one further left) and occupies it.
-  bool place_best(Footprint& fp, const Best& as_is, const Best& turned, const Profile& as_is_profile,
-                  const Profile& turned_profile, int& out_x, int& out_y) {
+  bool place_best(Footprint& fp, const Best& as_is, const Best& turned, int& out_x, int& out_y) {
     const bool use_turned =
         turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
     const Best& best = use_turned ? turned : as_is;
     if (best.x < 0) return false;
+    commit(fp.claimed[use_turned ? 1 : 0], best.x, best.y);
     if (use_turned) rotate_half_turn(fp);
-    commit(use_turned ? turned_profile : as_is_profile, best.x, best.y);
     out_x = best.x;
     out_y = best.y;
     return true;
@@ -225,13 +184,19 @@ class HorizonPacker final : public PagePacker {
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
   static constexpr int kBoundColumns = 64;  // at most this many of a chart's columns bound its rows
 
+  // The least of v[0 … n − 1] (a loop the compiler vectorizes, as it does not std::min_element).
+  static int least(const int* v, int n) {
+    int m = INT_MAX;
+    for (int i = 0; i < n; ++i) m = std::min(m, v[i]);
+    return m;
+  }
   // Per block of kBlock columns and per length, the least first_gap() over its columns.
   void update_block_gaps(int b0, int b1) {
     for (int len = 1; len <= kCachedLengths; ++len)
       for (int b = b0; b <= b1; ++b) {
         const int* g = &first_gap_[std::size_t(len - 1) * stride_ + std::size_t(b) * kBlock];
         const int n = std::min(kBlock, width_ - b * kBlock);
-        block_gap_[std::size_t(len - 1) * blocks_ + b] = *std::min_element(g, g + n);
+        block_gap_[std::size_t(len - 1) * blocks_ + b] = least(g, n);
       }
   }
 
@@ -300,29 +265,6 @@ class HorizonPacker final : public PagePacker {
     while (std::next(it) != c.end() && std::next(it)->lo <= it->hi) {
       it->hi = std::max(it->hi, std::next(it)->hi);
       c.erase(std::next(it));
-    }
-  }
-
-  // Runs of the shape grown by `padding` columns to the right and rows below: column i gathers the runs
-  // of columns i − padding … i, each extended by `padding` rows.
-  void build_profile(const Shape& shape, int padding, Profile& prof) {
-    const int w = shape.width() + padding;
-    prof.runs.clear();
-    prof.begin.assign(1, 0);
-    for (int i = 0; i < w; ++i) {
-      gather_.clear();
-      for (int cx = std::max(0, i - padding); cx <= std::min(i, shape.width() - 1); ++cx)
-        for (const Interval& r : shape.column(cx)) gather_.push_back({r.lo, r.hi + padding});
-      std::sort(gather_.begin(), gather_.end(), [](const Interval& a, const Interval& b) { return a.lo < b.lo; });
-      const std::size_t first = prof.runs.size();
-      for (const Interval& r : gather_) {
-        if (prof.runs.size() > first && r.lo <= prof.runs.back().hi) {
-          prof.runs.back().hi = std::max(prof.runs.back().hi, r.hi);
-        } else {
-          prof.runs.push_back(r);
-        }
-      }
-      prof.begin.push_back(int(prof.runs.size()));
     }
   }
 
@@ -488,15 +430,12 @@ class HorizonPacker final : public PagePacker {
   std::vector<int> top_, saved_top_;  // per column: the end of its last interval (0 when empty)
   std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `stride_`: see first_gap()
   std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
-  Shape shape_[2];      // the footprint being placed, as it is and turned
-  Profile profile_[2];  // the same with their padding
-  std::vector<Interval> gather_;                    // scratch of build_profile()
   struct Memo {
     bool valid = false;
     int padding = 0;
+    int height = 0;        // of the footprint
     int orientations = 1;  // o[0] as the chart is; o[1], when 2, turned
     struct Orientation {
-      Shape shape;
       Profile profile;
       Bounds bounds;                     // of the profile (see search())
       std::vector<int> row;              // per position: resting row (INT_MAX when it does not fit) where
@@ -506,8 +445,8 @@ class HorizonPacker final : public PagePacker {
     } o[2];
   } memo_;
   static void update_block_min(Memo::Orientation& o, int b) {
-    const auto first = o.row.begin() + std::ptrdiff_t(b) * kBlock;
-    o.block_min[std::size_t(b)] = *std::min_element(first, first + std::min<std::ptrdiff_t>(kBlock, o.row.end() - first));
+    const std::size_t first = std::size_t(b) * kBlock;
+    o.block_min[std::size_t(b)] = least(o.row.data() + first, int(std::min<std::size_t>(kBlock, o.row.size() - first)));
   }
   // The least (top edge, x) of a memoized orientation. Each position holds its resting row, or a lower
   // bound of it (from the blocks' and positions' bounds of search(), or a row that a placement since
@@ -516,7 +455,8 @@ class HorizonPacker final : public PagePacker {
   // With a `rival`, it gives up once the least entry could not place it strictly better than that.
   Best memo_best(Memo::Orientation& o, int height, const Best* rival = nullptr) {
     for (;;) {
-      const int b = int(std::min_element(o.block_min.begin(), o.block_min.end()) - o.block_min.begin());
+      const int b = int(std::find(o.block_min.begin(), o.block_min.end(), least(o.block_min.data(), int(o.block_min.size()))) -
+                        o.block_min.begin());
       if (o.block_min[b] == INT_MAX) return {};
       if (rival && rival->x >= 0 && o.block_min[b] + height > rival->top) return {};
       const int x0 = b * kBlock, x1 = std::min(int(o.row.size()), x0 + kBlock);
@@ -538,10 +478,10 @@ class HorizonPacker final : public PagePacker {
   }
 
   std::vector<int> dirty_;  // columns changed since memo_'s rows were brought up to date
-  // The shape of the last chart searched.
+  // What the last chart searched claims.
   bool last_valid_ = false;
-  int last_padding_ = 0;
-  Shape last_shape_;
+  int last_padding_ = 0, last_height_ = 0;
+  Profile last_profile_;
   // Scratch of search(): its bounds, per position and per block bounds, blocks by bound.
   mutable Bounds search_bounds_;
   mutable std::vector<int> lower_, block_lower_, by_bound_[2];

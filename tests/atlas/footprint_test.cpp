@@ -77,6 +77,49 @@ TEST(Footprint, SmallChartsClaimTheirWholeBox) {
   }
 }
 
+// What a footprint claims with its padding: its texels grown by `padding` to the right and below, as it
+// is and turned by 180° (which rotate_half_turn swaps).
+TEST(Footprint, ClaimsAreTheTexelsGrownByThePaddingEitherWayUp) {
+  std::mt19937 rng(5);
+  auto claimed_texels = [](const ColumnRuns& c, int w, int h) {
+    std::vector<std::uint8_t> t(std::size_t(w) * h, 0);
+    for (int x = 0; x < c.width(); ++x)
+      for (const RowRun& r : c.column(x))
+        for (int y = r.lo; y < r.hi; ++y) t[std::size_t(y) * w + x] = 1;
+    return t;
+  };
+  auto grown = [](const Footprint& fp, int padding) {
+    const int w = fp.width + padding, h = fp.height + padding;
+    std::vector<std::uint8_t> t(std::size_t(w) * h, 0);
+    for (int ty = 0; ty < fp.height; ++ty)
+      for (int tx = 0; tx < fp.width; ++tx)
+        if (fp.mask[std::size_t(ty) * fp.width + tx])
+          for (int y = ty; y <= ty + padding; ++y)
+            for (int x = tx; x <= tx + padding; ++x) t[std::size_t(y) * w + x] = 1;
+    return t;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    Footprint fp;
+    fp.width = 1 + int(rng() % 12), fp.height = 1 + int(rng() % 12);
+    fp.mask.resize(std::size_t(fp.width) * fp.height);
+    for (auto& m : fp.mask) m = rng() % 3 == 0 ? 1 : 0;
+    fp.mask[rng() % fp.mask.size()] = 1;
+    const int padding = int(rng() % 4);
+    Footprint turned = fp;
+    std::reverse(turned.mask.begin(), turned.mask.end());
+    claim(fp, padding);
+    const int w = fp.width + padding, h = fp.height + padding;
+    ASSERT_EQ(fp.claimed_padding, padding);
+    ASSERT_EQ(fp.claimed[0].width(), w);
+    ASSERT_EQ(claimed_texels(fp.claimed[0], w, h), grown(fp, padding)) << "trial " << trial;
+    ASSERT_EQ(claimed_texels(fp.claimed[1], w, h), grown(turned, padding)) << "trial " << trial;
+    rotate_half_turn(fp);  // now the turned footprint: its claims swap
+    ASSERT_EQ(claimed_texels(fp.claimed[0], w, h), grown(turned, padding)) << "trial " << trial;
+    claim(fp, padding + 1);  // another padding: made again
+    ASSERT_EQ(claimed_texels(fp.claimed[0], w + 1, h + 1), grown(turned, padding + 1)) << "trial " << trial;
+  }
+}
+
 // The column runs (what the horizon packer reads) are the mask's, and the half turn keeps them so.
 TEST(Footprint, ColumnRunsFollowTheMaskThroughAHalfTurn) {
   std::mt19937 rng(3);
