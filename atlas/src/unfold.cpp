@@ -6,7 +6,6 @@
 // A single triangle always unfolds exactly, so the recursion ends.
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <unordered_map>
 
 #include "internal.h"
@@ -21,18 +20,31 @@ struct Local {
   std::vector<glm::dvec3> positions;
 };
 
+// The piece's vertices in order of first use. Most charts are a few triangles: their vertices are found
+// by a walk over the list, those of larger ones through a hash map.
 Local make_local(const WeldedMesh& m, const std::vector<std::uint32_t>& faces) {
   Local l;
+  l.tris.reserve(faces.size());
+  const bool small = faces.size() <= 16;
   std::unordered_map<std::uint32_t, int> index;
   for (std::uint32_t f : faces) {
     std::array<int, 3> t{};
     for (int c = 0; c < 3; ++c) {
-      auto [it, added] = index.try_emplace(m.tris[f][c], int(l.vertices.size()));
-      if (added) {
-        l.vertices.push_back(m.tris[f][c]);
-        l.positions.push_back(m.positions[m.tris[f][c]]);
+      const std::uint32_t v = m.tris[f][c];
+      int i = -1;
+      if (small) {
+        const auto it = std::find(l.vertices.begin(), l.vertices.end(), v);
+        if (it != l.vertices.end()) i = int(it - l.vertices.begin());
+      } else if (const auto it = index.find(v); it != index.end()) {
+        i = it->second;
       }
-      t[c] = it->second;
+      if (i < 0) {
+        i = int(l.vertices.size());
+        if (!small) index.emplace(v, i);
+        l.vertices.push_back(v);
+        l.positions.push_back(m.positions[v]);
+      }
+      t[c] = i;
     }
     l.tris.push_back(t);
   }
@@ -76,13 +88,29 @@ bool proper_crossing(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2&
 
 // True when no two border edges (edges of one face only) cross, found through a uniform grid.
 bool border_is_simple(const Local& l, const std::vector<glm::dvec2>& uv) {
-  std::map<std::pair<int, int>, int> uses;
+  // The edges used once, in order.
+  std::vector<std::pair<int, int>> edges, border;
+  edges.reserve(3 * l.tris.size());
   for (const auto& t : l.tris)
-    for (int e = 0; e < 3; ++e) ++uses[std::minmax(t[e], t[(e + 1) % 3])];
-  std::vector<std::pair<int, int>> border;
-  for (const auto& [edge, n] : uses)
-    if (n == 1) border.push_back(edge);
+    for (int e = 0; e < 3; ++e) edges.push_back(std::minmax(t[e], t[(e + 1) % 3]));
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i + 1;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j == i + 1) border.push_back(edges[i]);
+    i = j;
+  }
   if (border.size() < 4) return true;
+  auto crossing = [&](const std::pair<int, int>& e, const std::pair<int, int>& f) {
+    if (e.first == f.first || e.first == f.second || e.second == f.first || e.second == f.second) return false;
+    return proper_crossing(uv[e.first], uv[e.second], uv[f.first], uv[f.second]);
+  };
+  if (border.size() <= 16) {  // a few triangles: every pair
+    for (std::size_t i = 1; i < border.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (crossing(border[i], border[j])) return false;
+    return true;
+  }
   glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   for (const auto& p : uv) lo = glm::min(lo, p), hi = glm::max(hi, p);
   const int cells = std::max(1, int(std::sqrt(double(border.size()))));
@@ -98,11 +126,8 @@ bool border_is_simple(const Local& l, const std::vector<glm::dvec2>& uv) {
     cell_range(border[i], x0, x1, y0, y1);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
-        for (int j : grid[std::size_t(y) * cells + x]) {
-          const auto &e = border[i], &f = border[j];
-          if (e.first == f.first || e.first == f.second || e.second == f.first || e.second == f.second) continue;
-          if (proper_crossing(uv[e.first], uv[e.second], uv[f.first], uv[f.second])) return false;
-        }
+        for (int j : grid[std::size_t(y) * cells + x])
+          if (crossing(border[i], border[j])) return false;
         grid[std::size_t(y) * cells + x].push_back(i);
       }
   }
