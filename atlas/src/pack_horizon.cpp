@@ -33,8 +33,8 @@ class HorizonPacker final : public PagePacker {
  public:
   HorizonPacker(int width, int height)
       : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), stride_(gap_stride(width)),
-        columns_(std::size_t(width)), top_(std::size_t(width), 0), first_gap_(std::size_t(stride_) * kCachedLengths, 0),
-        block_gap_(std::size_t(blocks_) * kCachedLengths, 0) {}
+        columns_(std::size_t(width)), top_(std::size_t(width), 0), first_gap_(std::size_t(stride_) * kGapRows, 0),
+        block_gap_(std::size_t(blocks_) * kGapRows, 0) {}
 
   bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
     if (fp.width > width_ || fp.height > height_) return false;
@@ -177,8 +177,17 @@ class HorizonPacker final : public PagePacker {
 
   // Per column, the first row where a gap of at least 1 … kCachedLengths rows starts: the answer of
   // lowest_free(c, y, length) whenever that row is ≥ y, in O(1) (a shorter gap that starts above y is
-  // shorter still below it).
-  static constexpr int kCachedLengths = 64;
+  // shorter still below it). Then the same for gaps of kLongLengths, which bound tall charts' rows.
+  static constexpr int kCachedLengths = 32;
+  static constexpr int kLongLengths[] = {48, 64, 96, 128, 192, 256, 384, 512};
+  static constexpr int kGapRows = kCachedLengths + int(std::size(kLongLengths));  // rows of first_gap_
+  // The row of first_gap_ of the longest cached length ≤ length (≥ 1), and that length.
+  static int gap_row(int length) {
+    if (length <= kCachedLengths) return length - 1;
+    int row = kCachedLengths - 1;
+    for (int k = 0; k < int(std::size(kLongLengths)) && kLongLengths[k] <= length; ++k) row = kCachedLengths + k;
+    return row;
+  }
   static constexpr int kMemoTurned = 16;    // largest side of an asymmetric footprint the memo keeps
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
@@ -192,21 +201,23 @@ class HorizonPacker final : public PagePacker {
   }
   // Per block of kBlock columns and per length, the least first_gap() over its columns.
   void update_block_gaps(int b0, int b1) {
-    for (int len = 1; len <= kCachedLengths; ++len)
+    for (int row = 0; row < kGapRows; ++row)
       for (int b = b0; b <= b1; ++b) {
-        const int* g = &first_gap_[std::size_t(len - 1) * stride_ + std::size_t(b) * kBlock];
+        const int* g = &first_gap_[std::size_t(row) * stride_ + std::size_t(b) * kBlock];
         const int n = std::min(kBlock, width_ - b * kBlock);
-        block_gap_[std::size_t(len - 1) * blocks_ + b] = least(g, n);
+        block_gap_[std::size_t(row) * blocks_ + b] = least(g, n);
       }
   }
 
   void update_first_gaps(int x) {
     // Gaps top to bottom: each one is the first for every still-unset length up to its own (the open
     // one above the last interval sets every length left).
-    int start = 0, filled = 0;  // lengths 1 … filled are set
+    int start = 0, filled = 0, long_filled = 0;  // lengths 1 … filled and long lengths 0 … long_filled − 1 are set
     auto gap = [&](int lo, int hi) {
       for (int len = filled + 1; len <= std::min(kCachedLengths, hi - lo); ++len) first_gap(len, x) = lo;
       filled = std::max(filled, std::min(kCachedLengths, hi - lo));
+      for (; long_filled < int(std::size(kLongLengths)) && kLongLengths[long_filled] <= hi - lo; ++long_filled)
+        first_gap_[std::size_t(kCachedLengths + long_filled) * stride_ + x] = lo;
     };
     for (const Interval& iv : columns_[x]) {
       gap(start, iv.lo);
@@ -307,7 +318,8 @@ class HorizonPacker final : public PagePacker {
   // any), and the chart's longest run of any length (the probe: one lookup there bounds each position it
   // is tried at).
   struct Bound {
-    int column, lo, length;  // a chart column, its longest run's first row and length (≤ kCachedLengths)
+    int column, lo, row;  // a chart column, its longest run's first row, and the row of first_gap_ of the
+                          // longest cached length ≤ that run's (gap_row())
   };
   struct Bounds {
     std::vector<Bound> columns;
@@ -325,8 +337,8 @@ class HorizonPacker final : public PagePacker {
         if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
       if (!longest) continue;
       if (out.probe < 0 || longest->hi - longest->lo > out.probe_run.hi - out.probe_run.lo) out.probe = i, out.probe_run = *longest;
-      const int len = std::min(longest->hi - longest->lo, kCachedLengths);
-      if (i < fp_width && i % step == 0 && len >= 1) out.columns.push_back({i, longest->lo, len});
+      const int len = longest->hi - longest->lo;
+      if (i < fp_width && i % step == 0 && len >= 1) out.columns.push_back({i, longest->lo, gap_row(len)});
     }
   }
   // Per block of kBlock positions, a lower bound on their resting rows (from the blocks' least first gaps).
@@ -334,7 +346,7 @@ class HorizonPacker final : public PagePacker {
     const int nblocks = (positions + kBlock - 1) / kBlock;
     block_lower.assign(std::size_t(nblocks), 0);
     for (const Bound& b : bounds.columns) {
-      const int* gaps = &block_gap_[std::size_t(b.length - 1) * blocks_];
+      const int* gaps = &block_gap_[std::size_t(b.row) * blocks_];
       for (int k = 0; k < nblocks; ++k) {
         // The columns x + i of this block's positions lie in at most two blocks of columns.
         const int first = k * kBlock + b.column, last = std::min(positions - 1, k * kBlock + kBlock - 1) + b.column;
@@ -358,7 +370,7 @@ class HorizonPacker final : public PagePacker {
       lower[x] = least;
     }
     for (const Bound& b : bounds.columns) {
-      const int* gaps = &first_gap_[std::size_t(b.length - 1) * stride_ + b.column];  // column x + i
+      const int* gaps = &first_gap_[std::size_t(b.row) * stride_ + b.column];  // column x + i
       for (int x = x0; x < x1; ++x) lower[x] = std::max(lower[x], gaps[x] - b.lo);
     }
   }
@@ -428,8 +440,8 @@ class HorizonPacker final : public PagePacker {
   int stride_;  // ints per row of first_gap_ (gap_stride())
   std::vector<std::vector<Interval>> columns_, saved_;
   std::vector<int> top_, saved_top_;  // per column: the end of its last interval (0 when empty)
-  std::vector<int> first_gap_, saved_gaps_;  // kCachedLengths rows of `stride_`: see first_gap()
-  std::vector<int> block_gap_, saved_block_gaps_;  // kCachedLengths rows of `blocks_`: see update_block_gaps()
+  std::vector<int> first_gap_, saved_gaps_;  // kGapRows rows of `stride_`: see first_gap()
+  std::vector<int> block_gap_, saved_block_gaps_;  // kGapRows rows of `blocks_`: see update_block_gaps()
   struct Memo {
     bool valid = false;
     int padding = 0;

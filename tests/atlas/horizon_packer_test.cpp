@@ -59,11 +59,11 @@ Footprint turned(Footprint fp) {
 
 // A random footprint: a box with notches cut from its sides and holes, at least one texel set; sometimes
 // symmetric under the half turn (a full box), the shapes of architecture.
-Footprint random_footprint(std::mt19937& rng, int max_side) {
-  std::uniform_int_distribution<int> side(1, max_side);
+Footprint random_footprint(std::mt19937& rng, int max_side, int max_height = 0) {
+  std::uniform_int_distribution<int> side(1, max_side), tall(1, max_height > 0 ? max_height : max_side);
   Footprint fp;
   fp.width = side(rng);
-  fp.height = side(rng);
+  fp.height = tall(rng);
   fp.mask.assign(std::size_t(fp.width) * fp.height, 1);
   if (rng() % 3 != 0) {
     const int cuts = int(rng() % 6);
@@ -81,17 +81,20 @@ Footprint random_footprint(std::mt19937& rng, int max_side) {
 TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
   std::mt19937 rng(20261213);
   int placed = 0, refused = 0, turned_wins = 0, memo_runs = 0;
-  for (int page = 0; page < 40; ++page) {
-    // Widths across blocks of 32 columns; wide footprints split their search in halves.
-    const int width = 40 + int(rng() % 120), height = 30 + int(rng() % 50);
+  for (int page = 0; page < 48; ++page) {
+    // Widths across blocks of 32 columns; wide footprints split their search in halves. The last pages
+    // are tall, with charts hundreds of rows tall (the gap tables' long lengths bound their rows).
+    const bool tall = page >= 40;
+    const int width = tall ? 40 + int(rng() % 60) : 40 + int(rng() % 120);
+    const int height = tall ? 500 + int(rng() % 300) : 30 + int(rng() % 50);
     const int padding = int(rng() % 4);
-    const int max_side = page % 4 == 0 ? 40 : page % 4 == 1 ? 4 : 14;
+    const int max_side = tall ? 12 : page % 4 == 0 ? 40 : page % 4 == 1 ? 4 : 14, max_height = tall ? 420 : 0;
     auto packer = make_horizon_packer(width, height);
     TexelPage reference(width, height);
-    Footprint last = random_footprint(rng, max_side);
+    Footprint last = random_footprint(rng, max_side, max_height);
     for (int chart = 0; chart < 60; ++chart) {
       // Runs of alike footprints, either way up, as the memo sees them in a sorted atlas.
-      Footprint fp = rng() % 5 < 2 ? (rng() % 2 ? last : turned(last)) : random_footprint(rng, max_side);
+      Footprint fp = rng() % 5 < 2 ? (rng() % 2 ? last : turned(last)) : random_footprint(rng, max_side, max_height);
       if (fp.mask == last.mask || fp.mask == turned(last).mask) ++memo_runs;
       last = fp;
       const bool one_way = fp.width <= 2 && fp.height <= 2;
