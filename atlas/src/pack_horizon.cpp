@@ -181,7 +181,7 @@ class HorizonPacker final : public PagePacker {
   static constexpr int kCachedLengths = 32;
   static constexpr int kLongLengths[] = {48, 64, 96, 128, 192, 256, 384, 512};
   static constexpr int kGapRows = kCachedLengths + int(std::size(kLongLengths));  // rows of first_gap_
-  // The row of first_gap_ of the longest cached length ≤ length (≥ 1), and that length.
+  // The row of first_gap_ of the longest cached length ≤ length (≥ 1).
   static int gap_row(int length) {
     if (length <= kCachedLengths) return length - 1;
     int row = kCachedLengths - 1;
