@@ -435,7 +435,7 @@ PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& pac
     std::vector<Start> seen;
     auto start = [&] {
       Start s{order, std::vector<bool>(fps.size())};
-      for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = r.footprints[c].uv != fps[c].uv;
+      for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = r.footprints[c].turned;
       return s;
     };
     seen.push_back(start());

@@ -309,6 +309,7 @@ void claim(Footprint& fp, int padding) {
 }
 
 void rotate_half_turn(Footprint& fp) {
+  fp.turned = !fp.turned;
   std::swap(fp.claimed[0], fp.claimed[1]);
   std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;

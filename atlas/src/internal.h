@@ -92,6 +92,7 @@ struct Footprint {
   // by rotate_half_turn(), made again by claim() after index_columns() (claimed_padding −1: none).
   int claimed_padding = -1;
   ColumnRuns claimed[2];
+  bool turned = false;              // turned by 180° since it was made (rotate_half_turn())
   bool indexed() const { return run_begin.size() == std::size_t(width) + 1; }
   bool at(int x, int y) const {
     if (!mask.empty()) return mask[std::size_t(y) * width + x] != 0;
