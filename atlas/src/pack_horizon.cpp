@@ -191,7 +191,7 @@ class HorizonPacker final : public PagePacker {
   static constexpr int kMemoTurned = 16;    // largest side of an asymmetric footprint the memo keeps
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
-  static constexpr int kBoundColumns = 64;  // at most this many of a chart's columns bound its rows
+  static constexpr int kBoundColumns = 16;  // at most this many of a chart's columns bound its rows
 
   // The least of v[0 … n − 1] (a loop the compiler vectorizes, as it does not std::min_element).
   static int least(const int* v, int n) {
