@@ -12,6 +12,7 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include "internal.h"
 
@@ -294,7 +295,9 @@ class AtlasBuilder {
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
   Trial evaluate_trial(double density) const;
-  PackResult pack_fixed_page_harder(double density, std::size_t& packs) const;
+  template <class Cancelled>
+  bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, PackResult& r,
+                    std::atomic<std::size_t>& packs, Cancelled&& cancelled) const;
   std::size_t prefix_length(const Trial& t) const;
   Result<PackResult> pack_at_density(double density) const;
   Result<void> check_progress(const char* stage, double f) const {
@@ -408,57 +411,41 @@ std::size_t AtlasBuilder::prefix_length(const Trial& t) const {
   return k;
 }
 
-// The refinement's fit test: two orders (tallest first, largest box first), run side by side; in each,
-// a chart that finds no room moves to the front and the page is packed again, up to pack_retries times
-// (a chart that no longer fits late in the order often fits early, the small charts after it filling
-// what it leaves). The first order that fits wins, so the result does not depend on the thread count
-// (only the count of packings tried does).
-PackResult AtlasBuilder::pack_fixed_page_harder(double density, std::size_t& packs) const {
-  PackResult failed;
-  if (!charts_fit(density, o_.resolution, o_.resolution)) return failed;
-  std::vector<Footprint> fps = footprints(density);
-  std::vector<std::vector<std::size_t>> orders = {packing_order(fps), area_order(fps)};
-
-  std::vector<PackResult> results(orders.size());
-  std::vector<std::size_t> tried(orders.size(), 0);
-  // An order stops as soon as an earlier one has fitted: its result could no longer be chosen.
-  std::atomic<std::size_t> first_fit{orders.size()};
-  tbb::parallel_for(std::size_t(0), orders.size(), [&](std::size_t v) {
-    PackResult& r = results[v];
-    r.footprints = fps;  // each order turns its own copies
-    r.width = r.height = o_.resolution;
-    r.pages = 1;
-    std::vector<std::size_t>& order = orders[v];
-    // What an attempt starts from: the order, and which charts the attempts before left turned. Packing
-    // is deterministic, so once a start comes round again, every attempt after it fails as before.
-    using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
-    std::vector<Start> seen;
-    auto start = [&] {
-      Start s{order, std::vector<bool>(fps.size())};
-      for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = r.footprints[c].turned;
-      return s;
-    };
-    seen.push_back(start());
-    for (int attempt = 0; attempt <= o_.pack_retries && first_fit.load() > v; ++attempt) {
-      std::size_t chart = 0;
-      ++tried[v];
-      r.ok = pack_one_page(pool_, r.footprints, order, o_, r.width, r.height, r.placement, &chart);
-      if (r.ok) {
-        for (std::size_t f = first_fit.load(); v < f && !first_fit.compare_exchange_weak(f, v);) {
-        }
-        break;
-      }
-      auto it = std::find(order.begin(), order.end(), chart);
-      std::rotate(order.begin(), it, it + 1);
-      Start next = start();
-      if (std::find(seen.begin(), seen.end(), next) != seen.end()) break;
-      seen.push_back(std::move(next));
+// One order's fit test of the refinement: a chart that finds no room moves to the front and the page is
+// packed again, up to pack_retries times (a chart that no longer fits late in the order often fits early,
+// the small charts after it filling what it leaves); stops early once `cancelled()` says so. True when it
+// fitted: `r` is that packing.
+template <class Cancelled>
+bool AtlasBuilder::fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, PackResult& r,
+                                std::atomic<std::size_t>& packs, Cancelled&& cancelled) const {
+  r.width = r.height = o_.resolution;
+  r.pages = 1;
+  // What an attempt starts from: the order, and which charts the attempts before left turned. Packing
+  // is deterministic, so once a start comes round again, every attempt after it fails as before.
+  using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
+  std::vector<Start> seen;
+  auto start = [&] {
+    Start s{order, std::vector<bool>(fps.size())};
+    for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = fps[c].turned;
+    return s;
+  };
+  seen.push_back(start());
+  for (int attempt = 0; attempt <= o_.pack_retries && !cancelled(); ++attempt) {
+    std::size_t chart = 0;
+    ++packs;
+    r.ok = pack_one_page(pool_, fps, order, o_, r.width, r.height, r.placement, &chart);
+    if (r.ok) {
+      r.footprints = std::move(fps);
+      return true;
     }
-  });
-  for (std::size_t t : tried) packs += t;
-  for (auto& r : results)
-    if (r.ok) return std::move(r);
-  return failed;
+    auto it = std::find(order.begin(), order.end(), chart);
+    std::rotate(order.begin(), it, it + 1);
+    Start next = start();
+    if (std::find(seen.begin(), seen.end(), next) != seen.end()) break;
+    seen.push_back(std::move(next));
+  }
+  r.ok = false;
+  return false;
 }
 
 // Density mode: the smallest square page (multiple of 4) that holds everything, else several
@@ -770,17 +757,71 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
   }
 }
 
-// Refinement: densities 0.5%, 1%, … above the search's result, each with the harder fit test, until one
-// fails. Pages of thousands of charts are left as they are: there the padding, not the order, decides what
-// fits, and each packing is costly.
+// Refinement: densities 0.5%, 1%, … above the search's result (ten steps at most), each with the harder
+// fit test, until one fails. A step passes when one of two orders fits (fit_in_order: tallest first, then
+// largest box first); the first that fits is its packing. The orders' tests are tasks taken, lowest step
+// first, by as many workers as there are threads: a step's second order once its first has failed, else
+// the first order of the next step not started — so a second worker tries the next density while the
+// first finishes this one (most steps pass in their first order), and tasks above a failed step stop.
+// Which steps pass, and so the result, does not depend on the thread count (only the packings tried do).
+// Pages of thousands of charts are left as they are: there the padding, not the order, decides what fits,
+// and each packing is costly.
 void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t& packs) const {
   if (o_.pack_retries <= 0 || charts_.size() > kMaxRefinedCharts) return;
-  for (int step = 1; step <= 10; ++step) {
-    const double d = density * 1.005;
-    PackResult r = pack_fixed_page_harder(d, packs);
-    if (!r.ok) return;
-    best = std::move(r);
-    density = d;
+  constexpr int kSteps = 10;
+  enum State { unstarted, running, fitted, failed };
+  struct Step {
+    double density = 0.0;
+    std::vector<Footprint> fps;  // made by its first order's task
+    State state[2] = {unstarted, unstarted};
+    PackResult result[2];
+  };
+  std::vector<Step> steps(kSteps + 1);  // 1 … kSteps
+  for (int k = 1; k <= kSteps; ++k) steps[std::size_t(k)].density = (k == 1 ? density : steps[std::size_t(k) - 1].density) * 1.005;
+  std::mutex mutex;
+  std::atomic<int> first_failed{kSteps + 1};
+  std::atomic<std::size_t> tried{0};
+  auto next_task = [&](int& k, int& order) {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (int j = 1; j <= kSteps && j < first_failed.load(); ++j) {
+      Step& s = steps[std::size_t(j)];
+      if (s.state[0] == unstarted) {
+        s.state[0] = running, k = j, order = 0;
+        return true;
+      }
+      if (s.state[0] == failed && s.state[1] == unstarted) {
+        s.state[1] = running, k = j, order = 1;
+        return true;
+      }
+    }
+    return false;
+  };
+  auto run_task = [&](int k, int order) {
+    Step& s = steps[std::size_t(k)];
+    bool ok = false;
+    PackResult r;
+    const bool page_holds = order == 1 || charts_fit(s.density, o_.resolution, o_.resolution);
+    if (page_holds) {
+      if (order == 0) s.fps = footprints(s.density);
+      ok = fit_in_order(s.fps, order == 0 ? packing_order(s.fps) : area_order(s.fps), r, tried,
+                        [&] { return first_failed.load() < k; });
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    s.state[order] = ok ? fitted : failed;
+    s.result[order] = std::move(r);
+    if (!page_holds) s.state[1] = failed;
+    if (s.state[0] == failed && s.state[1] == failed && k < first_failed.load()) first_failed.store(k);
+  };
+  const int workers = std::clamp(tbb::this_task_arena::max_concurrency(), 1, 4);
+  tbb::parallel_for(0, workers, [&](int) {
+    for (int k = 0, order = 0; next_task(k, order);) run_task(k, order);
+  });
+  packs += tried.load();
+  for (int k = 1; k <= kSteps; ++k) {
+    Step& s = steps[std::size_t(k)];
+    if (s.state[0] != fitted && s.state[1] != fitted) return;
+    best = std::move(s.result[s.state[0] == fitted ? 0 : 1]);
+    density = s.density;
   }
 }
 
