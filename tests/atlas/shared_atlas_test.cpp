@@ -1,9 +1,11 @@
 // Every scene in ../shared/scenes, both packers: no overlap, padding held (independent rasterizer),
 // no flipped triangle, valid UVs.
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "kiln/atlas/atlas.h"
 #include "kiln/scene/load.h"
@@ -83,6 +85,37 @@ TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
   auto check = test::check_atlas(*refined);
   EXPECT_EQ(check.overlaps, 0u);
   EXPECT_EQ(check.padding_violations, 0u);
+}
+
+// The refinement's tests run as tasks on as many workers as there are threads (the next density's first
+// order beside this one's second); which steps pass, and so the atlas, must not depend on that. On the
+// living room five steps pass, the fifth in its second order.
+TEST(SharedScenesAtlasRefinement, SameAtlasWithOneThreadOrMany) {
+  KILN_REQUIRE_SHARED_SCENES();
+  scene::LoadOptions lo;
+  lo.decode_images = false;
+  auto s = scene::load_scene(kiln::test::shared_scenes() / "living-room-godot/living_room.glb", lo);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  std::vector<MeshInput> in;
+  for (const auto& inst : s->instances)
+    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    AtlasOptions o;
+    o.resolution = 1024;
+    o.packer = Packer::horizon;
+    return build_atlas(in, o);
+  };
+  auto one = run(1), many = run(4);
+  ASSERT_TRUE(one.ok() && many.ok());
+  EXPECT_EQ(one->texel_density, many->texel_density);
+  ASSERT_EQ(one->meshes.size(), many->meshes.size());
+  for (std::size_t m = 0; m < one->meshes.size(); ++m) {
+    EXPECT_EQ(one->meshes[m].indices, many->meshes[m].indices);
+    ASSERT_EQ(one->meshes[m].uv.size(), many->meshes[m].uv.size());
+    EXPECT_EQ(std::memcmp(one->meshes[m].uv.data(), many->meshes[m].uv.data(), one->meshes[m].uv.size() * sizeof(glm::vec2)), 0)
+        << "mesh " << m;
+  }
 }
 
 // Without ../shared the list is empty; one placeholder instance then reports the skip.
