@@ -21,8 +21,10 @@ namespace kiln::atlas {
 std::string_view to_string(Packer packer) { return packer == Packer::kdtree ? "kdtree" : "horizon"; }
 
 namespace detail {
-void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
-                   const std::vector<UnfoldedChart>& charts, const std::vector<Footprint>& footprints);
+// metrics.cpp: utilization, stretch and flips from the meshes' UVs; overlaps and padding violations from
+// the charts' placed footprints.
+void compute_uv_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded);
+void count_page_faults(Atlas& atlas, const std::vector<Footprint>& footprints);
 }
 
 namespace {
@@ -949,7 +951,8 @@ Result<Atlas> AtlasBuilder::run() {
   }
   atlas.stats.charts = charts_.size();
   const glm::dvec2 page_size(atlas.width, atlas.height);
-  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+  // Each mesh's outputs and the UV figures, beside the recount of overlaps and padding on the pages.
+  auto mesh_outputs = [&](std::size_t m) {
     const WeldedMesh& w = welded_[m];
     MeshAtlas& out = atlas.meshes[m];
     const std::size_t nt = w.tris.size();
@@ -1004,8 +1007,13 @@ Result<Atlas> AtlasBuilder::run() {
         out.indices[3 * t + k] = id;
       }
     }
-  }
-  compute_stats(atlas, meshes_, welded_, charts_, best.footprints);
+  };
+  tbb::parallel_invoke(
+      [&] {
+        tbb::parallel_for(std::size_t(0), meshes_.size(), mesh_outputs);
+        compute_uv_stats(atlas, meshes_, welded_);
+      },
+      [&] { count_page_faults(atlas, best.footprints); });
   atlas.stats.seconds_atlas = seconds_since(start);
   return atlas;
 }

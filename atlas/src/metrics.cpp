@@ -15,8 +15,7 @@ namespace kiln::atlas::detail {
 
 constexpr double kMinTexelArea = 1e-3;  // texels²
 
-void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
-                   const std::vector<UnfoldedChart>& charts, const std::vector<Footprint>& footprints) {
+void compute_uv_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded) {
   AtlasStats& s = atlas.stats;
   const glm::dvec2 size(atlas.width, atlas.height);
   double uv_area = 0.0, area3 = 0.0, l2_sum = 0.0, linf = 0.0;
@@ -58,13 +57,16 @@ void compute_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std::v
   s.stretch_l2 = area3 > 0.0 ? std::sqrt(l2_sum / area3) : 1.0;
   s.stretch_linf = area3 > 0.0 ? linf : 1.0;
   s.flipped_triangles = flipped;
+}
 
-  // Overlaps and padding, from the footprints as placed.
+// Overlaps and padding, from the footprints as placed.
+void count_page_faults(Atlas& atlas, const std::vector<Footprint>& footprints) {
+  AtlasStats& s = atlas.stats;
   s.overlaps = 0;
   s.padding_violations = 0;
   for (int page = 0; page < atlas.pages; ++page) {
     std::vector<PlacedFootprint> placed;
-    for (std::size_t c = 0; c < charts.size(); ++c)
+    for (std::size_t c = 0; c < atlas.charts.size(); ++c)
       if (atlas.charts[c].page == page) placed.push_back({&footprints[c], atlas.charts[c].x, atlas.charts[c].y});
     const PageCheck check = check_page(placed, atlas.width, atlas.height, atlas.padding);
     s.overlaps += check.overlaps;
