@@ -78,16 +78,21 @@ std::uint64_t shape_hash(const Footprint& fp) {
   return std::min(as_is, turned);
 }
 
-// Charts in packing order: tallest first (the horizon packer's order), wider first, then alike shapes
-// together (either way up; groups in order of their first chart), then by index. Alike footprints in a
-// row are what the horizon packer's memo reuses: on zdm2 most of its mid-sized charts have a twin
-// somewhere among those of their size.
+// Charts of at most this many rows are ordered by shape too (packing_order()); a trial rasterizes the
+// taller ones only when it comes to place them (advance()).
+constexpr int kGroupedHeight = 32;
+
+// Charts in packing order: tallest first (the horizon packer's order), wider first, then, among charts of
+// at most kGroupedHeight rows, alike shapes together (either way up; groups in order of their first
+// chart), then by index. Alike footprints in a row are what the horizon packer's memo reuses: on zdm2
+// most of its small and mid-sized charts have a twin somewhere among those of their size. Taller charts'
+// order needs no runs, so a trial can rasterize them late.
 std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps) {
   std::vector<std::size_t> order(fps.size()), group(fps.size());
   {
     std::unordered_map<std::uint64_t, std::size_t> first;  // shape hash → its first chart
     for (std::size_t c = 0; c < fps.size(); ++c) {
-      if (!fps[c].indexed()) {  // hand-made footprints (tests): no runs to compare
+      if (fps[c].height > kGroupedHeight || !fps[c].indexed()) {  // (hand-made footprints: no runs)
         group[c] = c;
         continue;
       }
@@ -296,6 +301,7 @@ class AtlasBuilder {
   void refine_density(PackResult& best, double& density, std::size_t& packs) const;
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
+  void advance(Trial& t, std::size_t limit) const;
   Trial evaluate_trial(double density) const;
   template <class Cancelled>
   bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, PackResult& r,
@@ -368,8 +374,10 @@ void AtlasBuilder::fit_meshes_to_pages(double density, std::vector<std::string>&
   }
 }
 
-// A trial of the density search: every chart rasterized at this density, tallest first, nothing placed
-// yet; failed from the start when a chart is larger than the page (nothing placed: the search halves).
+// A trial of the density search: every chart's box at this density, tallest first, nothing placed yet
+// (charts of over kGroupedHeight rows are rasterized when advance() comes to them: a trial that fails
+// early, or stops after its largest charts, needs few of them); failed from the start when a chart is
+// larger than the page (nothing placed: the search halves).
 Trial AtlasBuilder::fixed_page_trial(double density) const {
   Trial t;
   t.density = density;
@@ -377,9 +385,25 @@ Trial AtlasBuilder::fixed_page_trial(double density) const {
     t.failed = true;
     return t;
   }
-  t.footprints = footprints(density);
+  t.footprints.resize(charts_.size());
+  tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
+    t.footprints[c] = place_footprint(charts_[c], angle_[c], density * mesh_scale(charts_[c].mesh));
+    if (t.footprints[c].height <= kGroupedHeight) rasterize_runs(charts_[c], t.footprints[c]);
+  });
   t.start(pool_, o_, o_.resolution, o_.resolution, packing_order(t.footprints));
   return t;
+}
+
+// Places the trial's charts up to position `limit` of its order (Trial::run), rasterizing those not yet
+// rasterized first.
+void AtlasBuilder::advance(Trial& t, std::size_t limit) const {
+  limit = std::min(limit, t.order.size());
+  std::vector<std::size_t> missing;
+  for (std::size_t k = t.placed; k < limit; ++k)
+    if (!t.footprints[t.order[k]].indexed()) missing.push_back(t.order[k]);
+  tbb::parallel_for(std::size_t(0), missing.size(),
+                    [&](std::size_t i) { rasterize_runs(charts_[missing[i]], t.footprints[missing[i]]); });
+  t.run(limit, o_.padding);
 }
 
 // One trial of the density search, packed as far as prefix_length() says. While the depth is undecided,
@@ -388,10 +412,10 @@ Trial AtlasBuilder::fixed_page_trial(double density) const {
 Trial AtlasBuilder::evaluate_trial(double density) const {
   Trial t = fixed_page_trial(density);
   if (t.failed) return t;
-  t.run(prefix_length(t), o_.padding);
+  advance(t, prefix_length(t));
   if (depth_ == Depth::undecided && t.pending()) {
     const int prefix_rows = t.rows_used();
-    t.run(t.order.size(), o_.padding);
+    advance(t, t.order.size());
     t.verdict = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
   }
   return t;
@@ -633,7 +657,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
     // The bracket has closed above the highest candidate: finish it, and the next below while they fail.
     while (!candidates.empty() && hi_d <= candidates.back().density * tolerance) {
       Trial& c = candidates.back();
-      c.run(c.order.size(), o_.padding);
+      advance(c, c.order.size());
       if (c.fits()) {
         lo_d = c.density;
         fitted = std::move(c);

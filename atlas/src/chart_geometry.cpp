@@ -151,6 +151,12 @@ int footprint_side(double size) {
 }
 
 Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
+  Footprint fp = place_footprint(chart, angle, scale);
+  rasterize_runs(chart, fp);
+  return fp;
+}
+
+Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale) {
   Footprint fp;
   const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
   fp.uv.resize(chart.uv.size());
@@ -170,8 +176,12 @@ Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
     fp.runs.assign(std::size_t(fp.width), RowRun{0, fp.height});
     fp.run_begin.resize(std::size_t(fp.width) + 1);
     std::iota(fp.run_begin.begin(), fp.run_begin.end(), 0);
-    return fp;
   }
+  return fp;
+}
+
+void rasterize_runs(const UnfoldedChart& chart, Footprint& fp) {
+  if (fp.indexed()) return;
 
   // Each triangle's rows per column, gathered by column (counted, then placed), each column's sorted by
   // first row and merged into runs (touching ones too). The scratch is kept per thread: a packing
@@ -214,7 +224,6 @@ Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
     }
     fp.run_begin[std::size_t(x) + 1] = int(fp.runs.size());
   }
-  return fp;
 }
 
 void index_columns(Footprint& fp) {

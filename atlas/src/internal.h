@@ -107,6 +107,10 @@ struct Footprint {
 // and it needs no rasterizing.
 constexpr int kBoxedSide = 4;
 Footprint rasterize(const UnfoldedChart& chart, double angle, double scale);
+// rasterize() in two steps: the box and UVs (and the runs of a chart that claims its whole box), then the
+// runs (when not made yet).
+Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale);
+void rasterize_runs(const UnfoldedChart& chart, Footprint& fp);
 // The side in texels of the box of a chart `size` texels long on that side (rasterize()'s width and height).
 int footprint_side(double size);
 // The runs of the mask.
