@@ -9,9 +9,8 @@
 // place than the upright one's (which is all it could win with). The search is exact but skips what cannot
 // win: positions are bounded from below per block of 32 and then one by one from the first long-enough
 // gap of each column (kept per column and per block), and blocks and positions whose bound cannot beat
-// the best so far are not tried. Runs of alike footprints (symmetric ones, and small asymmetric ones
-// either way up) keep, per position, the resting row or a lower bound of it between them
-// (place_memoized).
+// the best so far are not tried. Runs of footprints that claim alike (either way up) keep, per position,
+// the resting row or a lower bound of it between them (place_memoized).
 #include <algorithm>
 #include <climits>
 #include <numeric>
@@ -48,7 +47,7 @@ class HorizonPacker final : public PagePacker {
                           (upright == last_profile_ || (!symmetric && turned == last_profile_));
     if (fp.width <= 2 && fp.height <= 2) return place_memoized(fp, padding, 1, out_x, out_y);
     if (repeated) return place_memoized(fp, padding, symmetric ? 1 : 2, out_x, out_y);
-    last_valid_ = symmetric || (fp.width <= kMemoTurned && fp.height <= kMemoTurned);
+    last_valid_ = true;
     last_profile_ = upright, last_padding_ = padding, last_height_ = fp.height;
     const Best as_is = search(upright, fp.width, fp.height, padding);
     Best other;
@@ -188,7 +187,6 @@ class HorizonPacker final : public PagePacker {
     for (int k = 0; k < int(std::size(kLongLengths)) && kLongLengths[k] <= length; ++k) row = kCachedLengths + k;
     return row;
   }
-  static constexpr int kMemoTurned = 16;    // largest side of an asymmetric footprint the memo keeps
   static constexpr int kSplitWidth = 32;    // padded width from which search() splits its positions
   static constexpr int kBlock = 32;         // columns (and positions) per block of the coarse bound
   static constexpr int kBoundColumns = 16;  // at most this many of a chart's columns bound its rows
