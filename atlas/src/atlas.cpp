@@ -880,25 +880,24 @@ Result<Atlas> AtlasBuilder::run() {
   const std::size_t variants = o_.resolution > 0 && !meshes_.empty() ? std::size(kSegmentations) : 1;
   std::vector<ChartSet> sets(variants);
   std::vector<std::vector<std::vector<std::uint32_t>>> segmentation(variants);
+  std::vector<std::vector<std::uint32_t>> chart_count(variants, std::vector<std::uint32_t>(meshes_.size()));
+  // Both segmentations side by side (the meshes of each in parallel too): the second is often the same,
+  // or not needed, but then it cost a core that would have idled.
+  t0 = Clock::now();
+  for (auto& per_mesh : segmentation) per_mesh.resize(meshes_.size());
+  tbb::parallel_for(std::size_t(0), variants * meshes_.size(), [&](std::size_t i) {
+    const std::size_t v = i / meshes_.size(), m = i % meshes_.size();
+    chart_count[v][m] = segment(welded_[m], o_, kSegmentations[v], segmentation[v][m]);
+  });
+  atlas.stats.seconds_segment += seconds_since(t0);
   for (std::size_t v = 0; v < variants; ++v) {
-    if (v > 0 && sets[0].charts.size() > kMaxRefinedCharts) {
-      sets.resize(v);
-      break;
-    }
-    t0 = Clock::now();
-    segmentation[v].resize(meshes_.size());
-    std::vector<std::uint32_t> chart_count(meshes_.size());
-    tbb::parallel_for(std::size_t(0), meshes_.size(), [&](std::size_t m) {
-      chart_count[m] = segment(welded_[m], o_, kSegmentations[v], segmentation[v][m]);
-    });
-    atlas.stats.seconds_segment += seconds_since(t0);
-    if (v > 0 && segmentation[v] == segmentation[0]) {  // the same charts: nothing to compare
-      sets.resize(v);
+    if (v > 0 && (sets[0].charts.size() > kMaxRefinedCharts || segmentation[v] == segmentation[0])) {
+      sets.resize(v);  // the same charts, or too many for the borders to matter: nothing to compare
       break;
     }
     if (auto r = check_progress("atlas: unfold", 0.0); !r) return r.error();
     t0 = Clock::now();
-    sets[v] = unfold_all(segmentation[v], chart_count);
+    sets[v] = unfold_all(segmentation[v], chart_count[v]);
     atlas.stats.seconds_unfold += seconds_since(t0);
   }
   if (auto r = check_progress("atlas: pack", 0.0); !r) return r.error();
