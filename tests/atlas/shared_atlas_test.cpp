@@ -28,18 +28,34 @@ std::vector<std::string> shared_scene_files() {
   return files;
 }
 
+// A shared scene and its lightmapped instances as atlas inputs (which view the scene's arrays); none,
+// with a failure, when it does not load.
+struct LoadedMeshes {
+  scene::Scene scene;
+  std::vector<MeshInput> in;
+};
+LoadedMeshes lightmapped_meshes(const std::filesystem::path& path) {
+  scene::LoadOptions lo;
+  lo.decode_images = false;
+  auto s = scene::load_scene(path, lo);
+  LoadedMeshes out;
+  if (!s.ok()) {
+    ADD_FAILURE() << path << ": " << s.error().message;
+    return out;
+  }
+  out.scene = std::move(*s);
+  for (const auto& inst : out.scene.instances)
+    if (inst.lightmapped) out.in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  return out;
+}
+
 class SharedScenesAtlas : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SharedScenesAtlas, BothPackers) {
   KILN_REQUIRE_SHARED_SCENES();
-  const auto path = kiln::test::shared_scenes() / GetParam();
-  scene::LoadOptions lo;
-  lo.decode_images = false;
-  auto s = scene::load_scene(path, lo);
-  ASSERT_TRUE(s.ok()) << s.error().message;
-  std::vector<MeshInput> in;
-  for (const auto& inst : s->instances)
-    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / GetParam());
+  const std::vector<MeshInput>& in = loaded.in;
+  ASSERT_FALSE(in.empty());
   for (Packer p : {Packer::kdtree, Packer::horizon}) {
     SCOPED_TRACE(std::string(to_string(p)));
     AtlasOptions o;
@@ -64,13 +80,9 @@ TEST_P(SharedScenesAtlas, BothPackers) {
 // utilization 78.8% → 81.1% at 1024²).
 TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
   KILN_REQUIRE_SHARED_SCENES();
-  scene::LoadOptions lo;
-  lo.decode_images = false;
-  auto s = scene::load_scene(kiln::test::shared_scenes() / "living-room-godot/living_room.glb", lo);
-  ASSERT_TRUE(s.ok()) << s.error().message;
-  std::vector<MeshInput> in;
-  for (const auto& inst : s->instances)
-    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / "living-room-godot/living_room.glb");
+  const std::vector<MeshInput>& in = loaded.in;
+  ASSERT_FALSE(in.empty());
   AtlasOptions o;
   o.resolution = 1024;
   o.packer = Packer::horizon;
@@ -92,13 +104,9 @@ TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
 // living room five steps pass, the fifth in its second order.
 TEST(SharedScenesAtlasRefinement, SameAtlasWithOneThreadOrMany) {
   KILN_REQUIRE_SHARED_SCENES();
-  scene::LoadOptions lo;
-  lo.decode_images = false;
-  auto s = scene::load_scene(kiln::test::shared_scenes() / "living-room-godot/living_room.glb", lo);
-  ASSERT_TRUE(s.ok()) << s.error().message;
-  std::vector<MeshInput> in;
-  for (const auto& inst : s->instances)
-    if (inst.lightmapped) in.push_back({inst.positions, inst.indices, inst.lightmap_scale});
+  const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / "living-room-godot/living_room.glb");
+  const std::vector<MeshInput>& in = loaded.in;
+  ASSERT_FALSE(in.empty());
   auto run = [&](int threads) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     AtlasOptions o;
