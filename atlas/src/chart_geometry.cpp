@@ -286,6 +286,16 @@ void grow(const RowRun* runs, const int* begin, int w, int padding, ColumnRuns& 
     out.begin.push_back(int(out.runs.size()));
   }
 }
+// Column runs turned by 180° (w columns, h rows): the columns in reverse order, each upside down — the
+// whole list reversed and each run flipped.
+void half_turn_runs(const std::vector<RowRun>& runs, const std::vector<int>& begin, int w, int h,
+                    std::vector<RowRun>& out_runs, std::vector<int>& out_begin) {
+  out_runs.assign(runs.rbegin(), runs.rend());
+  for (auto& r : out_runs) r = {h - r.hi, h - r.lo};
+  const int total = begin[std::size_t(w)];
+  out_begin.resize(std::size_t(w) + 1);
+  for (int x = 0; x <= w; ++x) out_begin[std::size_t(x)] = total - begin[std::size_t(w - x)];
+}
 }  // namespace
 
 void claim(Footprint& fp, int padding) {
@@ -304,15 +314,8 @@ void claim(Footprint& fp, int padding) {
     return;
   }
   grow(fp.runs.data(), fp.run_begin.data(), w, padding, fp.claimed[0]);
-  // Turned by 180°: column i is column w − 1 − i upside down.
   thread_local ColumnRuns turned;
-  turned.runs.clear();
-  turned.begin.assign(1, 0);
-  for (int i = w - 1; i >= 0; --i) {
-    for (int k = fp.run_begin[std::size_t(i) + 1] - 1; k >= fp.run_begin[std::size_t(i)]; --k)
-      turned.runs.push_back({h - fp.runs[std::size_t(k)].hi, h - fp.runs[std::size_t(k)].lo});
-    turned.begin.push_back(int(turned.runs.size()));
-  }
+  half_turn_runs(fp.runs, fp.run_begin, w, h, turned.runs, turned.begin);
   grow(turned.runs.data(), turned.begin.data(), w, padding, fp.claimed[1]);
   fp.claimed_padding = padding;
 }
@@ -323,12 +326,10 @@ void rotate_half_turn(Footprint& fp) {
   std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
   if (!fp.indexed()) return;
-  // Columns in reverse order, each one's runs upside down: the whole list reversed and each run flipped.
-  std::reverse(fp.runs.begin(), fp.runs.end());
-  for (auto& r : fp.runs) r = {fp.height - r.hi, fp.height - r.lo};
-  const int total = fp.run_begin[fp.width];
-  std::vector<int> begin(fp.run_begin.size());
-  for (int x = 0; x <= fp.width; ++x) begin[x] = total - fp.run_begin[fp.width - x];
+  std::vector<RowRun> runs;
+  std::vector<int> begin;
+  half_turn_runs(fp.runs, fp.run_begin, fp.width, fp.height, runs, begin);
+  fp.runs = std::move(runs);
   fp.run_begin = std::move(begin);
 }
 

@@ -65,8 +65,8 @@ double min_area_rect_angle(const std::vector<glm::dvec2>& points);
 
 // A chart rasterized at one density: the texels its triangles touch (conservatively; small charts see
 // kBoxedSide), in a w × h box, as runs of rows per column (what the horizon packer reads): column x's
-// runs, top to bottom, are runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. rasterize() makes them directly; a footprint made by
-// hand (tests) sets `mask` instead and index_columns() makes the runs from it.
+// runs, top to bottom, are runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. rasterize() makes them
+// directly; a footprint made by hand (tests) sets `mask` instead and index_columns() makes the runs from it.
 struct RowRun {
   int lo, hi;  // rows [lo, hi)
   bool operator==(const RowRun&) const = default;
