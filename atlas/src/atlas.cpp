@@ -706,8 +706,10 @@ double AtlasBuilder::density_for_area(double area, double lo, double hi) const {
 // Where they go comes from the padded box area A(d) of the charts, computed from their extents: a fit
 // whose charts reach `rows` of the page's rows shows a capacity of about A(d) × page rows ÷ rows (the
 // rows above would fill as the ones below did), a failure one of the area it placed (more than the page
-// holds at the limit: what was left would not fit around it). Each round packs the density where A meets
-// the best capacity a fit showed and one step of the tolerance above it; before any fit, densities 1%
+// holds at the limit: what was left would not fit around it). Each round packs the densities 1.45 steps of
+// the tolerance either side of where A meets the geometric mean of the best capacity a fit showed and the
+// capacity of the lowest failure above it (without such a failure: where A meets the fit's capacity, and
+// one step above it); before any fit, densities 1%
 // and 4% under what the failures showed (half the lowest failure after five rounds); in the first
 // round, A = the page's area (padded boxes with no waste: a likely fit) and 80% of the bound of the
 // charts' own area. A bracket within three steps of the tolerance is cut in three. Stops when the
@@ -742,9 +744,17 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
     };
     double d[2];
     if (lo_d > 0.0) {
-      const double p = fit_capacity > 0.0 ? density_for_area(fit_capacity, lo_d, hi_d) : 0.0;
+      // The fit's capacity is low (the rows above would fill better than the ones below did: zdm2's is
+      // 2% low from a fit at 82% of the page), the failure's high: their geometric mean, when there is
+      // a failure to go by, with the pair 1.45 steps of the tolerance either side of it, so that a limit
+      // within ±0.43% of it is bracketed within three steps and closed in the next round.
+      const bool both = fit_capacity > 0.0 && std::isfinite(fail_capacity) && fail_capacity > fit_capacity;
+      const double capacity = both ? std::sqrt(fit_capacity * fail_capacity) : fit_capacity;
+      const double p = capacity > 0.0 ? density_for_area(capacity, lo_d, hi_d) : 0.0;
+      const double spread = both ? std::pow(tolerance, 1.45) : 1.0;
       if (hi_d > lo_d * std::pow(tolerance, 3) && p > lo_d * tolerance && p * tolerance < hi_d) {
-        d[0] = p, d[1] = p * tolerance;
+        d[0] = std::max(p / spread, lo_d * tolerance), d[1] = std::min(p * spread, hi_d / tolerance);
+        if (!(d[1] > d[0] * 1.0001)) d[0] = p, d[1] = p * tolerance;
       } else {
         // No rows to go by (the fit reached the page's top, or its capacity points at the fit itself):
         // the bracket up to what the failure showed, in three.

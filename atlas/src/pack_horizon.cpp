@@ -246,17 +246,25 @@ class HorizonPacker final : public PagePacker {
   }
 
   // The lowest row ≥ y where [row, row + length) is free in column c.
+  static constexpr std::size_t kWalkedIntervals = 8;  // columns of more intervals are searched
   static int lowest_free(const std::vector<Interval>& c, int y, int length) {
     // The first interval ending above y. Queries come mostly near the top (a few intervals down, of a
     // dozen on zdm2's crowded page), where a walk down from it beats a binary search's mispredicted
     // branches; long columns are searched.
-    auto it = c.end();
-    if (c.size() > 32) {
-      it = std::upper_bound(c.begin(), c.end(), y, [](int v, const Interval& iv) { return v < iv.hi; });
+    const Interval* it = c.data() + c.size();
+    if (c.size() > kWalkedIntervals) {
+      // Branch-free: the first of n intervals ending above y lies in [base, base + n].
+      const Interval* base = c.data();
+      for (std::size_t n = c.size(); n > 1;) {
+        const std::size_t half = n / 2;
+        base = base[half - 1].hi <= y ? base + half : base;
+        n -= half;
+      }
+      it = base + (base->hi <= y ? 1 : 0);
     } else {
-      while (it != c.begin() && std::prev(it)->hi > y) --it;
+      while (it != c.data() && (it - 1)->hi > y) --it;
     }
-    for (; it != c.end(); ++it) {
+    for (const Interval* end = c.data() + c.size(); it != end; ++it) {
       if (y + length <= it->lo) return y;
       y = std::max(y, it->hi);
     }
@@ -277,15 +285,35 @@ class HorizonPacker final : public PagePacker {
     }
   }
 
+  // What bounds a profile's resting rows from below: a column of it (at most kBoundColumns of them,
+  // evenly spaced) whose longest run, padding rows included, must start in a gap at least that long (a
+  // run cut by the page's top edge lies in the column's open gap above everything, which is longer than
+  // any), and the chart's longest run of any length (the probe: one lookup there bounds each position it
+  // is tried at).
+  struct Bound {
+    int column, lo, row;  // a chart column, its longest run's first row, and the row of first_gap_ of the
+                          // longest cached length ≤ that run's (gap_row())
+  };
+  struct Bounds {
+    std::vector<Bound> columns;
+    int probe = -1;
+    Interval probe_run{0, 0};
+    std::vector<int> bottom;  // per column of the profile: its first run's first row (kEmpty: no runs)
+  };
+  static constexpr int kEmpty = INT_MAX / 2;
   // The lowest row ≥ start at which the profile rests at column x: y is raised until every run of every
   // column lies in a gap (a fixed point). The columns are checked round-robin from the one that last
-  // raised y, and the search ends once `span` columns in a row hold at the current y. INT_MAX when it
-  // does not fit there, or when its top edge could not come lower than `beat`.
-  int resting_row(const Profile& prof, int fp_height, int x, int start = 0, int beat = INT_MAX,
-                  int* blocker = nullptr) const {
+  // raised y, and the search ends once `span` columns in a row hold at the current y, or once y reaches
+  // the row from which every column's runs lie above the column's top (above(): the chart rests on the
+  // horizon there, which is where most charts come to rest). INT_MAX when it does not fit there, or when
+  // its top edge could not come lower than `beat`.
+  int resting_row(const Profile& prof, const Bounds& bounds, int fp_height, int x, int start = 0,
+                  int beat = INT_MAX, int* blocker = nullptr) const {
     const int span = std::min(prof.width(), width_ - x);
     int y = start;
     if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
+    const int on_top = above(bounds, x, span);
+    if (y >= on_top) return y;
     int first = blocker && *blocker >= x && *blocker < x + span ? *blocker - x : 0;
     for (int i = first, clean = 0; clean < span; i = i + 1 == span ? 0 : i + 1) {
       // This column's runs, to their own fixed point at y.
@@ -301,6 +329,7 @@ class HorizonPacker final : public PagePacker {
             y = at;
             if (blocker) *blocker = x + i;
             if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
+            if (y >= on_top) return y;
             moved = raised = true;
           }
         }
@@ -309,25 +338,22 @@ class HorizonPacker final : public PagePacker {
     }
     return y;
   }
+  // The least row from which the profile at column x lies wholly above the tops of the page's columns
+  // (where it fits, whatever lies below).
+  int above(const Bounds& bounds, int x, int span) const {
+    const int* top = top_.data() + x;
+    const int* bottom = bounds.bottom.data();
+    int row = INT_MIN;
+    for (int i = 0; i < span; ++i) row = std::max(row, top[i] - bottom[i]);
+    return row;
+  }
 
-  // What bounds a profile's resting rows from below: a column of it (at most kBoundColumns of them,
-  // evenly spaced) whose longest run, padding rows included, must start in a gap at least that long (a
-  // run cut by the page's top edge lies in the column's open gap above everything, which is longer than
-  // any), and the chart's longest run of any length (the probe: one lookup there bounds each position it
-  // is tried at).
-  struct Bound {
-    int column, lo, row;  // a chart column, its longest run's first row, and the row of first_gap_ of the
-                          // longest cached length ≤ that run's (gap_row())
-  };
-  struct Bounds {
-    std::vector<Bound> columns;
-    int probe = -1;
-    Interval probe_run{0, 0};
-  };
   static void bounds_of(const Profile& prof, int fp_width, Bounds& out) {
     out.columns.clear();
     out.probe = -1;
     out.probe_run = {0, 0};
+    out.bottom.resize(std::size_t(prof.width()));
+    for (int i = 0; i < prof.width(); ++i) out.bottom[std::size_t(i)] = prof.column(i).empty() ? kEmpty : prof.column(i)[0].lo;
     const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
     for (int i = 0; i < prof.width(); ++i) {
       const Interval* longest = nullptr;
@@ -402,7 +428,7 @@ class HorizonPacker final : public PagePacker {
         // A lower top edge wins, or the same one further left; resting_row gives up once it cannot.
         const int beat = best.x >= 0 && x < best.x && best.top < INT_MAX ? best.top + 1 : best.top;
         if (lower_[x] + fp_height > height_ || lower_[x] + fp_height >= beat) return;
-        const int y = resting_row(prof, fp_height, x, lower_[x], beat, &blocker);
+        const int y = resting_row(prof, search_bounds_, fp_height, x, lower_[x], beat, &blocker);
         if (y != INT_MAX) best = {y + fp_height, x, y};
       };
       for (int k : by_bound) {
@@ -481,7 +507,7 @@ class HorizonPacker final : public PagePacker {
       const int x = int(std::find(o.row.begin() + x0, o.row.begin() + x1, o.block_min[b]) - o.row.begin());
       if (rival && rival->x >= 0 && std::make_pair(o.row[x] + height, x) >= std::make_pair(rival->top, rival->x)) return {};
       if (o.exact[x]) return {o.row[x] + height, x, o.row[x]};
-      o.row[x] = resting_row(o.profile, height, x, o.row[x]);
+      o.row[x] = resting_row(o.profile, o.bounds, height, x, o.row[x]);
       o.exact[x] = 1;
       update_block_min(o, b);
     }
