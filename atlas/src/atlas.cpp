@@ -35,6 +35,10 @@ using Clock = std::chrono::steady_clock;
 constexpr std::size_t kMaxRefinedCharts = 2000;  // above this, no refinement of the density search
 // The share of the charts' padded box area a fixed-page trial places before it counts as a candidate.
 constexpr double kPrefixArea = 0.8;
+// The share of the refinement's tests (refine_density()): there the densities lie at the limit, where
+// the charts just after the search's prefix are often the ones that find no room (living room: charts
+// 18–34 of 124 when the first 18 hold 80%; the first ~50 hold 95%).
+constexpr double kRefinedPrefixArea = 0.95;
 
 // The segmentations tried: the shared-edge bonus of region growing (segment.cpp). 0.05 is the default;
 // 0.09 makes straighter borders, which on bench/atlas's meshes lifts spot from 73% to 76% and drops the
@@ -209,10 +213,16 @@ struct Trial {
   double placed_area = 0.0, total_area = 0.0;  // padded box areas
   Depth verdict = Depth::undecided;  // what this trial, packed whole while undecided, showed
 
+  // Starts (or starts again, emptying its packer) with the charts in this order.
   void start(PackerPool& from, const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
     order = std::move(chart_order);
-    pool = &from, width = w, height = h;
-    packer = pool->take(w, h);
+    if (packer && pool == &from && width == w && height == h) {
+      packer->reset();
+    } else {
+      if (packer) pool->give(std::move(packer), width, height);
+      pool = &from, width = w, height = h;
+      packer = pool->take(w, h);
+    }
     placement.assign(footprints.size(), Placement{});
     placed = 0, failed = false, placed_area = 0.0, total_area = 0.0;
     for (const auto& fp : footprints) total_area += double(fp.width + o.padding) * double(fp.height + o.padding);
@@ -303,10 +313,12 @@ class AtlasBuilder {
   Trial fixed_page_trial(double density) const;
   void advance(Trial& t, std::size_t limit) const;
   Trial evaluate_trial(double density) const;
+  std::vector<Footprint> trial_footprints(double density) const;
   template <class Cancelled>
-  bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, PackResult& r,
-                    std::atomic<std::size_t>& packs, Cancelled&& cancelled) const;
+  bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density, bool prefix,
+                    Trial& out, std::atomic<std::size_t>& packs, Cancelled&& cancelled) const;
   std::size_t prefix_length(const Trial& t) const;
+  std::size_t largest_charts(const Trial& t, double share) const;
   Result<PackResult> pack_at_density(double density) const;
   Result<void> check_progress(const char* stage, double f) const {
     if (!report(o_.progress, stage, f)) return Error{ErrorCode::cancelled, "atlas: cancelled"};
@@ -325,6 +337,10 @@ class AtlasBuilder {
   // Whether a fixed-page trial whose largest charts fit counts as a candidate (prefix_length), decided by
   // the first trial of the search that fits its prefix.
   Depth depth_ = Depth::undecided;
+  // Whether every packing of the search that failed did so among its largest charts (those holding
+  // kRefinedPrefixArea of the area): then the refinement's fit tests place only those, and finish the
+  // step that passes last.
+  bool prefix_decides_ = true;
 };
 
 // Whether mesh m's charts fit one empty max_size page at `density` (the kd-tree packer: fast, and no
@@ -385,13 +401,20 @@ Trial AtlasBuilder::fixed_page_trial(double density) const {
     t.failed = true;
     return t;
   }
-  t.footprints.resize(charts_.size());
-  tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
-    t.footprints[c] = place_footprint(charts_[c], angle_[c], density * mesh_scale(charts_[c].mesh));
-    if (t.footprints[c].height <= kGroupedHeight) rasterize_runs(charts_[c], t.footprints[c]);
-  });
+  t.footprints = trial_footprints(density);
   t.start(pool_, o_, o_.resolution, o_.resolution, packing_order(t.footprints));
   return t;
+}
+
+// Every chart's box at this density, rasterized when of at most kGroupedHeight rows (packing_order() groups
+// those by shape); advance() rasterizes the others when it comes to them.
+std::vector<Footprint> AtlasBuilder::trial_footprints(double density) const {
+  std::vector<Footprint> fps(charts_.size());
+  tbb::parallel_for(std::size_t(0), charts_.size(), [&](std::size_t c) {
+    fps[c] = place_footprint(charts_[c], angle_[c], density * mesh_scale(charts_[c].mesh));
+    if (fps[c].height <= kGroupedHeight) rasterize_runs(charts_[c], fps[c]);
+  });
+  return fps;
 }
 
 // Places the trial's charts up to position `limit` of its order (Trial::run), rasterizing those not yet
@@ -429,48 +452,58 @@ Trial AtlasBuilder::evaluate_trial(double density) const {
 std::size_t AtlasBuilder::prefix_length(const Trial& t) const {
   const std::size_t n = t.order.size();
   if (n > kMaxRefinedCharts || depth_ == Depth::whole) return n;
+  return largest_charts(t, kPrefixArea);
+}
+
+// How many of the first charts of a trial's order hold `share` of its padded box area.
+std::size_t AtlasBuilder::largest_charts(const Trial& t, double share) const {
+  const std::size_t n = t.order.size();
   std::size_t k = 0;
-  for (double area = 0.0; k < n && area < kPrefixArea * t.total_area; ++k) {
+  for (double area = 0.0; k < n && area < share * t.total_area; ++k) {
     const Footprint& fp = t.footprints[t.order[k]];
     area += double(fp.width + o_.padding) * double(fp.height + o_.padding);
   }
   return k;
 }
 
-// One order's fit test of the refinement: a chart that finds no room moves to the front and the page is
-// packed again, up to pack_retries times (a chart that no longer fits late in the order often fits early,
-// the small charts after it filling what it leaves); stops early once `cancelled()` says so. True when it
-// fitted: `r` is that packing.
+// One order's fit test of the refinement at one density: a chart that finds no room moves to the front
+// and the page is packed again, up to pack_retries times (a chart that no longer fits late in the order
+// often fits early, the small charts after it filling what it leaves); stops early once `cancelled()`
+// says so. Each attempt is packed whole, or with `prefix` only as far as its largest charts
+// (kRefinedPrefixArea of the area): a fit of those is then a candidate, pending in `out`, that refine_density()
+// finishes if its step is the one kept. True when it fitted (or its largest charts did): `out` is that
+// packing.
 template <class Cancelled>
-bool AtlasBuilder::fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, PackResult& r,
-                                std::atomic<std::size_t>& packs, Cancelled&& cancelled) const {
-  r.width = r.height = o_.resolution;
-  r.pages = 1;
+bool AtlasBuilder::fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density,
+                                bool prefix, Trial& out, std::atomic<std::size_t>& packs,
+                                Cancelled&& cancelled) const {
+  Trial t;
+  t.density = density;
+  t.footprints = std::move(fps);
   // What an attempt starts from: the order, and which charts the attempts before left turned. Packing
   // is deterministic, so once a start comes round again, every attempt after it fails as before.
   using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
   std::vector<Start> seen;
   auto start = [&] {
-    Start s{order, std::vector<bool>(fps.size())};
-    for (std::size_t c = 0; c < fps.size(); ++c) s.second[c] = fps[c].turned;
+    Start s{order, std::vector<bool>(t.footprints.size())};
+    for (std::size_t c = 0; c < t.footprints.size(); ++c) s.second[c] = t.footprints[c].turned;
     return s;
   };
   seen.push_back(start());
   for (int attempt = 0; attempt <= o_.pack_retries && !cancelled(); ++attempt) {
-    std::size_t chart = 0;
     ++packs;
-    r.ok = pack_one_page(pool_, fps, order, o_, r.width, r.height, r.placement, &chart);
-    if (r.ok) {
-      r.footprints = std::move(fps);
+    t.start(pool_, o_, o_.resolution, o_.resolution, order);
+    advance(t, prefix ? largest_charts(t, kRefinedPrefixArea) : t.order.size());
+    if (!t.failed) {
+      out = std::move(t);
       return true;
     }
-    auto it = std::find(order.begin(), order.end(), chart);
+    auto it = std::find(order.begin(), order.end(), t.order[t.failed_at]);
     std::rotate(order.begin(), it, it + 1);
     Start next = start();
     if (std::find(seen.begin(), seen.end(), next) != seen.end()) break;
     seen.push_back(std::move(next));
   }
-  r.ok = false;
   return false;
 }
 
@@ -646,6 +679,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
         candidates.push_back(std::move(t));
       }
     } else {
+      if (!t.order.empty() && t.failed_at >= largest_charts(t, kRefinedPrefixArea)) prefix_decides_ = false;
       if (beat > 0.0 && top() == 0.0) return {};
       hi_d = trial;
       // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
@@ -666,6 +700,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
       }
       hi_d = c.density;
       depth_ = Depth::whole;  // this page's fit is decided by its small charts too
+      prefix_decides_ = false;
       const double share = c.placed_area / c.total_area;
       candidates.pop_back();
       if (beat > 0.0 && top() == 0.0) return {};
@@ -799,9 +834,11 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
 // first, by as many workers as there are threads: a step's second order once its first has failed, else
 // the first order of the next step not started — so a second worker tries the next density while the
 // first finishes this one (most steps pass in their first order), and tasks above a failed step stop.
-// Which steps pass, and so the result, does not depend on the thread count (only the packings tried do).
-// Pages of thousands of charts are left as they are: there the padding, not the order, decides what fits,
-// and each packing is costly.
+// Where every failure of the search came among the largest charts (prefix_decides_), the tests place only
+// those, and the highest step that passes is finished: when its small charts find no room after all, that
+// step is tested again packed whole, then the one below, and so on. Which steps pass, and so the result,
+// does not depend on the thread count (only the packings tried do). Pages of thousands of charts are left
+// as they are: there the padding, not the order, decides what fits, and each packing is costly.
 void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t& packs) const {
   if (o_.pack_retries <= 0 || charts_.size() > kMaxRefinedCharts) return;
   constexpr int kSteps = 10;
@@ -810,7 +847,7 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
     double density = 0.0;
     std::vector<Footprint> fps;  // made by its first order's task
     State state[2] = {unstarted, unstarted};
-    PackResult result[2];
+    Trial result[2];
   };
   std::vector<Step> steps(kSteps + 1);  // 1 … kSteps
   for (int k = 1; k <= kSteps; ++k) steps[std::size_t(k)].density = (k == 1 ? density : steps[std::size_t(k) - 1].density) * 1.005;
@@ -832,15 +869,18 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
     }
     return false;
   };
+  // One order's test of a step: packed as far as `prefix` says, or whole.
+  auto test = [&](const Step& s, const std::vector<Footprint>& fps, int order, bool prefix, Trial& out, auto&& cancelled) {
+    return fit_in_order(fps, order == 0 ? packing_order(fps) : area_order(fps), s.density, prefix, out, tried, cancelled);
+  };
   auto run_task = [&](int k, int order) {
     Step& s = steps[std::size_t(k)];
     bool ok = false;
-    PackResult r;
+    Trial r;
     const bool page_holds = order == 1 || charts_fit(s.density, o_.resolution, o_.resolution);
     if (page_holds) {
-      if (order == 0) s.fps = footprints(s.density);
-      ok = fit_in_order(s.fps, order == 0 ? packing_order(s.fps) : area_order(s.fps), r, tried,
-                        [&] { return first_failed.load() < k; });
+      if (order == 0) s.fps = trial_footprints(s.density);
+      ok = test(s, s.fps, order, prefix_decides_, r, [&] { return first_failed.load() < k; });
     }
     std::lock_guard<std::mutex> lock(mutex);
     s.state[order] = ok ? fitted : failed;
@@ -852,13 +892,22 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
   tbb::parallel_for(0, workers, [&](int) {
     for (int k = 0, order = 0; next_task(k, order);) run_task(k, order);
   });
-  packs += tried.load();
-  for (int k = 1; k <= kSteps; ++k) {
+  int passed = 0;  // steps 1 … passed passed
+  while (passed < kSteps && (steps[std::size_t(passed) + 1].state[0] == fitted || steps[std::size_t(passed) + 1].state[1] == fitted)) ++passed;
+  // The highest step that passed, finished; if its small charts find no room, tested again packed whole.
+  for (int k = passed; k >= 1; --k) {
     Step& s = steps[std::size_t(k)];
-    if (s.state[0] != fitted && s.state[1] != fitted) return;
-    best = std::move(s.result[s.state[0] == fitted ? 0 : 1]);
-    density = s.density;
+    Trial& t = s.result[s.state[0] == fitted ? 0 : 1];
+    advance(t, t.order.size());
+    bool ok = t.fits();
+    for (int order = 0; order < 2 && !ok; ++order) ok = test(s, s.fps, order, false, t, [] { return false; });
+    if (ok) {
+      best = std::move(t).result(o_.resolution);
+      density = s.density;
+      break;
+    }
   }
+  packs += tried.load();
 }
 
 Result<Atlas> AtlasBuilder::run() {
