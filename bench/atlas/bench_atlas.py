@@ -25,6 +25,11 @@ For each case:
   utilization, L2 / L-infinity stretch (Sander et al. 2001), flipped triangles, overlapping texels and
   padding violations (conservative rasterization). README.md says how each figure is computed.
 
+- Paired timing (--paired N, default 7; the issue's five scenes): N rounds, each one xatlas-default
+  generate() and then one `kiln atlas --packer horizon` process (its report's build_atlas() time), so that
+  both tools are timed at the same moments of a run on a noisy machine. Reported: the least and the median
+  of each, the ratio of the least, and the median of the rounds' ratios (kiln / xatlas).
+
 Writes OUT/results.json, OUT/table.md, OUT/utilization_vs_time.png, OUT/atlas_cases.png (the layouts of
 page 0) and OUT/layouts/*.png. xatlas results are cached per case + resolution + padding + scene content in
 OUT/xatlas_cache.json (--no-cache recomputes them).
@@ -40,6 +45,7 @@ import os
 import platform
 import re
 import struct
+import statistics
 import subprocess
 import sys
 import time
@@ -768,6 +774,35 @@ def run_kiln_once(kiln, scene, name, packer, resolution, padding, out_dir, timeo
     return res
 
 
+def paired_timing(kiln, scene, instances, resolution, padding, rounds, out_dir, name):
+    """`rounds` rounds of xatlas-default generate() then one kiln horizon process (its build_atlas() time,
+    `seconds.atlas`), alternating, so that both are measured at the same moments of the run."""
+    report_path = os.path.join(out_dir, f"{name}-paired.json")
+    glb = os.path.join(out_dir, f"{name}-paired.glb")
+    cmd = [kiln, "atlas", scene, "-o", glb, "--resolution", str(resolution), "--padding", str(padding),
+           *PACKERS["horizon"], "--report", report_path, "--quiet"]
+    xs, ks = [], []
+    for _ in range(rounds):
+        atlas, t_gen, _ = xatlas_generate(instances, resolution)
+        del atlas
+        xs.append(t_gen)
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            lines = p.stderr.strip().splitlines()
+            return {"status": "failed", "error": lines[-1] if lines else f"exit code {p.returncode}"}
+        with open(report_path) as f:
+            ks.append(float(json.load(f)["seconds"]["atlas"]))
+    for path in (report_path, glb):
+        if os.path.exists(path):
+            os.remove(path)
+    ratios = [k / x for k, x in zip(ks, xs) if x > 0]
+    return {"status": "ok", "rounds": rounds, "command": " ".join(cmd), "kiln_atlas_seconds": ks,
+            "xatlas_generate_seconds": xs, "kiln_least": min(ks), "kiln_median": statistics.median(ks),
+            "xatlas_least": min(xs), "xatlas_median": statistics.median(xs),
+            "ratio_of_least": min(ks) / min(xs) if min(xs) > 0 else None,
+            "median_ratio": statistics.median(ratios) if ratios else None}
+
+
 # ==================================================================================================
 # Output: table, charts
 
@@ -831,6 +866,24 @@ def write_table(path, results, meta):
                 f"{fmt(r['stretch_linf'], '.2f')} | {r['flipped_triangles']} | {r['overlap_texels']} | "
                 f"{r['padding_violation_texels']} | {target} |")
     lines.append("")
+    paired = [(name, case["paired"]) for name, case in results.items()
+              if (case.get("paired") or {}).get("status") == "ok"]
+    if paired:
+        lines.append("## Paired timing: kiln-horizon's build_atlas() against xatlas-default's generate()")
+        lines.append("")
+        lines.append("Each round runs xatlas-default's generate() and then one `kiln atlas --packer horizon` "
+                     "process (its report's `seconds.atlas`), so both are timed at the same moments of the run; "
+                     "the issue's target is a ratio ≤ 1.")
+        lines.append("")
+        lines.append("| case | rounds | kiln least / median s | xatlas least / median s | ratio of least | "
+                     "median of ratios | ≤ 1 |")
+        lines.append("|---|---:|---|---|---:|---:|---|")
+        for name, pr in paired:
+            lines.append(f"| {name} | {pr['rounds']} | {pr['kiln_least']:.3f} / {pr['kiln_median']:.3f} | "
+                         f"{pr['xatlas_least']:.3f} / {pr['xatlas_median']:.3f} | {fmt(pr['ratio_of_least'], '.2f')} | "
+                         f"{fmt(pr['median_ratio'], '.2f')} | "
+                         f"{'yes' if (pr['median_ratio'] or 9) <= 1.0 else 'no'} |")
+        lines.append("")
     with open(path, "w") as f:
         f.write("\n".join(lines))
 
@@ -940,6 +993,9 @@ def main(argv=None):
     ap.add_argument("--xatlas-tolerance", type=float, default=0.002,
                     help="stop the search when the bracket's ratio is below 1 + this")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds before a kiln run counts as failed")
+    ap.add_argument("--paired", type=int, default=7,
+                    help="rounds of paired timing (xatlas-default, then kiln-horizon) on the issue's five "
+                         "scenes; 0: none")
     ap.add_argument("--repeats", type=int, default=3,
                     help="runs of each kiln case and of xatlas-default (under 5 s); the least time is kept")
     args = ap.parse_args(argv)
@@ -1064,6 +1120,17 @@ def main(argv=None):
                         f"{r['overlap_texels']} overlap texels")
                 else:
                     log(f"  kiln-{packer}: failed: {r.get('error')}")
+        if has_kiln and not args.no_xatlas and args.paired > 0 and name in TARGET_SET:
+            try:
+                pr = paired_timing(kiln, scene, lm, args.resolution, args.padding, args.paired, out_dir, name)
+            except Exception as exc:
+                pr = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+            case["paired"] = pr
+            if pr.get("status") == "ok":
+                log(f"  paired ({pr['rounds']} rounds): kiln {pr['kiln_least']:.3f} s, xatlas {pr['xatlas_least']:.3f} s "
+                    f"(least); median of ratios {pr['median_ratio']:.2f}")
+            else:
+                log(f"  paired: failed: {pr.get('error')}")
 
     meta["xatlas_seconds_this_run"] = xatlas_seconds
     with open(os.path.join(out_dir, "results.json"), "w") as f:
