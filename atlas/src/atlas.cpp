@@ -445,13 +445,15 @@ Trial AtlasBuilder::evaluate_trial(double density) const {
 }
 
 // How much of a trial's order is placed before it counts as a candidate: the charts that hold
-// kPrefixArea of the padded box area (the largest, first in the order). Pages where the small charts at
-// the end of the order decide are packed whole: those of thousands of charts, and those where the first
-// trial found the small charts raising the top of the page above the largest ones, or where a candidate
-// failed when finished.
+// kPrefixArea of the padded box area (the largest, first in the order). Where the first trial found the
+// small charts raising the top of the page above the largest ones, those holding kRefinedPrefixArea,
+// until a packing fails after them (prefix_decides_). Pages where the small charts at the end of the
+// order decide are packed whole: those of thousands of charts, and those where a packing failed after
+// its largest charts or a candidate failed when finished.
 std::size_t AtlasBuilder::prefix_length(const Trial& t) const {
   const std::size_t n = t.order.size();
-  if (n > kMaxRefinedCharts || depth_ == Depth::whole) return n;
+  if (n > kMaxRefinedCharts) return n;
+  if (depth_ == Depth::whole) return prefix_decides_ ? largest_charts(t, kRefinedPrefixArea) : n;
   return largest_charts(t, kPrefixArea);
 }
 

@@ -246,7 +246,7 @@ class HorizonPacker final : public PagePacker {
   }
 
   // The lowest row ≥ y where [row, row + length) is free in column c.
-  static constexpr std::size_t kWalkedIntervals = 8;  // columns of more intervals are searched
+  static constexpr std::size_t kWalkedIntervals = 32;  // columns of more intervals are searched
   static int lowest_free(const std::vector<Interval>& c, int y, int length) {
     // The first interval ending above y. Queries come mostly near the top (a few intervals down, of a
     // dozen on zdm2's crowded page), where a walk down from it beats a binary search's mispredicted

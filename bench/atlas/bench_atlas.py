@@ -776,13 +776,16 @@ def run_kiln_once(kiln, scene, name, packer, resolution, padding, out_dir, timeo
 
 def paired_timing(kiln, scene, instances, resolution, padding, rounds, out_dir, name):
     """`rounds` rounds of xatlas-default generate() then one kiln horizon process (its build_atlas() time,
-    `seconds.atlas`), alternating, so that both are measured at the same moments of the run."""
+    `seconds.atlas`), alternating, so that both are measured at the same moments of the run (one round
+    when xatlas takes over 5 s)."""
     report_path = os.path.join(out_dir, f"{name}-paired.json")
     glb = os.path.join(out_dir, f"{name}-paired.glb")
     cmd = [kiln, "atlas", scene, "-o", glb, "--resolution", str(resolution), "--padding", str(padding),
            *PACKERS["horizon"], "--report", report_path, "--quiet"]
     xs, ks = [], []
     for _ in range(rounds):
+        if xs and xs[0] > 5.0:  # one round where xatlas takes seconds (bunny: ~20 s), as for --repeats
+            break
         atlas, t_gen, _ = xatlas_generate(instances, resolution)
         del atlas
         xs.append(t_gen)
@@ -796,7 +799,7 @@ def paired_timing(kiln, scene, instances, resolution, padding, rounds, out_dir, 
         if os.path.exists(path):
             os.remove(path)
     ratios = [k / x for k, x in zip(ks, xs) if x > 0]
-    return {"status": "ok", "rounds": rounds, "command": " ".join(cmd), "kiln_atlas_seconds": ks,
+    return {"status": "ok", "rounds": len(ks), "command": " ".join(cmd), "kiln_atlas_seconds": ks,
             "xatlas_generate_seconds": xs, "kiln_least": min(ks), "kiln_median": statistics.median(ks),
             "xatlas_least": min(xs), "xatlas_median": statistics.median(xs),
             "ratio_of_least": min(ks) / min(xs) if min(xs) > 0 else None,
