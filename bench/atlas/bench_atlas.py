@@ -26,7 +26,8 @@ For each case:
   padding violations (conservative rasterization). README.md says how each figure is computed.
 
 - Paired timing (--paired N, default 7; the issue's five scenes): N rounds, each one xatlas-default
-  generate() and then one `kiln atlas --packer horizon` process (its report's build_atlas() time), so that
+  generate() (in a child process that loaded the scene once) and then one `kiln atlas --packer horizon`
+  process (its report's build_atlas() time), so that
   both tools are timed at the same moments of a run on a noisy machine. Reported: the least and the median
   of each, the ratio of the least, and the median of the rounds' ratios (kiln / xatlas).
 
@@ -774,30 +775,58 @@ def run_kiln_once(kiln, scene, name, packer, resolution, padding, out_dir, timeo
     return res
 
 
-def paired_timing(kiln, scene, instances, resolution, padding, rounds, out_dir, name):
-    """`rounds` rounds of xatlas-default generate() then one kiln horizon process (its build_atlas() time,
-    `seconds.atlas`), alternating, so that both are measured at the same moments of the run (one round
-    when xatlas takes over 5 s)."""
+# The xatlas side of the paired timing, in a child process of its own (many generate() calls in one
+# process have crashed the bindings; a crash there then costs only this case's paired figures): it loads
+# the scene once, then runs one xatlas-default generate() per line read and writes its seconds.
+PAIRED_XATLAS_CHILD = """
+import sys
+sys.path.insert(0, sys.argv[1])
+import bench_atlas as B
+lm = [i for i in B.load_instances(sys.argv[2])[0] if i["lightmapped"]]
+print("ready", flush=True)
+for line in sys.stdin:
+    atlas, seconds, _ = B.xatlas_generate(lm, int(sys.argv[3]))
+    del atlas
+    print(f"{seconds!r}", flush=True)
+"""
+
+
+def paired_timing(kiln, scene, resolution, padding, rounds, out_dir, name):
+    """`rounds` rounds of xatlas-default generate() (in a child process) then one kiln horizon process (its
+    build_atlas() time, `seconds.atlas`), alternating, so that both are measured at the same moments of the
+    run (one round when xatlas takes over 5 s)."""
     report_path = os.path.join(out_dir, f"{name}-paired.json")
     glb = os.path.join(out_dir, f"{name}-paired.glb")
     cmd = [kiln, "atlas", scene, "-o", glb, "--resolution", str(resolution), "--padding", str(padding),
            *PACKERS["horizon"], "--report", report_path, "--quiet"]
+    child = subprocess.Popen([sys.executable, "-c", PAIRED_XATLAS_CHILD, HERE, scene, str(resolution)],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     xs, ks = [], []
-    for _ in range(rounds):
-        if xs and xs[0] > 5.0:  # one round where xatlas takes seconds (bunny: ~20 s), as for --repeats
-            break
-        atlas, t_gen, _ = xatlas_generate(instances, resolution)
-        del atlas
-        xs.append(t_gen)
-        p = subprocess.run(cmd, capture_output=True, text=True)
-        if p.returncode != 0:
-            lines = p.stderr.strip().splitlines()
-            return {"status": "failed", "error": lines[-1] if lines else f"exit code {p.returncode}"}
-        with open(report_path) as f:
-            ks.append(float(json.load(f)["seconds"]["atlas"]))
-    for path in (report_path, glb):
-        if os.path.exists(path):
-            os.remove(path)
+    try:
+        if child.stdout.readline().strip() != "ready":
+            return {"status": "failed", "error": "the xatlas child process did not start"}
+        for _ in range(rounds):
+            if xs and xs[0] > 5.0:  # one round where xatlas takes seconds (bunny: ~20 s), as for --repeats
+                break
+            child.stdin.write("run\n")
+            child.stdin.flush()
+            line = child.stdout.readline()
+            if not line:
+                return {"status": "failed", "error": f"the xatlas child process ended (exit code {child.wait()})"}
+            xs.append(float(line))
+            p = subprocess.run(cmd, capture_output=True, text=True)
+            if p.returncode != 0:
+                lines = p.stderr.strip().splitlines()
+                return {"status": "failed", "error": lines[-1] if lines else f"exit code {p.returncode}"}
+            with open(report_path) as f:
+                ks.append(float(json.load(f)["seconds"]["atlas"]))
+    finally:
+        if child.poll() is None:
+            child.stdin.close()
+            child.wait()
+        for path in (report_path, glb):
+            if os.path.exists(path):
+                os.remove(path)
     ratios = [k / x for k, x in zip(ks, xs) if x > 0]
     return {"status": "ok", "rounds": len(ks), "command": " ".join(cmd), "kiln_atlas_seconds": ks,
             "xatlas_generate_seconds": xs, "kiln_least": min(ks), "kiln_median": statistics.median(ks),
@@ -1125,7 +1154,7 @@ def main(argv=None):
                     log(f"  kiln-{packer}: failed: {r.get('error')}")
         if has_kiln and not args.no_xatlas and args.paired > 0 and name in TARGET_SET:
             try:
-                pr = paired_timing(kiln, scene, lm, args.resolution, args.padding, args.paired, out_dir, name)
+                pr = paired_timing(kiln, scene, args.resolution, args.padding, args.paired, out_dir, name)
             except Exception as exc:
                 pr = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
             case["paired"] = pr
