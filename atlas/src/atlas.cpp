@@ -746,15 +746,18 @@ double AtlasBuilder::density_for_area(double area, double lo, double hi) const {
 // holds at the limit: what was left would not fit around it). Each round packs the densities 1.45 steps of
 // the tolerance either side of where A meets the geometric mean of the best capacity a fit showed and the
 // capacity of the lowest failure above it (without such a failure: where A meets the fit's capacity, and
-// one step above it); before any fit, densities 1%
-// and 4% under what the failures showed (half the lowest failure after five rounds); in the first
-// round, A = the page's area (padded boxes with no waste: a likely fit) and 80% of the bound of the
-// charts' own area. A bracket within three steps of the tolerance is cut in three. Stops when the
-// highest fit and the lowest failure above it are within the tolerance (0.3%), as search_density()
-// does, or after 20 rounds with the highest fit. The pairs do not depend on the thread count, so
-// neither does the result.
+// one step above it); before any fit, densities 1% and 4% under what the failures showed (half the
+// lowest failure after five rounds); in the first round, A = the page's area (padded boxes with no
+// waste: a likely fit) and 80% of the bound of the charts' own area. Stops when the highest fit and the lowest failure above it are within three steps
+// of the tolerance (0.9%: a round that brackets the estimate closes the search, zdm2 in two rounds, at
+// most 0.9% of density given up where search_density() would go on to 0.3%), or after 20 rounds with the
+// highest fit; a wider bracket that the capacities cannot narrow is cut in three. The pairs do not
+// depend on the thread count, so neither does the result.
 Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& density, std::size_t& packs) {
   const double tolerance = 1.003, page = double(o_.resolution) * double(o_.resolution);
+  // Each packing of thousands of charts costs a tenth of a second or more: the search stops once its
+  // bracket is within three steps of the tolerance, where a round that brackets the estimate stops it.
+  const double close = tolerance * tolerance * tolerance;
   const double bound = density_bound();
   struct Failure {
     double density, placed_area;
@@ -770,7 +773,7 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
     double hi_d = bound, fail_capacity = std::numeric_limits<double>::infinity();
     for (const Failure& f : failures)
       if (f.density > lo_d && f.density <= hi_d) hi_d = f.density, fail_capacity = f.placed_area;
-    if (lo_d > 0.0 && (hi_d <= lo_d * tolerance || round == max_rounds)) {
+    if (lo_d > 0.0 && (hi_d <= lo_d * close || round == max_rounds)) {
       density = lo_d;
       best = std::move(fitted).result(o_.resolution);
       return {};
@@ -784,7 +787,7 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
       // The fit's capacity is low (the rows above would fill better than the ones below did: zdm2's is
       // 2% low from a fit at 82% of the page), the failure's high: their geometric mean, when there is
       // a failure to go by, with the pair 1.45 steps of the tolerance either side of it, so that a limit
-      // within ±0.43% of it is bracketed within three steps and closed in the next round.
+      // within ±0.43% of it is bracketed within three steps, which closes the search.
       const bool both = fit_capacity > 0.0 && std::isfinite(fail_capacity) && fail_capacity > fit_capacity;
       const double capacity = both ? std::sqrt(fit_capacity * fail_capacity) : fit_capacity;
       const double p = capacity > 0.0 ? density_for_area(capacity, lo_d, hi_d) : 0.0;

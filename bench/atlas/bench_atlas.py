@@ -596,6 +596,36 @@ def xatlas_figures(atlas, instances, t_gen, t_add, resolution, padding, layout_p
     return f
 
 
+def _child_main(conn, fn, args):
+    try:
+        conn.send((True, fn(*args)))
+    except Exception as exc:  # noqa: BLE001  (reported by the parent)
+        conn.send((False, f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def in_child(fn, *args):
+    """fn(*args) in a forked child process. A long run of xatlas calls in one process has crashed the
+    bindings (a segmentation fault in a later case, never in that case alone): each case's xatlas work
+    runs in its own child, and a crash there fails that case's xatlas figures, not the benchmark."""
+    import multiprocessing
+    ctx = multiprocessing.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child_main, args=(send, fn, args))
+    child.start()
+    send.close()
+    try:
+        ok, value = recv.recv()
+    except EOFError:
+        child.join()
+        raise RuntimeError(f"the xatlas child process died (exit code {child.exitcode})") from None
+    child.join()
+    if not ok:
+        raise RuntimeError(value)
+    return value
+
+
 def run_xatlas(instances, resolution, padding, steps, tolerance, out_dir, name, repeats=1):
     """xatlas-default and xatlas-fit for one case. Returns {"xatlas-default": figures, "xatlas-fit": ...}."""
     res = {}
@@ -1125,8 +1155,8 @@ def main(argv=None):
             load_before = os.getloadavg()[0]
             t0 = time.perf_counter()
             try:
-                xr = run_xatlas(lm, args.resolution, args.padding, args.xatlas_steps, args.xatlas_tolerance,
-                                out_dir, name, args.repeats)
+                xr = in_child(run_xatlas, lm, args.resolution, args.padding, args.xatlas_steps,
+                              args.xatlas_tolerance, out_dir, name, args.repeats)
             except Exception as exc:
                 xr = {t: {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
                       for t in ("xatlas-fit", "xatlas-default")}
