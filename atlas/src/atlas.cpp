@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <numeric>
 #include <unordered_map>
@@ -312,7 +313,7 @@ class AtlasBuilder {
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
   void advance(Trial& t, std::size_t limit) const;
-  Trial evaluate_trial(double density) const;
+  Trial evaluate_trial(double density, Trial* ahead = nullptr, const std::function<double(int)>& next = {}) const;
   std::vector<Footprint> trial_footprints(double density) const;
   template <class Cancelled>
   bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density, bool prefix,
@@ -432,13 +433,26 @@ void AtlasBuilder::advance(Trial& t, std::size_t limit) const {
 // One trial of the density search, packed as far as prefix_length() says. While the depth is undecided,
 // a trial whose largest charts fit goes on with the rest: where they all hide under the top of the largest,
 // a fit of the largest decides, and trials stop after them from then on (its verdict).
-Trial AtlasBuilder::evaluate_trial(double density) const {
+//
+// With `ahead`, while the rest of such a trial is packed for its verdict, the trial that follows it if
+// the verdict is `prefix` (at the density `next` gives for the rows of its largest charts, which are then
+// its rows) is packed to its prefix beside it: the search uses it then, and drops it otherwise.
+Trial AtlasBuilder::evaluate_trial(double density, Trial* ahead, const std::function<double(int)>& next) const {
   Trial t = fixed_page_trial(density);
   if (t.failed) return t;
   advance(t, prefix_length(t));
   if (depth_ == Depth::undecided && t.pending()) {
     const int prefix_rows = t.rows_used();
-    advance(t, t.order.size());
+    const double following = ahead && next ? next(prefix_rows) : 0.0;
+    if (following > 0.0 && std::isfinite(following)) {
+      tbb::parallel_invoke([&] { advance(t, t.order.size()); },
+                           [&] {
+                             *ahead = fixed_page_trial(following);
+                             if (!ahead->failed) advance(*ahead, largest_charts(*ahead, kPrefixArea));
+                           });
+    } else {
+      advance(t, t.order.size());
+    }
     t.verdict = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
   }
   return t;
@@ -654,12 +668,27 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
   const int max_trials = 40;
   double trial = beat > 0.0 ? beat * tolerance : hi_d * 0.8, exponent = 2.0;
   int lo_rows = 0;
+  // The trial after a fit at `at` that used `rows`.
+  auto rise = [&](double at, int rows) {
+    double next = at * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
+    if (!(next > at * 1.001 && next < hi_d / 1.001)) next = std::min(at * 1.01, std::sqrt(at * hi_d));
+    return next;
+  };
+  Trial ahead;  // packed beside the first trial's verdict (evaluate_trial)
   density = 0.0;
   for (int i = 0;; ++i) {
     if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
       return does_not_fit();
     }
-    Trial t = evaluate_trial(trial);
+    Trial t;
+    if (ahead.density > 0.0 && ahead.density == trial) {
+      t = std::move(ahead);
+      ahead = Trial{};
+    } else {
+      if (ahead.density > 0.0) ++packs, ahead = Trial{};  // packed, not used
+      const bool first = depth_ == Depth::undecided;
+      t = evaluate_trial(trial, first ? &ahead : nullptr, [&](int rows) { return rise(trial, rows); });
+    }
     ++packs;
     if (depth_ == Depth::undecided && t.verdict != Depth::undecided) depth_ = t.verdict;
     double next;
@@ -671,8 +700,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
       if (lo > 0.0 && trial > lo * 1.0001 && rows > lo_rows)
         exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo), 0.5, 3.0);
       lo_rows = rows;
-      next = trial * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
-      if (!(next > trial * 1.001 && next < hi_d / 1.001)) next = std::min(trial * 1.01, std::sqrt(trial * hi_d));
+      next = rise(trial, rows);
       if (t.fits()) {
         lo_d = trial;
         fitted = std::move(t);
