@@ -776,11 +776,12 @@ double AtlasBuilder::density_for_area(double area, double lo, double hi) const {
 // capacity of the lowest failure above it (without such a failure: where A meets the fit's capacity, and
 // one step above it); before any fit, densities 1% and 4% under what the failures showed (half the
 // lowest failure after five rounds); in the first round, A = the page's area (padded boxes with no
-// waste: a likely fit) and 80% of the bound of the charts' own area. Stops when the highest fit and the lowest failure above it are within three steps
-// of the tolerance (0.9%: a round that brackets the estimate closes the search, zdm2 in two rounds, at
-// most 0.9% of density given up where search_density() would go on to 0.3%), or after 20 rounds with the
-// highest fit; a wider bracket that the capacities cannot narrow is cut in three. The pairs do not
-// depend on the thread count, so neither does the result.
+// waste: a likely fit) and 80% of the bound of the charts' own area. Stops when the highest fit and the
+// lowest failure above it are within three steps of the tolerance (0.9%: a round that brackets the
+// estimate closes the search, zdm2 in two rounds, at most 0.9% of density given up where
+// search_density() would go on to 0.3%), or after 20 rounds with the highest fit; a wider bracket that
+// the capacities cannot narrow is cut in three. The pairs do not depend on the thread count, so neither
+// does the result.
 Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& density, std::size_t& packs) {
   const double tolerance = 1.003, page = double(o_.resolution) * double(o_.resolution);
   // Each packing of thousands of charts costs a tenth of a second or more: the search stops once its
@@ -925,8 +926,9 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
   tbb::parallel_for(0, workers, [&](int) {
     for (int k = 0, order = 0; next_task(k, order);) run_task(k, order);
   });
+  auto passes = [&](int k) { return steps[std::size_t(k)].state[0] == fitted || steps[std::size_t(k)].state[1] == fitted; };
   int passed = 0;  // steps 1 … passed passed
-  while (passed < kSteps && (steps[std::size_t(passed) + 1].state[0] == fitted || steps[std::size_t(passed) + 1].state[1] == fitted)) ++passed;
+  while (passed < kSteps && passes(passed + 1)) ++passed;
   // The highest step that passed, finished; if its small charts find no room, tested again packed whole.
   for (int k = passed; k >= 1; --k) {
     Step& s = steps[std::size_t(k)];
