@@ -294,7 +294,15 @@ class AtlasBuilder {
     splits_ = set.splits;
   }
   ChartSet take() { return {std::move(charts_), std::move(angle_), std::move(extent_), splits_}; }
-  Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0);
+  // The refinement (refine_density()) from the density a search's last packing finishes at, made beside
+  // that packing: the search's result, refined, when it ends there.
+  struct RefinedAhead {
+    double from = 0.0;     // the density it started from (0: none)
+    double refined = 0.0;  // where it ended (`from` when no step passed)
+    PackResult result;     // the packing of the step that passed last
+  };
+  Result<void> search_density(PackResult& best, double& density, std::size_t& packs, double beat = 0.0,
+                              RefinedAhead* refined = nullptr);
   Result<void> search_density_in_pairs(PackResult& best, double& density, std::size_t& packs);
   double padded_area(double density) const;
   // The density at which the charts' own area fills the resolution² page: the search's upper bound.
@@ -657,7 +665,7 @@ ChartSet AtlasBuilder::unfold_all(const std::vector<std::vector<std::uint32_t>>&
 // that one is finished: it either fits (the result) or fails further down its order, and then the next
 // candidate below is the top of the bracket, and so on.
 Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std::size_t& packs,
-                                          double beat) {
+                                          double beat, RefinedAhead* refined) {
   if (charts_.size() > kMaxRefinedCharts && beat <= 0.0) return search_density_in_pairs(best, density, packs);
   const double tolerance = 1.003;
   double hi_d = density_bound();
@@ -721,7 +729,18 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
     // The bracket has closed above the highest candidate: finish it, and the next below while they fail.
     while (!candidates.empty() && hi_d <= candidates.back().density * tolerance) {
       Trial& c = candidates.back();
-      advance(c, c.order.size());
+      // If it fits, the search ends here: with `refined`, the refinement from it is made beside.
+      if (refined && o_.pack_retries > 0) {
+        RefinedAhead ahead_refined;
+        ahead_refined.from = ahead_refined.refined = c.density;
+        std::size_t refine_packs = 0;
+        tbb::parallel_invoke([&] { advance(c, c.order.size()); },
+                             [&] { refine_density(ahead_refined.result, ahead_refined.refined, refine_packs); });
+        packs += refine_packs;
+        if (c.fits()) *refined = std::move(ahead_refined);
+      } else {
+        advance(c, c.order.size());
+      }
       if (c.fits()) {
         lo_d = c.density;
         fitted = std::move(c);
@@ -1007,11 +1026,14 @@ Result<Atlas> AtlasBuilder::run() {
   } else if (o_.resolution > 0) {
     std::size_t winner = 0;
     std::vector<ChartSet> searched(sets.size());
+    RefinedAhead ahead;
     for (std::size_t v = 0; v < sets.size(); ++v) {
       use(std::move(sets[v]));
       double d = 0.0;
       PackResult r;
-      if (auto ok = search_density(r, d, atlas.stats.packs, v == 0 ? 0.0 : density); !ok) return ok.error();
+      // With one chart set the refinement follows this search at once: it may start beside its last packing.
+      if (auto ok = search_density(r, d, atlas.stats.packs, v == 0 ? 0.0 : density, sets.size() == 1 ? &ahead : nullptr); !ok)
+        return ok.error();
       if (v == 0 || d > density) {
         winner = v;
         density = d;
@@ -1020,7 +1042,11 @@ Result<Atlas> AtlasBuilder::run() {
       searched[v] = take();
     }
     use(std::move(searched[winner]));
-    refine_density(best, density, atlas.stats.packs);
+    if (ahead.from > 0.0 && ahead.from == density) {
+      if (ahead.refined != density) best = std::move(ahead.result), density = ahead.refined;
+    } else {
+      refine_density(best, density, atlas.stats.packs);
+    }
   } else {
     use(std::move(sets[0]));
     fit_meshes_to_pages(density, atlas.warnings);
