@@ -901,17 +901,30 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
     std::vector<Footprint> fps;  // made by its first order's task
     State state[2] = {unstarted, unstarted};
     Trial result[2];
+    bool finishing = false;  // its candidate taken to be finished (order 2 below)
   };
   std::vector<Step> steps(kSteps + 1);  // 1 … kSteps
   for (int k = 1; k <= kSteps; ++k) steps[std::size_t(k)].density = (k == 1 ? density : steps[std::size_t(k) - 1].density) * 1.005;
   std::mutex mutex;
   std::atomic<int> first_failed{kSteps + 1};
   std::atomic<std::size_t> tried{0};
+  auto passes = [&](int k) { return steps[std::size_t(k)].state[0] == fitted || steps[std::size_t(k)].state[1] == fitted; };
   auto next_task = [&](int& k, int& order) {
     std::lock_guard<std::mutex> lock(mutex);
     for (int j = 1; j <= kSteps && j < first_failed.load(); ++j) {
       Step& s = steps[std::size_t(j)];
       if (s.state[0] == unstarted) {
+        // Rather than try step j while step j − 1 is down to its second order (likely to fail), finish
+        // the candidate of the highest step below that passed with all those under it (order 2): the
+        // result, when step j − 1 fails.
+        if (j > 1 && steps[std::size_t(j) - 1].state[0] == failed && steps[std::size_t(j) - 1].state[1] == running) {
+          int h = 0;
+          while (h + 1 < j - 1 && passes(h + 1)) ++h;
+          if (h >= 1 && !steps[std::size_t(h)].finishing) {
+            steps[std::size_t(h)].finishing = true, k = h, order = 2;
+            return true;
+          }
+        }
         s.state[0] = running, k = j, order = 0;
         return true;
       }
@@ -928,6 +941,11 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
   };
   auto run_task = [&](int k, int order) {
     Step& s = steps[std::size_t(k)];
+    if (order == 2) {  // a passed step's candidate, to the end (refined below when it fails)
+      Trial& t = s.result[s.state[0] == fitted ? 0 : 1];
+      advance(t, t.order.size());
+      return;
+    }
     bool ok = false;
     Trial r;
     const bool page_holds = order == 1 || charts_fit(s.density, o_.resolution, o_.resolution);
@@ -945,7 +963,6 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
   tbb::parallel_for(0, workers, [&](int) {
     for (int k = 0, order = 0; next_task(k, order);) run_task(k, order);
   });
-  auto passes = [&](int k) { return steps[std::size_t(k)].state[0] == fitted || steps[std::size_t(k)].state[1] == fitted; };
   int passed = 0;  // steps 1 … passed passed
   while (passed < kSteps && passes(passed + 1)) ++passed;
   // The highest step that passed, finished; if its small charts find no room, tested again packed whole.
