@@ -889,9 +889,11 @@ Result<void> AtlasBuilder::search_density_in_pairs(PackResult& best, double& den
 // first finishes this one (most steps pass in their first order), and tasks above a failed step stop.
 // Where every failure of the search came among the largest charts (prefix_decides_), the tests place only
 // those, and the highest step that passes is finished: when its small charts find no room after all, that
-// step is tested again packed whole, then the one below, and so on. Which steps pass, and so the result,
-// does not depend on the thread count (only the packings tried do). Pages of thousands of charts are left
-// as they are: there the padding, not the order, decides what fits, and each packing is costly.
+// step is tested again packed whole, then the one below, and so on; a worker that would start a step
+// while the step below is down to its second order finishes that candidate instead (it is the result
+// when that step fails, as it mostly does then). Which steps pass, and so the result, does not depend on
+// the thread count (only the packings tried do). Pages of thousands of charts are left as they are:
+// there the padding, not the order, decides what fits, and each packing is costly.
 void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t& packs) const {
   if (o_.pack_retries <= 0 || charts_.size() > kMaxRefinedCharts) return;
   constexpr int kSteps = 10;
@@ -941,7 +943,7 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
   };
   auto run_task = [&](int k, int order) {
     Step& s = steps[std::size_t(k)];
-    if (order == 2) {  // a passed step's candidate, to the end (refined below when it fails)
+    if (order == 2) {  // a passed step's candidate, to the end (tested again below when it fails)
       Trial& t = s.result[s.state[0] == fitted ? 0 : 1];
       advance(t, t.order.size());
       return;
