@@ -166,16 +166,14 @@ class PackerPool {
   std::vector<Spare> spare_;
 };
 
-// Packs every chart into one w × h page; `failed`, when given, receives the chart that found no room.
+// Packs every chart into one w × h page (density mode; the fixed page's packings are Trials).
 bool pack_one_page(PackerPool& pool, std::vector<Footprint>& fps, const std::vector<std::size_t>& order,
-                   const AtlasOptions& o, int w, int h, std::vector<Placement>& placement,
-                   std::size_t* failed = nullptr) {
+                   const AtlasOptions& o, int w, int h, std::vector<Placement>& placement) {
   auto packer = pool.take(w, h);
   placement.assign(fps.size(), Placement{});
   bool ok = true;
   for (std::size_t c : order) {
     if (!packer->try_place(fps[c], o.padding, placement[c].x, placement[c].y)) {
-      if (failed) *failed = c;
       ok = false;
       break;
     }
