@@ -74,31 +74,41 @@ void count_page_faults(Atlas& atlas, const std::vector<Footprint>& footprints) {
   }
 }
 
-// The page as bit rows (64 texels a word). A texel violates the padding when a texel of another chart
-// lies within `padding` of it (Chebyshev distance): the violating texels are those two charts cover and
-// the union, over charts A, of (A's footprint grown by the padding) ∩ (texels of the page) ∖ (A's own).
-// Growing is two separable bit passes over A's box: shifts within each row, then an OR over the rows
-// around it.
+// The page as bit columns (64 rows a word, column by column: a footprint's runs of rows are ranges of
+// bits). A texel violates the padding when a texel of another chart lies within `padding` of it
+// (Chebyshev distance): the violating texels are those two charts cover and the union, over charts A, of
+// (A's footprint grown by the padding) ∩ (texels of the page) ∖ (A's own). Growing is two separable bit
+// passes over A's box: shifts within each column, then an OR over the columns around it. (Below, a "line"
+// is a page column and the bits of a line are its rows.)
 PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int height, int padding) {
   PageCheck out;
-  const int words = (width + 63) / 64;
-  std::vector<std::uint64_t> page(std::size_t(words) * height, 0), violating(page.size(), 0);
-  auto set = [](std::uint64_t* row, int x) { row[x >> 6] |= std::uint64_t(1) << (x & 63); };
-  // One chart's bits on the page: rows y0 … y0 + rows − 1, words w0 … w0 + n − 1 of each.
+  const int words = (height + 63) / 64;
+  std::vector<std::uint64_t> page(std::size_t(words) * width, 0), violating(page.size(), 0);
+  // Sets bits [a, b) of a line.
+  auto set_range = [](std::uint64_t* line, int a, int b) {
+    for (int w = a >> 6; a < b; ++w) {
+      const int e = std::min(b, (w + 1) * 64);
+      const int n = e - a;
+      const std::uint64_t bits = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
+      line[w] |= bits << (a & 63);
+      a = e;
+    }
+  };
+  // One chart's bits on the page: lines x0 … x0 + lines − 1, words w0 … w0 + n − 1 of each.
   struct Box {
-    int y0 = 0, rows = 0, w0 = 0, n = 0;
+    int x0 = 0, lines = 0, w0 = 0, n = 0;
     std::vector<std::uint64_t> bits;
-    std::uint64_t* row(int y) { return &bits[std::size_t(y - y0) * n]; }
+    std::uint64_t* line(int x) { return &bits[std::size_t(x - x0) * n]; }
   };
   auto box_of = [&](const PlacedFootprint& c, int grow) {
     Box b;
-    const int x0 = std::clamp(c.x - grow, 0, width), x1 = std::clamp(c.x + c.fp->width + grow, 0, width);
-    b.y0 = std::clamp(c.y - grow, 0, height);
-    b.rows = std::max(0, std::clamp(c.y + c.fp->height + grow, 0, height) - b.y0);
-    b.w0 = x0 >> 6;
-    b.n = x1 > x0 ? ((x1 - 1) >> 6) - b.w0 + 1 : 0;
-    if (b.n == 0) b.rows = 0;  // wholly off the page: no rows to walk
-    b.bits.assign(std::size_t(b.rows) * b.n, 0);
+    const int y0 = std::clamp(c.y - grow, 0, height), y1 = std::clamp(c.y + c.fp->height + grow, 0, height);
+    b.x0 = std::clamp(c.x - grow, 0, width);
+    b.lines = std::max(0, std::clamp(c.x + c.fp->width + grow, 0, width) - b.x0);
+    b.w0 = y0 >> 6;
+    b.n = y1 > y0 ? ((y1 - 1) >> 6) - b.w0 + 1 : 0;
+    if (b.n == 0) b.lines = 0;  // wholly off the page: no lines to walk
+    b.bits.assign(std::size_t(b.lines) * b.n, 0);
     return b;
   };
   // Pass 1: every chart's texels; a texel a chart before already holds, or one off the page, collides.
@@ -106,20 +116,23 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
   for (std::size_t i = 0; i < charts.size(); ++i) {
     const PlacedFootprint& c = charts[i];
     Box& b = own[i] = box_of(c, 0);
-    for (int x = 0; x < c.fp->width; ++x)
-      for (int k = c.fp->run_begin[std::size_t(x)]; k < c.fp->run_begin[std::size_t(x) + 1]; ++k)
-        for (int y = c.fp->runs[std::size_t(k)].lo; y < c.fp->runs[std::size_t(k)].hi; ++y) {
-          const int px = c.x + x, py = c.y + y;
-          if (px < 0 || py < 0 || px >= width || py >= height) {
-            ++out.overlaps;
-            continue;
-          }
-          set(b.row(py) - b.w0, px);
+    for (int x = 0; x < c.fp->width; ++x) {
+      const int px = c.x + x;
+      for (int k = c.fp->run_begin[std::size_t(x)]; k < c.fp->run_begin[std::size_t(x) + 1]; ++k) {
+        const int lo = c.y + c.fp->runs[std::size_t(k)].lo, hi = c.y + c.fp->runs[std::size_t(k)].hi;
+        if (px < 0 || px >= width) {
+          out.overlaps += std::size_t(hi - lo);
+          continue;
         }
-    for (int y = b.y0; y < b.y0 + b.rows; ++y) {
-      std::uint64_t* p = &page[std::size_t(y) * words + b.w0];
-      std::uint64_t* v = &violating[std::size_t(y) * words + b.w0];  // two charts on a texel: too close
-      const std::uint64_t* m = b.row(y);
+        const int a = std::max(lo, 0), e = std::min(hi, height);
+        out.overlaps += std::size_t(hi - lo - std::max(0, e - a));
+        if (a < e) set_range(b.line(px) - b.w0, a, e);
+      }
+    }
+    for (int x = b.x0; x < b.x0 + b.lines; ++x) {
+      std::uint64_t* p = &page[std::size_t(x) * words + b.w0];
+      std::uint64_t* v = &violating[std::size_t(x) * words + b.w0];  // two charts on a texel: too close
+      const std::uint64_t* m = b.line(x);
       for (int k = 0; k < b.n; ++k) {
         out.overlaps += std::size_t(std::popcount(p[k] & m[k]));
         v[k] |= p[k] & m[k];
@@ -132,37 +145,37 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
   for (std::size_t i = 0; i < charts.size() && padding > 0; ++i) {
     Box grown = box_of(charts[i], padding);
     const Box& b = own[i];
-    // Shifts by 1 … padding texels both ways within each row (across word boundaries), into the grown
-    // box's words; `line` is the row with `margin` empty words on either side.
+    // Shifts by 1 … padding texels both ways within each line (across word boundaries), into the grown
+    // box's words; `line` is the column with `margin` empty words on either side.
     const int margin = padding / 64 + 2;
     line.assign(std::size_t(grown.n + 2 * margin), 0);
-    std::vector<std::uint64_t> wide(std::size_t(b.rows) * grown.n, 0);
-    for (int y = b.y0; y < b.y0 + b.rows; ++y) {
+    std::vector<std::uint64_t> wide(std::size_t(b.lines) * grown.n, 0);
+    for (int x = b.x0; x < b.x0 + b.lines; ++x) {
       std::fill(line.begin(), line.end(), 0);
-      const std::uint64_t* m = &b.bits[std::size_t(y - b.y0) * b.n];
+      const std::uint64_t* m = &b.bits[std::size_t(x - b.x0) * b.n];
       for (int k = 0; k < b.n; ++k) line[std::size_t(b.w0 - grown.w0 + k + margin)] = m[k];
-      std::uint64_t* d = &wide[std::size_t(y - b.y0) * grown.n];
+      std::uint64_t* d = &wide[std::size_t(x - b.x0) * grown.n];
       for (int k = 0; k < grown.n; ++k) {
         const std::uint64_t* at = &line[std::size_t(k + margin)];
         std::uint64_t v = at[0];
         for (int shift = 1; shift <= padding; ++shift) {
           const int q = shift >> 6, r = shift & 63;  // whole words, then bits
-          v |= r ? (at[-q] << r) | (at[-q - 1] >> (64 - r)) : at[-q];  // texel x - shift moved to x
-          v |= r ? (at[q] >> r) | (at[q + 1] << (64 - r)) : at[q];     // texel x + shift moved to x
+          v |= r ? (at[-q] << r) | (at[-q - 1] >> (64 - r)) : at[-q];  // texel y − shift moved to y
+          v |= r ? (at[q] >> r) | (at[q + 1] << (64 - r)) : at[q];     // texel y + shift moved to y
         }
         d[k] = v;
       }
     }
-    for (int y = grown.y0; y < grown.y0 + grown.rows; ++y) {
-      const int r0 = std::max(b.y0, y - padding), r1 = std::min(b.y0 + b.rows - 1, y + padding);
-      std::uint64_t* v = &violating[std::size_t(y) * words + grown.w0];
-      const std::uint64_t* p = &page[std::size_t(y) * words + grown.w0];
+    for (int x = grown.x0; x < grown.x0 + grown.lines; ++x) {
+      const int r0 = std::max(b.x0, x - padding), r1 = std::min(b.x0 + b.lines - 1, x + padding);
+      std::uint64_t* v = &violating[std::size_t(x) * words + grown.w0];
+      const std::uint64_t* p = &page[std::size_t(x) * words + grown.w0];
       for (int k = 0; k < grown.n; ++k) {
         std::uint64_t g = 0;
-        for (int r = r0; r <= r1; ++r) g |= wide[std::size_t(r - b.y0) * grown.n + k];
+        for (int r = r0; r <= r1; ++r) g |= wide[std::size_t(r - b.x0) * grown.n + k];
         const int ok = grown.w0 + k - b.w0;  // the same word in the chart's own box
-        const std::uint64_t mine = y >= b.y0 && y < b.y0 + b.rows && ok >= 0 && ok < b.n
-                                       ? b.bits[std::size_t(y - b.y0) * b.n + std::size_t(ok)]
+        const std::uint64_t mine = x >= b.x0 && x < b.x0 + b.lines && ok >= 0 && ok < b.n
+                                       ? b.bits[std::size_t(x - b.x0) * b.n + std::size_t(ok)]
                                        : 0;
         v[k] |= g & p[k] & ~mine;
       }

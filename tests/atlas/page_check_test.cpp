@@ -1,4 +1,4 @@
-// White-box test of the atlas's own overlap and padding count (check_page, bit rows): on random pages of
+// White-box test of the atlas's own overlap and padding count (check_page, bit columns): on random pages of
 // random footprints — overlapping, touching, off the page, paddings from 0 to 70 — it must give the
 // counts of a texel-by-texel definition.
 #include <random>
@@ -69,19 +69,24 @@ TEST(PageCheck, MatchesTheTexelDefinition) {
 }
 
 TEST(PageCheck, ApartByThePaddingIsClean) {
-  // Two 70 × 3 bars on one row, `padding` empty texels between them (across a 64-texel word boundary):
-  // clean; one texel closer: the facing columns of both bars (3 texels each) violate.
-  Footprint bar;
-  bar.width = 70, bar.height = 3;
-  bar.mask.assign(std::size_t(bar.width) * bar.height, 1);
-  index_columns(bar);
-  for (int padding : {1, 2, 5, 64}) {
-    const std::vector<PlacedFootprint> apart = {{&bar, 0, 1}, {&bar, 70 + padding, 1}};
-    EXPECT_EQ(check_page(apart, 300, 6, padding).padding_violations, 0u) << padding;
-    const std::vector<PlacedFootprint> close = {{&bar, 0, 1}, {&bar, 70 + padding - 1, 1}};
-    const PageCheck c = check_page(close, 300, 6, padding);
-    EXPECT_EQ(c.padding_violations, 6u) << padding;
-    EXPECT_EQ(c.overlaps, 0u);
+  // Two 70 × 3 bars on one row, `padding` empty texels between them: clean; one texel closer: the
+  // facing columns of both bars (3 texels each) violate. The same turned a quarter, two 3 × 70 bars in
+  // one column, across a 64-row word boundary of the page's bit columns.
+  for (bool upright : {false, true}) {
+    Footprint bar;
+    bar.width = upright ? 3 : 70, bar.height = upright ? 70 : 3;
+    bar.mask.assign(std::size_t(bar.width) * bar.height, 1);
+    index_columns(bar);
+    const int width = upright ? 6 : 300, height = upright ? 300 : 6;
+    auto at = [&](int along) { return upright ? PlacedFootprint{&bar, 1, along} : PlacedFootprint{&bar, along, 1}; };
+    for (int padding : {1, 2, 5, 64}) {
+      const std::vector<PlacedFootprint> apart = {at(0), at(70 + padding)};
+      EXPECT_EQ(check_page(apart, width, height, padding).padding_violations, 0u) << padding;
+      const std::vector<PlacedFootprint> close = {at(0), at(70 + padding - 1)};
+      const PageCheck c = check_page(close, width, height, padding);
+      EXPECT_EQ(c.padding_violations, 6u) << padding << (upright ? " upright" : "");
+      EXPECT_EQ(c.overlaps, 0u);
+    }
   }
 }
 
