@@ -210,7 +210,6 @@ struct Trial {
   bool failed = false;
   std::size_t failed_at = 0;         // position in `order` of the chart that found no room
   double placed_area = 0.0, total_area = 0.0;  // padded box areas
-  Depth verdict = Depth::undecided;  // what this trial, packed whole while undecided, showed
 
   // Starts (or starts again, emptying its packer) with the charts in this order.
   void start(PackerPool& from, const AtlasOptions& o, int w, int h, std::vector<std::size_t> chart_order) {
@@ -256,6 +255,21 @@ struct Trial {
     r.footprints = std::move(footprints);
     return r;
   }
+};
+
+// What the density search (search_density()) knows between its trials.
+struct SearchState {
+  double hi_d = 0.0;  // the lowest failure
+  double lo_d = 0.0;  // the highest finished fit
+  Trial fitted;       // its packing
+  bool fitted_elsewhere = false;  // the fit at lo_d is the first trial, being packed whole beside
+  std::vector<Trial> candidates;  // above lo_d, by density: their prefixes fit
+  double exponent = 2.0;          // rows used grow as density^exponent
+  int lo_rows = 0;                // rows the last trial that fitted (its prefix) used
+  int trials = 0;                 // absorbed so far
+  bool failed = false;            // the last trial (or finished candidate) failed: next is the bracket's mean
+  double next = 0.0;              // the density of the next trial
+  double top() const { return candidates.empty() ? lo_d : candidates.back().density; }
 };
 
 class AtlasBuilder {
@@ -319,7 +333,9 @@ class AtlasBuilder {
   void fit_meshes_to_pages(double density, std::vector<std::string>& warnings);
   Trial fixed_page_trial(double density) const;
   void advance(Trial& t, std::size_t limit) const;
-  Trial evaluate_trial(double density, Trial* ahead = nullptr, const std::function<double(int)>& next = {}) const;
+  Trial evaluate_trial(double density) const;
+  double rise(const SearchState& s, double at, int rows) const;
+  bool absorb(SearchState& s, Trial&& t, double beat);
   std::vector<Footprint> trial_footprints(double density) const;
   template <class Cancelled>
   bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density, bool prefix,
@@ -436,31 +452,11 @@ void AtlasBuilder::advance(Trial& t, std::size_t limit) const {
   t.run(limit, o_.padding);
 }
 
-// One trial of the density search, packed as far as prefix_length() says. While the depth is undecided,
-// a trial whose largest charts fit goes on with the rest: where they all hide under the top of the largest,
-// a fit of the largest decides, and trials stop after them from then on (its verdict).
-//
-// With `ahead`, while the rest of such a trial is packed for its verdict, the trial that follows it if
-// the verdict is `prefix` (at the density `next` gives for the rows of its largest charts, which are then
-// its rows) is packed to its prefix beside it: the search uses it then, and drops it otherwise.
-Trial AtlasBuilder::evaluate_trial(double density, Trial* ahead, const std::function<double(int)>& next) const {
+// One trial of the density search, packed as far as prefix_length() says (while the depth is undecided:
+// its largest charts, kPrefixArea; search_density() then packs the rest for the verdict).
+Trial AtlasBuilder::evaluate_trial(double density) const {
   Trial t = fixed_page_trial(density);
-  if (t.failed) return t;
-  advance(t, prefix_length(t));
-  if (depth_ == Depth::undecided && t.pending()) {
-    const int prefix_rows = t.rows_used();
-    const double following = ahead && next ? next(prefix_rows) : 0.0;
-    if (following > 0.0 && std::isfinite(following)) {
-      tbb::parallel_invoke([&] { advance(t, t.order.size()); },
-                           [&] {
-                             *ahead = fixed_page_trial(following);
-                             if (!ahead->failed) advance(*ahead, largest_charts(*ahead, kPrefixArea));
-                           });
-    } else {
-      advance(t, t.order.size());
-    }
-    t.verdict = t.fits() && t.rows_used() == prefix_rows ? Depth::prefix : Depth::whole;
-  }
+  if (!t.failed) advance(t, prefix_length(t));
   return t;
 }
 
@@ -666,67 +662,89 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
                                           double beat, RefinedAhead* refined) {
   if (charts_.size() > kMaxRefinedCharts && beat <= 0.0) return search_density_in_pairs(best, density, packs);
   const double tolerance = 1.003;
-  double hi_d = density_bound();
-  double lo_d = 0.0;  // the last finished fit
-  Trial fitted;
-  std::vector<Trial> candidates;  // above lo_d, by density
-  auto top = [&] { return candidates.empty() ? lo_d : candidates.back().density; };
   const int max_trials = 40;
-  double trial = beat > 0.0 ? beat * tolerance : hi_d * 0.8, exponent = 2.0;
-  int lo_rows = 0;
-  // The trial after a fit at `at` that used `rows`.
-  auto rise = [&](double at, int rows) {
-    double next = at * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / exponent) * 0.997 : 1.01);
-    if (!(next > at * 1.001 && next < hi_d / 1.001)) next = std::min(at * 1.01, std::sqrt(at * hi_d));
-    return next;
+  // With a second core, packings the search may take next run beside the one it waits for (below); the
+  // search uses one only where it is the trial it takes next, so the result does not depend on them.
+  const bool beside = tbb::this_task_arena::max_concurrency() > 1;
+  SearchState s;
+  s.hi_d = density_bound();
+  s.next = beat > 0.0 ? beat * tolerance : s.hi_d * 0.8;
+  auto can_go_on = [&](const SearchState& st) { return st.trials < max_trials && st.next > 0.0 && std::isfinite(st.next); };
+  // The bracket has closed: above the highest candidate (which is finished next), or above the last fit.
+  auto closed = [&](const SearchState& st) {
+    return (!st.candidates.empty() && st.hi_d <= st.candidates.back().density * tolerance) ||
+           (st.lo_d > 0.0 && st.hi_d <= st.lo_d * tolerance);
   };
-  Trial ahead;  // packed beside the first trial's verdict (evaluate_trial)
+  // After a failure, the trial that follows if the next one fails too (the geometric mean of the bracket
+  // it would leave) is packed beside it, with the depth it was packed to. (After a fit the next trial
+  // rises from it, and most often fits: spot's search creeps up by 1% through a dozen candidates, where
+  // a trial beside each took the cores its own rasterizing and searching would have used.)
+  Trial spare;
+  Depth spare_depth = depth_;
+  bool spare_decides = prefix_decides_;
   density = 0.0;
-  for (int i = 0;; ++i) {
-    if (i == max_trials || !(trial > 0.0) || !std::isfinite(trial)) {
-      return does_not_fit();
-    }
+  for (;;) {
+    if (!can_go_on(s)) return does_not_fit();
+    const double trial = s.next;
     Trial t;
-    if (ahead.density > 0.0 && ahead.density == trial) {
-      t = std::move(ahead);
-      ahead = Trial{};
+    if (spare.density > 0.0 && spare.density == trial && spare_depth == depth_ && spare_decides == prefix_decides_) {
+      t = std::move(spare);
+      spare = Trial{};
     } else {
-      if (ahead.density > 0.0) ++packs, ahead = Trial{};  // packed, not used
-      const bool first = depth_ == Depth::undecided;
-      t = evaluate_trial(trial, first ? &ahead : nullptr, [&](int rows) { return rise(trial, rows); });
+      if (spare.density > 0.0) ++packs, spare = Trial{};  // packed, not used
+      const double if_failed = s.top() > 0.0 ? std::sqrt(s.top() * trial) : 0.0;
+      if (beside && s.failed && depth_ != Depth::undecided && if_failed > 0.0) {
+        spare_depth = depth_, spare_decides = prefix_decides_;
+        tbb::parallel_invoke([&] { t = evaluate_trial(trial); }, [&] { spare = evaluate_trial(if_failed); });
+      } else {
+        t = evaluate_trial(trial);
+      }
     }
     ++packs;
-    if (depth_ == Depth::undecided && t.verdict != Depth::undecided) depth_ = t.verdict;
-    double next;
-    if (!t.failed) {
-      const int rows = t.rows_used();
-      // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
-      // where the tallest charts set the height; k is measured from the last two fits.
-      const double lo = top();
-      if (lo > 0.0 && trial > lo * 1.0001 && rows > lo_rows)
-        exponent = std::clamp(std::log(double(rows) / lo_rows) / std::log(trial / lo), 0.5, 3.0);
-      lo_rows = rows;
-      next = rise(trial, rows);
-      if (t.fits()) {
-        lo_d = trial;
-        fitted = std::move(t);
-        candidates.clear();
+    if (depth_ == Depth::undecided && t.pending()) {
+      // The first trial whose largest charts fit: the rest are packed for the verdict — where they all
+      // hide under the top of the largest, a fit of the largest decides, and trials stop after them from
+      // then on (`prefix`); else they go on further (`whole`, prefix_length()). Beside that packing the
+      // search goes on as though the verdict were `prefix` (this trial then fits with the rows of its
+      // prefix) until it is known: those trials are the search's when it is, and are dropped otherwise.
+      const int prefix_rows = t.rows_used();
+      SearchState guess;  // before the first verdict there are no candidates, and this fit is the highest
+      guess.hi_d = s.hi_d, guess.exponent = s.exponent, guess.lo_rows = s.lo_rows, guess.trials = s.trials + 1;
+      const double lo = s.top();
+      if (lo > 0.0 && trial > lo * 1.0001 && prefix_rows > s.lo_rows)
+        guess.exponent = std::clamp(std::log(double(prefix_rows) / s.lo_rows) / std::log(trial / lo), 0.5, 3.0);
+      guess.lo_d = trial, guess.lo_rows = prefix_rows, guess.fitted_elsewhere = true;
+      guess.next = rise(guess, trial, prefix_rows);
+      const bool decides = prefix_decides_;
+      std::size_t guessed = 0;
+      depth_ = Depth::prefix;
+      if (beside) {
+        std::atomic<bool> known{false};
+        tbb::parallel_invoke([&] { advance(t, t.order.size()), known = true; },
+                             [&] {
+                               while (!known && can_go_on(guess) && !closed(guess)) {
+                                 ++guessed;
+                                 if (!absorb(guess, evaluate_trial(guess.next), beat)) break;
+                               }
+                             });
       } else {
-        candidates.push_back(std::move(t));
+        advance(t, t.order.size());
       }
-    } else {
-      if (!t.order.empty() && t.failed_at >= largest_charts(t, kRefinedPrefixArea)) prefix_decides_ = false;
-      if (beat > 0.0 && top() == 0.0) return {};
-      hi_d = trial;
-      // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row,
-      // halve the density.
-      const double share = t.total_area > 0.0 ? t.placed_area / t.total_area : 0.0;
-      const bool halve = share <= 0.0 || i >= 10;
-      next = top() > 0.0 ? std::sqrt(top() * hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(share)));
+      packs += guessed;
+      if (t.fits() && t.rows_used() == prefix_rows) {
+        if (guess.fitted_elsewhere) guess.fitted = std::move(t), guess.fitted_elsewhere = false;
+        s = std::move(guess);
+      } else {
+        depth_ = Depth::whole;
+        prefix_decides_ = decides;
+        if (!absorb(s, std::move(t), beat)) return {};
+      }
+    } else if (!absorb(s, std::move(t), beat)) {
+      return {};
     }
     // The bracket has closed above the highest candidate: finish it, and the next below while they fail.
-    while (!candidates.empty() && hi_d <= candidates.back().density * tolerance) {
-      Trial& c = candidates.back();
+    while (!s.candidates.empty() && s.hi_d <= s.candidates.back().density * tolerance) {
+      Trial& c = s.candidates.back();
       // If it fits, the search ends here: with `refined`, the refinement from it is made beside.
       if (refined && o_.pack_retries > 0) {
         RefinedAhead ahead_refined;
@@ -740,27 +758,71 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
         advance(c, c.order.size());
       }
       if (c.fits()) {
-        lo_d = c.density;
-        fitted = std::move(c);
-        candidates.clear();
+        s.lo_d = c.density;
+        s.fitted = std::move(c);
+        s.candidates.clear();
         break;
       }
-      hi_d = c.density;
+      s.hi_d = c.density;
+      s.failed = true;
       depth_ = Depth::whole;  // this page's fit is decided by its small charts too
       prefix_decides_ = false;
       const double share = c.placed_area / c.total_area;
-      candidates.pop_back();
-      if (beat > 0.0 && top() == 0.0) return {};
-      next = top() > 0.0 ? std::sqrt(top() * hi_d) : hi_d * std::min(0.97, std::sqrt(share));
+      s.candidates.pop_back();
+      if (beat > 0.0 && s.top() == 0.0) return {};
+      s.next = s.top() > 0.0 ? std::sqrt(s.top() * s.hi_d) : s.hi_d * std::min(0.97, std::sqrt(share));
     }
-    if (auto c = check_progress("atlas: pack", std::min(1.0, double(i + 1) / 8.0)); !c) return c.error();
-    if (lo_d > 0.0 && hi_d <= lo_d * tolerance) {
-      density = lo_d;
-      best = std::move(fitted).result(o_.resolution);
+    if (auto c = check_progress("atlas: pack", std::min(1.0, double(s.trials) / 8.0)); !c) return c.error();
+    if (s.lo_d > 0.0 && s.hi_d <= s.lo_d * tolerance) {
+      if (spare.density > 0.0) ++packs;
+      density = s.lo_d;
+      best = std::move(s.fitted).result(o_.resolution);
       return {};
     }
-    trial = next;
   }
+}
+
+// The trial after a fit at `at` whose charts (or their prefix) reach `rows` rows of the page.
+double AtlasBuilder::rise(const SearchState& s, double at, int rows) const {
+  double next = at * (rows < o_.resolution ? std::pow(double(o_.resolution) / double(rows), 1.0 / s.exponent) * 0.997 : 1.01);
+  if (!(next > at * 1.001 && next < s.hi_d / 1.001)) next = std::min(at * 1.01, std::sqrt(at * s.hi_d));
+  return next;
+}
+
+// Takes a trial of the density search into its state, and sets the next trial. False when, with `beat`,
+// the search ends with nothing (a failure with nothing above `beat` fitting).
+bool AtlasBuilder::absorb(SearchState& s, Trial&& t, double beat) {
+  const double trial = t.density;
+  const int index = s.trials++;
+  s.failed = t.failed;
+  if (!t.failed) {
+    const int rows = t.rows_used();
+    // Rows used grow as density^k: k = 2 for charts that stack (area over a fixed width), nearer 1
+    // where the tallest charts set the height; k is measured from the last two fits.
+    const double lo = s.top();
+    if (lo > 0.0 && trial > lo * 1.0001 && rows > s.lo_rows)
+      s.exponent = std::clamp(std::log(double(rows) / s.lo_rows) / std::log(trial / lo), 0.5, 3.0);
+    s.lo_rows = rows;
+    s.next = rise(s, trial, rows);
+    if (t.fits()) {
+      s.lo_d = trial;
+      s.fitted = std::move(t);
+      s.fitted_elsewhere = false;
+      s.candidates.clear();
+    } else {
+      s.candidates.push_back(std::move(t));
+    }
+    return true;
+  }
+  if (!t.order.empty() && t.failed_at >= largest_charts(t, kRefinedPrefixArea)) prefix_decides_ = false;
+  if (beat > 0.0 && s.top() == 0.0) return false;
+  s.hi_d = trial;
+  // Nothing fits yet: a chart larger than the page (nothing placed), or ten failures in a row, halve the
+  // density.
+  const double share = t.total_area > 0.0 ? t.placed_area / t.total_area : 0.0;
+  const bool halve = share <= 0.0 || index >= 10;
+  s.next = s.top() > 0.0 ? std::sqrt(s.top() * s.hi_d) : trial * (halve ? 0.5 : std::min(0.97, std::sqrt(share)));
+  return true;
 }
 
 // The charts' padded box area at a density, from their extents: a trial's total_area, before rasterizing.
