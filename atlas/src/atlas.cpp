@@ -11,6 +11,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
@@ -53,6 +54,12 @@ struct ChartSet {
   std::vector<glm::dvec2> extent;   // per chart: size in metres after the rotation
   std::size_t splits = 0;
 };
+
+// The threads TBB runs this on: the arena's, within a global_control limit (kiln --threads).
+int threads() {
+  return int(std::min<std::size_t>(std::size_t(std::max(1, tbb::this_task_arena::max_concurrency())),
+                                   tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -441,15 +448,21 @@ std::vector<Footprint> AtlasBuilder::trial_footprints(double density) const {
 }
 
 // Places the trial's charts up to position `limit` of its order (Trial::run), rasterizing those not yet
-// rasterized first.
+// rasterized just ahead of the packing, in batches that double from eight charts: most trials of the
+// search and the refinement fail among the first dozen charts of a prefix of fifty (the living room).
 void AtlasBuilder::advance(Trial& t, std::size_t limit) const {
   limit = std::min(limit, t.order.size());
   std::vector<std::size_t> missing;
-  for (std::size_t k = t.placed; k < limit; ++k)
-    if (!t.footprints[t.order[k]].indexed()) missing.push_back(t.order[k]);
-  tbb::parallel_for(std::size_t(0), missing.size(),
-                    [&](std::size_t i) { rasterize_runs(charts_[missing[i]], t.footprints[missing[i]]); });
-  t.run(limit, o_.padding);
+  for (std::size_t batch = 8, ready = t.placed; !t.failed && t.placed < limit; batch *= 2) {
+    const std::size_t end = std::min(limit, ready + batch);
+    missing.clear();
+    for (std::size_t k = ready; k < end; ++k)
+      if (!t.footprints[t.order[k]].indexed()) missing.push_back(t.order[k]);
+    tbb::parallel_for(std::size_t(0), missing.size(),
+                      [&](std::size_t i) { rasterize_runs(charts_[missing[i]], t.footprints[missing[i]]); });
+    ready = end;
+    t.run(end, o_.padding);
+  }
 }
 
 // One trial of the density search, packed as far as prefix_length() says (while the depth is undecided:
@@ -665,7 +678,7 @@ Result<void> AtlasBuilder::search_density(PackResult& best, double& density, std
   const int max_trials = 40;
   // With a second core, packings the search may take next run beside the one it waits for (below); the
   // search uses one only where it is the trial it takes next, so the result does not depend on them.
-  const bool beside = tbb::this_task_arena::max_concurrency() > 1;
+  const bool beside = threads() > 1;
   SearchState s;
   s.hi_d = density_bound();
   s.next = beat > 0.0 ? beat * tolerance : s.hi_d * 0.8;
@@ -1021,7 +1034,7 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
     if (!page_holds) s.state[1] = failed;
     if (s.state[0] == failed && s.state[1] == failed && k < first_failed.load()) first_failed.store(k);
   };
-  const int workers = std::clamp(tbb::this_task_arena::max_concurrency(), 1, 4);
+  const int workers = std::clamp(threads(), 1, 4);
   tbb::parallel_for(0, workers, [&](int) {
     for (int k = 0, order = 0; next_task(k, order);) run_task(k, order);
   });
