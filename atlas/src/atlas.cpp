@@ -345,7 +345,7 @@ class AtlasBuilder {
   bool absorb(SearchState& s, Trial&& t, double beat);
   std::vector<Footprint> trial_footprints(double density) const;
   template <class Cancelled>
-  bool fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density, bool prefix,
+  bool fit_in_order(std::vector<Footprint>& fps, std::vector<std::size_t> order, double density, bool prefix,
                     Trial& out, std::atomic<std::size_t>& packs, Cancelled&& cancelled) const;
   std::size_t prefix_length(const Trial& t) const;
   std::size_t largest_charts(const Trial& t, double share) const;
@@ -505,12 +505,12 @@ std::size_t AtlasBuilder::largest_charts(const Trial& t, double share) const {
 // finishes if its step is the one kept. True when it fitted (or its largest charts did): `out` is that
 // packing.
 template <class Cancelled>
-bool AtlasBuilder::fit_in_order(std::vector<Footprint> fps, std::vector<std::size_t> order, double density,
+bool AtlasBuilder::fit_in_order(std::vector<Footprint>& fps, std::vector<std::size_t> order, double density,
                                 bool prefix, Trial& out, std::atomic<std::size_t>& packs,
                                 Cancelled&& cancelled) const {
   Trial t;
   t.density = density;
-  t.footprints = std::move(fps);
+  t.footprints = fps;
   // What an attempt starts from: the order, and which charts the attempts before left turned. Packing
   // is deterministic, so once a start comes round again, every attempt after it fails as before.
   using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
@@ -535,6 +535,8 @@ bool AtlasBuilder::fit_in_order(std::vector<Footprint> fps, std::vector<std::siz
     if (std::find(seen.begin(), seen.end(), next) != seen.end()) break;
     seen.push_back(std::move(next));
   }
+  // The charts these attempts rasterized, for the step's other order (the same density).
+  for (std::size_t c = 0; c < fps.size(); ++c) adopt_runs(fps[c], t.footprints[c]);
   return false;
 }
 
@@ -1011,7 +1013,7 @@ void AtlasBuilder::refine_density(PackResult& best, double& density, std::size_t
     return false;
   };
   // One order's test of a step: packed as far as `prefix` says, or whole.
-  auto test = [&](const Step& s, const std::vector<Footprint>& fps, int order, bool prefix, Trial& out, auto&& cancelled) {
+  auto test = [&](const Step& s, std::vector<Footprint>& fps, int order, bool prefix, Trial& out, auto&& cancelled) {
     return fit_in_order(fps, order == 0 ? packing_order(fps) : area_order(fps), s.density, prefix, out, tried, cancelled);
   };
   auto run_task = [&](int k, int order) {

@@ -333,4 +333,17 @@ void rotate_half_turn(Footprint& fp) {
   fp.run_begin = std::move(begin);
 }
 
+void adopt_runs(Footprint& into, const Footprint& from) {
+  if (into.indexed() || into.turned || !from.indexed() || from.width != into.width || from.height != into.height) return;
+  if (from.turned) {
+    half_turn_runs(from.runs, from.run_begin, from.width, from.height, into.runs, into.run_begin);
+  } else {
+    into.runs = from.runs;
+    into.run_begin = from.run_begin;
+  }
+  into.claimed_padding = from.claimed_padding;
+  into.claimed[0] = from.claimed[from.turned ? 1 : 0];
+  into.claimed[1] = from.claimed[from.turned ? 0 : 1];
+}
+
 }  // namespace kiln::atlas::detail

@@ -119,6 +119,9 @@ void index_columns(Footprint& fp);
 void claim(Footprint& fp, int padding);
 // Turns the mask (when set), UVs, (when indexed) column runs and what it claims by 180°.
 void rotate_half_turn(Footprint& fp);
+// Gives `into` (not rasterized yet, not turned) the runs and claims of `from`: the same chart at the same
+// density, rasterized, and perhaps turned since (the turn undone). Nothing when `from` is not rasterized.
+void adopt_runs(Footprint& into, const Footprint& from);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
 // [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
