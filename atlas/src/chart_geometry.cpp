@@ -3,6 +3,7 @@
 // texel footprint (every texel a triangle touches: the separating-axis test defines it, spans per column
 // compute it).
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -121,7 +122,8 @@ int ceil_int(double v) {
 }
 }  // namespace
 
-bool TriangleColumns::rows(int x, int& y0, int& y1) const {
+// rows(), inlined into rasterize_runs() (where it is called hundreds of thousands of times a packing).
+[[gnu::always_inline]] inline bool TriangleColumns::column(int x, int& y0, int& y1) const {
   // The triangle meets the grown square of (x, y) exactly when its part inside the grown column
   // [x − m, x + 1 + m] reaches [y − m, y + 1 + m] in y: that part is convex, and its y-extent is that of
   // its cross-sections at the column's sides (clamped to the triangle: u0, u1 lie in [a.x, c.x]) and of
@@ -144,6 +146,8 @@ bool TriangleColumns::rows(int x, int& y0, int& y1) const {
   y1 = floor_int(hi + kFootprintMargin);
   return y0 <= y1;
 }
+
+bool TriangleColumns::rows(int x, int& y0, int& y1) const { return column(x, y0, y1); }
 
 int footprint_side(double size) {
   // Whole texels with at least the margin free on each side, so no rounded vertex leaves the box.
@@ -183,44 +187,51 @@ Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale
 void rasterize_runs(const UnfoldedChart& chart, Footprint& fp) {
   if (fp.indexed()) return;
 
-  // Each triangle's rows per column, gathered by column (counted, then placed), each column's sorted by
-  // first row and merged into runs (touching ones too). The scratch is kept per thread: a packing
-  // rasterizes thousands of charts.
-  struct Span {
-    int x;
-    RowRun rows;
-  };
-  thread_local std::vector<Span> spans;
-  thread_local std::vector<int> start, next;
-  thread_local std::vector<RowRun> by_column;
-  spans.clear();
+  // Each column's texels as bits (64 rows a word): every triangle's rows in each column are set there,
+  // then read back, column by column, as runs (touching ones merge). The scratch is kept per thread: a
+  // packing rasterizes thousands of charts.
+  const int w = fp.width, h = fp.height, words = (h + 63) / 64;
+  thread_local std::vector<std::uint64_t> bits;
+  bits.assign(std::size_t(w) * std::size_t(words), 0);
   for (const auto& t : chart.corners) {
     const TriangleColumns tri(fp.uv[std::size_t(t[0])], fp.uv[std::size_t(t[1])], fp.uv[std::size_t(t[2])]);
-    for (int x = std::max(0, tri.first); x <= std::min(fp.width - 1, tri.last); ++x) {
+    for (int x = std::max(0, tri.first); x <= std::min(w - 1, tri.last); ++x) {
       int y0, y1;
-      if (!tri.rows(x, y0, y1)) continue;
-      y0 = std::max(y0, 0), y1 = std::min(y1, fp.height - 1);
-      if (y0 <= y1) spans.push_back({x, {y0, y1 + 1}});
+      if (!tri.column(x, y0, y1)) continue;
+      y0 = std::max(y0, 0), y1 = std::min(y1, h - 1);
+      if (y0 > y1) continue;
+      std::uint64_t* line = &bits[std::size_t(x) * std::size_t(words)];
+      const int k0 = y0 >> 6, k1 = y1 >> 6;  // rows y0 … y1: words k0 … k1
+      const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
+      if (k0 == k1) {
+        line[k0] |= first & last;
+      } else {
+        line[k0] |= first;
+        for (int k = k0 + 1; k < k1; ++k) line[k] = ~std::uint64_t(0);
+        line[k1] |= last;
+      }
     }
   }
-  start.assign(std::size_t(fp.width) + 1, 0);
-  for (const Span& sp : spans) ++start[std::size_t(sp.x) + 1];
-  for (int x = 0; x < fp.width; ++x) start[std::size_t(x) + 1] += start[std::size_t(x)];
-  by_column.resize(spans.size());
-  next.assign(start.begin(), start.end() - 1);
-  for (const Span& sp : spans) by_column[std::size_t(next[std::size_t(sp.x)]++)] = sp.rows;
-  fp.run_begin.assign(std::size_t(fp.width) + 1, 0);
-  fp.runs.reserve(std::size_t(fp.width));
-  for (int x = 0; x < fp.width; ++x) {
-    const auto first = by_column.begin() + start[std::size_t(x)], end = by_column.begin() + start[std::size_t(x) + 1];
-    std::sort(first, end, [](const RowRun& p, const RowRun& q) { return p.lo < q.lo; });
-    const std::size_t column_start = fp.runs.size();
-    for (auto it = first; it != end; ++it) {
-      if (fp.runs.size() > column_start && it->lo <= fp.runs.back().hi) {
-        fp.runs.back().hi = std::max(fp.runs.back().hi, it->hi);
-      } else {
-        fp.runs.push_back(*it);
+  fp.run_begin.assign(std::size_t(w) + 1, 0);
+  fp.runs.clear();
+  fp.runs.reserve(std::size_t(w));
+  for (int x = 0; x < w; ++x) {
+    const std::uint64_t* line = &bits[std::size_t(x) * std::size_t(words)];
+    // The first row from `y` on whose bit is `set` (h when none).
+    auto next = [&](int y, bool set) {
+      int k = y >> 6;
+      if (k >= words) return h;
+      std::uint64_t v = (set ? line[k] : ~line[k]) & (~std::uint64_t(0) << (y & 63));
+      while (v == 0) {
+        if (++k == words) return h;
+        v = set ? line[k] : ~line[k];
       }
+      return std::min(h, k * 64 + std::countr_zero(v));
+    };
+    for (int y = next(0, true); y < h;) {
+      const int end = next(y, false);
+      fp.runs.push_back({y, end});
+      y = next(end, true);
     }
     fp.run_begin[std::size_t(x) + 1] = int(fp.runs.size());
   }

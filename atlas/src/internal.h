@@ -135,6 +135,8 @@ class TriangleColumns {
   bool rows(int x, int& y0, int& y1) const;
 
  private:
+  friend void rasterize_runs(const UnfoldedChart& chart, Footprint& fp);
+  bool column(int x, int& y0, int& y1) const;  // rows(), inline
   glm::dvec2 a_, b_, c_;          // sorted by x
   double ac_ = 0, ab_ = 0, bc_ = 0;  // slopes dy/dx of the edges that are not vertical
   double ymin_, ymax_;

@@ -1,5 +1,6 @@
 // White-box test of the chart footprint: the per-column spans that rasterize() gathers must be exactly
 // the texels that the separating-axis test (the footprint's definition) accepts.
+#include <numeric>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -44,6 +45,47 @@ TEST(Footprint, ColumnSpansMatchTheSeparatingAxisTest) {
         break;
     }
     expect_same_texels(a, b, c);
+  }
+}
+
+// A chart's runs (rasterize(), column bits 64 rows a word) are the texels any of its triangles touches:
+// charts up to 300 rows tall of scattered triangles, so that columns hold several runs, runs cross word
+// boundaries and triangles touch or overlap.
+TEST(Footprint, ChartRunsAreTheTexelsItsTrianglesTouch) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 60; ++trial) {
+    const double width = 20.0 + double(rng() % 60), height = 40.0 + double(rng() % 260);
+    std::uniform_real_distribution<double> x(0.0, width), y(0.0, height), step(-12.0, 12.0);
+    UnfoldedChart chart;
+    const int triangles = 1 + int(rng() % 12);
+    for (int t = 0; t < triangles; ++t) {
+      const glm::dvec2 a(x(rng), y(rng));
+      const std::uint32_t first = std::uint32_t(chart.uv.size());
+      chart.uv.push_back(a);
+      chart.uv.push_back(a + glm::dvec2(step(rng), 3.0 * step(rng)));
+      chart.uv.push_back(t % 3 == 2 ? a + glm::dvec2(0.0, 70.0) : a + glm::dvec2(step(rng), step(rng)));
+      chart.corners.push_back({first, first + 1, first + 2});
+      chart.faces.push_back(std::uint32_t(t));
+    }
+    chart.vertices.resize(chart.uv.size());
+    std::iota(chart.vertices.begin(), chart.vertices.end(), 0u);
+    const Footprint fp = rasterize(chart, 0.0, 1.0);
+    ASSERT_TRUE(fp.indexed());
+    if (fp.width <= kBoxedSide && fp.height <= kBoxedSide) continue;
+    for (int px = 0; px < fp.width; ++px)
+      for (int py = 0; py < fp.height; ++py) {
+        bool touched = false;
+        for (const auto& c : chart.corners)
+          touched = touched || triangle_touches_texel(fp.uv[c[0]], fp.uv[c[1]], fp.uv[c[2]], px, py);
+        ASSERT_EQ(fp.at(px, py), touched) << "trial " << trial << " texel " << px << ", " << py;
+      }
+    // Runs are sorted, apart (touching ones merged) and inside the box.
+    for (int px = 0; px < fp.width; ++px)
+      for (int k = fp.run_begin[std::size_t(px)]; k < fp.run_begin[std::size_t(px) + 1]; ++k) {
+        const RowRun& r = fp.runs[std::size_t(k)];
+        ASSERT_TRUE(r.lo >= 0 && r.lo < r.hi && r.hi <= fp.height) << "trial " << trial;
+        if (k > fp.run_begin[std::size_t(px)]) ASSERT_LT(fp.runs[std::size_t(k) - 1].hi, r.lo) << "trial " << trial;
+      }
   }
 }
 
