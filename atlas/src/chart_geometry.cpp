@@ -184,6 +184,40 @@ Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale
   return fp;
 }
 
+namespace {
+// Columns of texels as bits, 64 rows a word. Sets rows y0 … y1 of a column.
+void set_rows(std::uint64_t* line, int y0, int y1) {
+  const int k0 = y0 >> 6, k1 = y1 >> 6;
+  const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
+  if (k0 == k1) {
+    line[k0] |= first & last;
+  } else {
+    line[k0] |= first;
+    for (int k = k0 + 1; k < k1; ++k) line[k] = ~std::uint64_t(0);
+    line[k1] |= last;
+  }
+}
+// Appends the runs of a column of `rows` rows (`words` words; no bit set at or above `rows`), bottom up.
+void append_runs(const std::uint64_t* line, int words, int rows, std::vector<RowRun>& out) {
+  // The first row from `y` on whose bit is `set` (`rows` when none).
+  auto next = [&](int y, bool set) {
+    int k = y >> 6;
+    if (k >= words) return rows;
+    std::uint64_t v = (set ? line[k] : ~line[k]) & (~std::uint64_t(0) << (y & 63));
+    while (v == 0) {
+      if (++k == words) return rows;
+      v = set ? line[k] : ~line[k];
+    }
+    return std::min(rows, k * 64 + std::countr_zero(v));
+  };
+  for (int y = next(0, true); y < rows;) {
+    const int end = next(y, false);
+    out.push_back({y, end});
+    y = next(end, true);
+  }
+}
+}  // namespace
+
 void rasterize_runs(const UnfoldedChart& chart, Footprint& fp) {
   if (fp.indexed()) return;
 
@@ -199,40 +233,14 @@ void rasterize_runs(const UnfoldedChart& chart, Footprint& fp) {
       int y0, y1;
       if (!tri.column(x, y0, y1)) continue;
       y0 = std::max(y0, 0), y1 = std::min(y1, h - 1);
-      if (y0 > y1) continue;
-      std::uint64_t* line = &bits[std::size_t(x) * std::size_t(words)];
-      const int k0 = y0 >> 6, k1 = y1 >> 6;  // rows y0 … y1: words k0 … k1
-      const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
-      if (k0 == k1) {
-        line[k0] |= first & last;
-      } else {
-        line[k0] |= first;
-        for (int k = k0 + 1; k < k1; ++k) line[k] = ~std::uint64_t(0);
-        line[k1] |= last;
-      }
+      if (y0 <= y1) set_rows(&bits[std::size_t(x) * std::size_t(words)], y0, y1);
     }
   }
   fp.run_begin.assign(std::size_t(w) + 1, 0);
   fp.runs.clear();
   fp.runs.reserve(std::size_t(w));
   for (int x = 0; x < w; ++x) {
-    const std::uint64_t* line = &bits[std::size_t(x) * std::size_t(words)];
-    // The first row from `y` on whose bit is `set` (h when none).
-    auto next = [&](int y, bool set) {
-      int k = y >> 6;
-      if (k >= words) return h;
-      std::uint64_t v = (set ? line[k] : ~line[k]) & (~std::uint64_t(0) << (y & 63));
-      while (v == 0) {
-        if (++k == words) return h;
-        v = set ? line[k] : ~line[k];
-      }
-      return std::min(h, k * 64 + std::countr_zero(v));
-    };
-    for (int y = next(0, true); y < h;) {
-      const int end = next(y, false);
-      fp.runs.push_back({y, end});
-      y = next(end, true);
-    }
+    append_runs(&bits[std::size_t(x) * std::size_t(words)], words, h, fp.runs);
     fp.run_begin[std::size_t(x) + 1] = int(fp.runs.size());
   }
 }
