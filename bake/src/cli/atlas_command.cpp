@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include "commands.h"
 #include "output.h"
@@ -72,6 +73,9 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
   const auto start = std::chrono::steady_clock::now();
   std::optional<tbb::global_control> thread_limit;
   if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, args.threads);
+  // TBB starts its worker threads on first use: a task for them now starts them while the scene loads,
+  // rather than in the atlas's first parallel loop (a millisecond on the living room).
+  tbb::this_task_arena::enqueue([] {});
   // The debug image is written last: without the image plugin, fail before writing anything.
   if (std::string why; !args.debug_image.empty() && !image_io::available(&why)) return fail(Error{ErrorCode::internal, why});
   scene::LoadOptions load_options;
