@@ -448,13 +448,14 @@ std::vector<Footprint> AtlasBuilder::trial_footprints(double density) const {
 }
 
 // Places the trial's charts up to position `limit` of its order (Trial::run), rasterizing those not yet
-// rasterized just ahead of the packing, in batches that double from eight charts: most trials of the
-// search and the refinement fail among the first dozen charts of a prefix of fifty (the living room).
+// rasterized just ahead of the packing, in batches that bring the charts ready to eight, 16, 32, … : most
+// trials of the search and the refinement fail among the first dozen charts of a prefix of fifty (the
+// living room).
 void AtlasBuilder::advance(Trial& t, std::size_t limit) const {
   limit = std::min(limit, t.order.size());
   std::vector<std::size_t> missing;
-  for (std::size_t batch = 8, ready = t.placed; !t.failed && t.placed < limit; batch *= 2) {
-    const std::size_t end = std::min(limit, ready + batch);
+  for (std::size_t ready = t.placed; !t.failed && t.placed < limit;) {
+    const std::size_t end = std::min(limit, std::max(ready + 8, 2 * ready));
     missing.clear();
     for (std::size_t k = ready; k < end; ++k)
       if (!t.footprints[t.order[k]].indexed()) missing.push_back(t.order[k]);
