@@ -371,12 +371,12 @@ class HorizonPacker final : public PagePacker {
     block_lower.assign(std::size_t(nblocks), 0);
     for (const Bound& b : bounds.columns) {
       const int* gaps = &block_gap_[std::size_t(b.row) * blocks_];
-      for (int k = 0; k < nblocks; ++k) {
-        // The columns x + i of this block's positions lie in at most two blocks of columns.
-        const int first = k * kBlock + b.column, last = std::min(positions - 1, k * kBlock + kBlock - 1) + b.column;
-        const int least = std::min(gaps[first / kBlock], gaps[last / kBlock]);
-        block_lower[k] = std::max(block_lower[k], least - b.lo);
-      }
+      // The columns x + i of block k's positions lie in at most two blocks of columns: k + c0 and, but in
+      // the last block (which may be short), k + c1.
+      const int c0 = b.column / kBlock, c1 = (b.column + kBlock - 1) / kBlock;
+      for (int k = 0; k + 1 < nblocks; ++k) block_lower[k] = std::max(block_lower[k], std::min(gaps[k + c0], gaps[k + c1]) - b.lo);
+      const int k = nblocks - 1, first = k * kBlock + b.column, last = positions - 1 + b.column;
+      block_lower[k] = std::max(block_lower[k], std::min(gaps[first / kBlock], gaps[last / kBlock]) - b.lo);
     }
   }
   // Per position of block k, a lower bound on its resting row (at least `block_lower`; into `lower`,
