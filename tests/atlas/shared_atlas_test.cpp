@@ -100,29 +100,33 @@ TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
 }
 
 // The refinement's tests run as tasks on as many workers as there are threads (the next density's first
-// order beside this one's second); which steps pass, and so the atlas, must not depend on that. On the
-// living room five steps pass, the fifth in its second order.
+// order beside this one's second), and with more than one the density search packs trials beside the one
+// it waits for; which steps pass, and so the atlas, must not depend on that. On the living room five
+// steps pass, the fifth in its second order, and two of the search's trials come from packings beside;
+// on collision_world the whole search after its first trial is packed beside that trial's verdict.
 TEST(SharedScenesAtlasRefinement, SameAtlasWithOneThreadOrMany) {
   KILN_REQUIRE_SHARED_SCENES();
-  const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / "living-room-godot/living_room.glb");
-  const std::vector<MeshInput>& in = loaded.in;
-  ASSERT_FALSE(in.empty());
-  auto run = [&](int threads) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    AtlasOptions o;
-    o.resolution = 1024;
-    o.packer = Packer::horizon;
-    return build_atlas(in, o);
-  };
-  auto one = run(1), many = run(4);
-  ASSERT_TRUE(one.ok() && many.ok());
-  EXPECT_EQ(one->texel_density, many->texel_density);
-  ASSERT_EQ(one->meshes.size(), many->meshes.size());
-  for (std::size_t m = 0; m < one->meshes.size(); ++m) {
-    EXPECT_EQ(one->meshes[m].indices, many->meshes[m].indices);
-    ASSERT_EQ(one->meshes[m].uv.size(), many->meshes[m].uv.size());
-    EXPECT_EQ(std::memcmp(one->meshes[m].uv.data(), many->meshes[m].uv.data(), one->meshes[m].uv.size() * sizeof(glm::vec2)), 0)
-        << "mesh " << m;
+  for (const char* scene : {"living-room-godot/living_room.glb", "collision-world-threejs/collision-world.glb"}) {
+    const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / scene);
+    const std::vector<MeshInput>& in = loaded.in;
+    ASSERT_FALSE(in.empty()) << scene;
+    auto run = [&](int threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      AtlasOptions o;
+      o.resolution = 1024;
+      o.packer = Packer::horizon;
+      return build_atlas(in, o);
+    };
+    auto one = run(1), many = run(4);
+    ASSERT_TRUE(one.ok() && many.ok()) << scene;
+    EXPECT_EQ(one->texel_density, many->texel_density) << scene;
+    ASSERT_EQ(one->meshes.size(), many->meshes.size()) << scene;
+    for (std::size_t m = 0; m < one->meshes.size(); ++m) {
+      EXPECT_EQ(one->meshes[m].indices, many->meshes[m].indices) << scene;
+      ASSERT_EQ(one->meshes[m].uv.size(), many->meshes[m].uv.size()) << scene;
+      EXPECT_EQ(std::memcmp(one->meshes[m].uv.data(), many->meshes[m].uv.data(), one->meshes[m].uv.size() * sizeof(glm::vec2)), 0)
+          << scene << " mesh " << m;
+    }
   }
 }
 
