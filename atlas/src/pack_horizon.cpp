@@ -209,13 +209,17 @@ class HorizonPacker final : public PagePacker {
 
   void update_first_gaps(int x) {
     // Gaps top to bottom: each one is the first for every still-unset length up to its own (the open
-    // one above the last interval sets every length left).
+    // one above the last interval sets every length left). Column x's entries are `stride` apart (held
+    // in locals: a store through an int pointer could change an int member, for all the compiler knows).
+    int* const column = first_gap_.data() + x;
+    const std::size_t stride = std::size_t(stride_);
     int start = 0, filled = 0, long_filled = 0;  // lengths 1 … filled and long lengths 0 … long_filled − 1 are set
     auto gap = [&](int lo, int hi) {
-      for (int len = filled + 1; len <= std::min(kCachedLengths, hi - lo); ++len) first_gap(len, x) = lo;
-      filled = std::max(filled, std::min(kCachedLengths, hi - lo));
+      const int upto = std::min(kCachedLengths, hi - lo);
+      for (int row = filled; row < upto; ++row) column[std::size_t(row) * stride] = lo;  // length row + 1
+      filled = std::max(filled, upto);
       for (; long_filled < int(std::size(kLongLengths)) && kLongLengths[long_filled] <= hi - lo; ++long_filled)
-        first_gap_[std::size_t(kCachedLengths + long_filled) * stride_ + x] = lo;
+        column[std::size_t(kCachedLengths + long_filled) * stride] = lo;
     };
     for (const Interval& iv : columns_[x]) {
       gap(start, iv.lo);
