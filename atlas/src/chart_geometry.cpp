@@ -184,8 +184,6 @@ Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale
   return fp;
 }
 
-namespace {
-// Columns of texels as bits, 64 rows a word. Sets rows y0 … y1 of a column.
 void set_rows(std::uint64_t* line, int y0, int y1) {
   const int k0 = y0 >> 6, k1 = y1 >> 6;
   const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
@@ -197,6 +195,8 @@ void set_rows(std::uint64_t* line, int y0, int y1) {
     line[k1] |= last;
   }
 }
+
+namespace {
 // Appends the runs of a column of `rows` rows (`words` words; no bit set at or above `rows`), bottom up.
 void append_runs(const std::uint64_t* line, int words, int rows, std::vector<RowRun>& out) {
   // The first row from `y` on whose bit is `set` (`rows` when none).

@@ -119,6 +119,8 @@ void index_columns(Footprint& fp);
 void claim(Footprint& fp, int padding);
 // Turns the mask (when set), UVs, (when indexed) column runs and what it claims by 180°.
 void rotate_half_turn(Footprint& fp);
+// A column of texels as bits, 64 rows a word (rasterize_runs(), check_page()): sets rows y0 … y1.
+void set_rows(std::uint64_t* line, int y0, int y1);
 // Gives `into` (not rasterized yet, not turned) the runs and claims of `from`: the same chart at the same
 // density, rasterized, and perhaps turned since (the turn undone). Nothing when `from` is not rasterized.
 void adopt_runs(Footprint& into, const Footprint& from);

@@ -84,16 +84,6 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
   PageCheck out;
   const int words = (height + 63) / 64;
   std::vector<std::uint64_t> page(std::size_t(words) * width, 0), violating(page.size(), 0);
-  // Sets bits [a, b) of a line.
-  auto set_range = [](std::uint64_t* line, int a, int b) {
-    for (int w = a >> 6; a < b; ++w) {
-      const int e = std::min(b, (w + 1) * 64);
-      const int n = e - a;
-      const std::uint64_t bits = n == 64 ? ~std::uint64_t(0) : ((std::uint64_t(1) << n) - 1);
-      line[w] |= bits << (a & 63);
-      a = e;
-    }
-  };
   // One chart's bits on the page: lines x0 … x0 + lines − 1, words w0 … w0 + n − 1 of each.
   struct Box {
     int x0 = 0, lines = 0, w0 = 0, n = 0;
@@ -126,7 +116,7 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
         }
         const int a = std::max(lo, 0), e = std::min(hi, height);
         out.overlaps += std::size_t(hi - lo - std::max(0, e - a));
-        if (a < e) set_range(b.line(px) - b.w0, a, e);
+        if (a < e) set_rows(b.line(px) - b.w0, a, e - 1);
       }
     }
     for (int x = b.x0; x < b.x0 + b.lines; ++x) {

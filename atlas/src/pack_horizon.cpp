@@ -230,7 +230,6 @@ class HorizonPacker final : public PagePacker {
 
   // The first row of column x where a gap of `length` (1 … kCachedLengths) rows starts; stored by
   // length, then column, so that a sweep over the columns reads one row.
-  int& first_gap(int length, int x) { return first_gap_[std::size_t(length - 1) * stride_ + x]; }
   int first_gap(int length, int x) const { return first_gap_[std::size_t(length - 1) * stride_ + x]; }
   // The rows of first_gap_ are a cache line longer than a whole number of lines: with 1,024 columns a
   // row is 4 KiB, and the 64 lengths of one column would all fall in one set of the L1 cache (commit()

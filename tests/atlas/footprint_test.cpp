@@ -60,7 +60,7 @@ TEST(Footprint, ChartRunsAreTheTexelsItsTrianglesTouch) {
     const int triangles = 1 + int(rng() % 12);
     for (int t = 0; t < triangles; ++t) {
       const glm::dvec2 a(x(rng), y(rng));
-      const std::uint32_t first = std::uint32_t(chart.uv.size());
+      const int first = int(chart.uv.size());
       chart.uv.push_back(a);
       chart.uv.push_back(a + glm::dvec2(step(rng), 3.0 * step(rng)));
       chart.uv.push_back(t % 3 == 2 ? a + glm::dvec2(0.0, 70.0) : a + glm::dvec2(step(rng), step(rng)));
@@ -84,7 +84,9 @@ TEST(Footprint, ChartRunsAreTheTexelsItsTrianglesTouch) {
       for (int k = fp.run_begin[std::size_t(px)]; k < fp.run_begin[std::size_t(px) + 1]; ++k) {
         const RowRun& r = fp.runs[std::size_t(k)];
         ASSERT_TRUE(r.lo >= 0 && r.lo < r.hi && r.hi <= fp.height) << "trial " << trial;
-        if (k > fp.run_begin[std::size_t(px)]) ASSERT_LT(fp.runs[std::size_t(k) - 1].hi, r.lo) << "trial " << trial;
+        if (k > fp.run_begin[std::size_t(px)]) {
+          ASSERT_LT(fp.runs[std::size_t(k) - 1].hi, r.lo) << "trial " << trial;
+        }
       }
   }
 }
