@@ -184,18 +184,6 @@ Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale
   return fp;
 }
 
-void set_rows(std::uint64_t* line, int y0, int y1) {
-  const int k0 = y0 >> 6, k1 = y1 >> 6;
-  const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
-  if (k0 == k1) {
-    line[k0] |= first & last;
-  } else {
-    line[k0] |= first;
-    for (int k = k0 + 1; k < k1; ++k) line[k] = ~std::uint64_t(0);
-    line[k1] |= last;
-  }
-}
-
 namespace {
 // Appends the runs of a column of `rows` rows (`words` words; no bit set at or above `rows`), bottom up.
 void append_runs(const std::uint64_t* line, int words, int rows, std::vector<RowRun>& out) {

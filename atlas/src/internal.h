@@ -120,7 +120,17 @@ void claim(Footprint& fp, int padding);
 // Turns the mask (when set), UVs, (when indexed) column runs and what it claims by 180°.
 void rotate_half_turn(Footprint& fp);
 // A column of texels as bits, 64 rows a word (rasterize_runs(), check_page()): sets rows y0 … y1.
-void set_rows(std::uint64_t* line, int y0, int y1);
+inline void set_rows(std::uint64_t* line, int y0, int y1) {
+  const int k0 = y0 >> 6, k1 = y1 >> 6;
+  const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
+  if (k0 == k1) {
+    line[k0] |= first & last;
+  } else {
+    line[k0] |= first;
+    for (int k = k0 + 1; k < k1; ++k) line[k] = ~std::uint64_t(0);
+    line[k1] |= last;
+  }
+}
 // Gives `into` (not rasterized yet, not turned) the runs and claims of `from`: the same chart at the same
 // density, rasterized, and perhaps turned since (the turn undone). Nothing when `from` is not rasterized.
 void adopt_runs(Footprint& into, const Footprint& from);
