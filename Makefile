@@ -27,12 +27,12 @@ build: configure
 DEMO_OUT := $(BUILD_DIR)/demo
 
 demo: build
-	$(BUILD_DIR)/bake/kiln info $(DEMO_SCENE)
-	$(BUILD_DIR)/bake/kiln atlas $(DEMO_SCENE) -o $(DEMO_OUT)/cornell-box.glb --resolution 256 \
+	$(BUILD_DIR)/cli/kiln info $(DEMO_SCENE)
+	$(BUILD_DIR)/cli/kiln atlas $(DEMO_SCENE) -o $(DEMO_OUT)/cornell-box.glb --resolution 256 \
 	  --report $(DEMO_OUT)/atlas.json --debug-image $(DEMO_OUT)/atlas.png
-	$(BUILD_DIR)/bake/kiln bake $(DEMO_SCENE) -o $(DEMO_OUT)/baked --texel-density 64 --samples 256 --bounces 3 \
+	$(BUILD_DIR)/cli/kiln bake $(DEMO_SCENE) -o $(DEMO_OUT)/baked --texel-density 64 --samples 256 --bounces 3 \
 	  --probes 2,2,2 --preview
-	$(BUILD_DIR)/bake/kiln view $(DEMO_OUT)/baked --headless --size 960x540 -o $(DEMO_OUT)/view.png
+	$(BUILD_DIR)/cli/kiln view $(DEMO_OUT)/baked --headless --size 960x540 -o $(DEMO_OUT)/view.png
 	@echo "demo: wrote $(DEMO_OUT)/cornell-box.glb (lightmap UVs), atlas.json and atlas.png;"
 	@echo "demo: baked $(DEMO_OUT)/baked/: scene.glb, lightmap-0.exr, probes/, bake.json and preview-0.png (the lightmap);"
 	@echo "demo: rendered $(DEMO_OUT)/view.png with the deferred preview (kiln view, headless OpenGL)"

@@ -2,7 +2,7 @@
 """Benchmark kiln's two atlas packers (kd-tree, horizon) against xatlas on the same world-space meshes,
 the same page size and the same padding.
 
-    python3 bench/atlas/bench_atlas.py [--kiln build/bake/kiln] [--resolution 1024] [--padding 2]
+    python3 bench/atlas/bench_atlas.py [--kiln build/cli/kiln] [--resolution 1024] [--padding 2]
         [--out bench/atlas/results] [--cases all|real|synthetic] [--only NAME] [--no-cache]
 
 For each case:
@@ -77,7 +77,7 @@ SYNTHETIC_CASES = make_cases.CASES
 PACKERS = {"kdtree": ["--packer", "kdtree"], "horizon": ["--packer", "horizon"],
            "horizon-fast": ["--packer", "horizon", "--pack-retries", "0"]}
 TOOLS = ("kiln-kdtree", "kiln-horizon", "kiln-horizon-fast", "xatlas-fit", "xatlas-default")
-DEFAULT_KILN = os.path.join("build", "bake", "kiln")
+DEFAULT_KILN = os.path.join("build", "cli", "kiln")
 DEFAULT_OUT = os.path.join("bench", "atlas", "results")
 
 

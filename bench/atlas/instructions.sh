@@ -11,7 +11,7 @@
 # Needs valgrind (apt-get install valgrind) and ../shared/scenes.
 set -euo pipefail
 if [ "${1:-}" = "--help" ]; then sed -n '2,9p' "$0"; exit 0; fi
-kiln=build/bake/kiln
+kiln=build/cli/kiln
 retries=""
 while getopts "r:k:h" opt; do
   case $opt in

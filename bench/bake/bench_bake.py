@@ -15,7 +15,7 @@
 
     python3 bench/bake/bench_bake.py [--out bench/bake/results] [--quick]
 
-Needs `make build` (build/bake/kiln and build/bench/bake_bench), numpy and matplotlib.
+Needs `make build` (build/cli/kiln and build/bench/bake_bench), numpy and matplotlib.
 """
 import argparse
 import csv
@@ -30,7 +30,7 @@ import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SHARED = os.path.abspath(os.path.join(ROOT, "..", "shared", "scenes"))
-KILN = os.path.join(ROOT, "build", "bake", "kiln")
+KILN = os.path.join(ROOT, "build", "cli", "kiln")
 BENCH = os.path.join(ROOT, "build", "bench", "bake_bench")
 
 SPEED_CASES = [

@@ -14,7 +14,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-KILN = os.path.join(ROOT, "build", "bake", "kiln")
+KILN = os.path.join(ROOT, "build", "cli", "kiln")
 BENCH = os.path.join(ROOT, "build", "bench", "runtime_bench")
 
 

@@ -1,20 +1,25 @@
 // kiln/bake/bake.h — the lightmapper: direct and indirect diffuse irradiance into atlas pages, with Embree.
 //
-// Stages (one file each in bake/src/bake, numbered as they run):
-//   1 trace     an Embree 3 scene of every instance in world space; alpha-MASK materials are alpha-tested
-//   2 raster    every page: the texels a chart covers, each with `texel_samples` surface points inside the
-//               texel's footprint (points outside the surface are moved onto it)
-//   3 validity  points whose hemisphere sees mostly back faces lie inside geometry and are dropped, and so
-//               are points that geometry separates from the texel's central point (a texel that spans a
-//               thin wall bakes one side only); a texel with no valid point is invalid and never lends
-//               its value to a valid texel
-//   4 light     per point: next-event estimation of every light (punctual, sun cone, emissive triangles by
-//               power, analytic area lights, environment by luminance × solid angle), cosine-weighted paths
-//               for `bounces` diffuse inter-reflections, MIS (power heuristic) where a light can be both
-//               sampled and hit, Russian roulette after the third bounce; AO from the first path segment
-//   5 dilate    valid texels into invalid texels of their chart and `padding` rings around each chart
-//   6 seams     texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
-//   7 denoise   optional edge-aware à-trous filter guided by normal, position and chart
+// Stages, in the order bake_lightmaps() runs them (the file that holds each in bake/src):
+//   1 trace     tracer.cpp: an Embree 3 scene of every instance in world space; alpha-MASK materials are
+//               alpha-tested
+//   2 raster    raster.cpp: every page: the texels a chart covers, each with `texel_samples` surface points
+//               inside the texel's footprint (points outside the surface are moved onto it)
+//   3 validity  integrator.cpp: points whose hemisphere sees mostly back faces lie inside geometry and are
+//               dropped, and so are points that geometry separates from the texel's central point (a texel
+//               that spans a thin wall bakes one side only); a texel with no valid point is invalid and
+//               never lends its value to a valid texel
+//   4 light     integrator.cpp, lights.cpp: per point: next-event estimation of every light (punctual, sun
+//               cone, emissive triangles by power, analytic area lights, environment by luminance × solid
+//               angle), cosine-weighted paths for `bounces` diffuse inter-reflections, MIS (power
+//               heuristic) where a light can be both sampled and hit, Russian roulette after the third
+//               bounce; AO from the first path segment
+//   5 denoise   post.cpp: optional edge-aware à-trous filter of the indirect light, guided by normal,
+//               position and chart
+//   6 dilate    post.cpp: valid texels into invalid texels of their chart and `padding` rings around each
+//               chart
+//   7 seams     post.cpp: texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
+// write_lightmap_exr() (exr.cpp) writes a page; surface.cpp answers what lies at a hit (triangle, material).
 // Irradiance E is incident (emitters do not include their own emission); exitant diffuse radiance is
 // albedo/π × E. Units: DESIGN.md "Units and conventions".
 #pragma once
