@@ -1,5 +1,5 @@
 # kiln — offline baking pipeline for real-time renderers.
-# Layout and module boundaries: see docs/architecture.md (after ../shared/DESIGN.md).
+# Layout and module boundaries: see docs/architecture.md.
 cmake_minimum_required(VERSION 3.20)
 project(kiln VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Offline lightmap and probe baker for real-time renderers")

@@ -1,6 +1,6 @@
 // `kiln probes --env FILE -o DIR`: the probe files of one distant environment — what Filament's cmgen
 // does: SH9 (with the ringing figure, optionally deringed), an irradiance cube, the GGX pre-convolved
-// specular levels and the split-sum DFG table (DESIGN.md "Output files").
+// specular levels and the split-sum DFG table (docs/formats.md "Probe files").
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -101,7 +101,7 @@ int run_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporte
 
   nlohmann::json manifest;
   manifest["source"] = {{"environment", args.env}, {"width", map.width}, {"height", map.height}};
-  manifest["sh"] = {{"convention", "real SH, l <= 2, DESIGN.md order; coefficients of incident radiance"},
+  manifest["sh"] = {{"convention", "real SH, l <= 2, docs/formats.md order; coefficients of incident radiance"},
                     {"window", args.sh_window == "auto" ? "Sloan 2017 deringing, 1/(1 + lambda (l(l+1))^2)" : "none"}};
   if (!args.sh_only) {
     const int levels = int(probe["specular"].size());

@@ -1,4 +1,4 @@
-# Finds kiln's dependencies (Debian 12 packages, see ../shared/TOOLCHAIN.md). Included by the top-level
+# Finds kiln's dependencies (Debian 12 packages, see docs/building.md). Included by the top-level
 # CMakeLists.txt and by the installed KilnConfig.cmake, so a consumer sees the same targets we built with.
 include(CMakeFindDependencyMacro)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages kiln builds and tests with (see ../shared/TOOLCHAIN.md).
+# Installs the Debian 12 packages kiln builds and tests with (see docs/building.md).
 # Idempotent: when every package is present it checks and exits in well under a second.
 set -euo pipefail
 

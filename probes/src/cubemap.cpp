@@ -1,4 +1,4 @@
-// Cube maps: the DESIGN.md face conventions, exact texel solid angles, and area-averaging resampling
+// Cube maps: the face conventions of docs/formats.md, exact texel solid angles, and area-averaging resampling
 // between equirectangular maps and cube maps.
 #include "kiln/probes/cubemap.h"
 

@@ -1,5 +1,5 @@
 // Equirectangular environment maps: loading through OpenImageIO (kiln/core/image_io.h's plugin) and the
-// DESIGN.md direction mapping.
+// direction mapping of docs/formats.md.
 #include "kiln/probes/environment.h"
 
 #include <algorithm>

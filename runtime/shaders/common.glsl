@@ -33,7 +33,7 @@ vec3 srgb_encode(vec3 c) {
   return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
-// Irradiance of SH9 radiance (DESIGN.md's order and constants; Ramamoorthi & Hanrahan 2001).
+// Irradiance of SH9 radiance (docs/formats.md's order and constants; Ramamoorthi & Hanrahan 2001).
 vec3 sh_irradiance(vec3 c[9], vec3 n) {
   const float a0 = PI, a1 = 2.0 * PI / 3.0, a2 = PI / 4.0;
   return a0 * 0.282095 * c[0] + a1 * 0.488603 * (n.y * c[1] + n.z * c[2] + n.x * c[3]) +

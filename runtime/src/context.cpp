@@ -1,4 +1,4 @@
-// OpenGL contexts (context.h). The EGL steps follow ../shared/TOOLCHAIN.md "Headless OpenGL".
+// OpenGL contexts (context.h). Headless: EGL's surfaceless platform (docs/building.md "Headless OpenGL").
 #include "context.h"
 
 #include <epoxy/egl.h>

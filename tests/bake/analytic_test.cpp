@@ -1,4 +1,4 @@
-// The bake against analytic answers (DESIGN.md "Speed and accuracy"): point light over a plane, sphere
+// The bake against analytic answers (docs/bake.md "Accuracy and speed"): point light over a plane, sphere
 // light, furnace room, constant sky, AO. Tolerances come from the sample count: exact where the estimator
 // has no variance, else a multiple of the standard error measured from two bakes with different seeds
 // (so a bias shows up however many samples there are).

@@ -1,4 +1,4 @@
-// `kiln bake`: the files of DESIGN.md "Output files", determinism across thread counts, bad input, the
+// `kiln bake`: the files of docs/formats.md, determinism across thread counts, bad input, the
 // bake config, and Ctrl-C leaving no output that looks complete.
 #include <algorithm>
 #include <cmath>

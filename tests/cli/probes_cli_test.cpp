@@ -1,4 +1,4 @@
-// `kiln probes --env`: the files of DESIGN.md "Output files" for one distant environment, checked on a
+// `kiln probes --env`: the files of docs/formats.md "Probe files" for one distant environment, checked on a
 // constant map (SH c00 = 2√π L, irradiance π L, every specular level L) and for bad input.
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// Cube maps: DESIGN.md's face conventions, texel solid angles, and the equirect ↔ cube round trip.
+// Cube maps: docs/formats.md's face conventions, texel solid angles, and the equirect ↔ cube round trip.
 #include <cmath>
 
 #include <gtest/gtest.h>

@@ -21,7 +21,7 @@
 //   7 seams     post.cpp: texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
 // write_lightmap_exr() (exr.cpp) writes a page; surface.cpp answers what lies at a hit (triangle, material).
 // Irradiance E is incident (emitters do not include their own emission); exitant diffuse radiance is
-// albedo/π × E. Units: DESIGN.md "Units and conventions".
+// albedo/π × E. Units: docs/formats.md "Units and conventions".
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-// kiln/probes/cubemap.h — cube maps in OpenGL's orientation (DESIGN.md "Units and conventions").
+// kiln/probes/cubemap.h — cube maps in OpenGL's orientation (docs/formats.md "Units and conventions").
 //
 // Faces +X, −X, +Y, −Y, +Z, −Z. A direction picks the face of its largest axis ma, then
 // (sc, tc) = +X: (−z, −y), −X: (z, −y), +Y: (x, z), −Y: (x, −z), +Z: (x, −y), −Z: (−x, −y);

@@ -26,7 +26,7 @@ inline constexpr int kDefaultDfgSamples = 16384;
 // One entry by GGX importance sampling over a Hammersley set of `samples` points.
 glm::dvec2 dfg_entry(double n_dot_v, double roughness, int samples = kDefaultDfgSamples);
 
-// The whole table (rows in parallel with TBB); DESIGN's default is 128 × 128.
+// The whole table (rows in parallel with TBB); the default is 128 × 128 (docs/formats.md).
 DfgLut compute_dfg(int width = 128, int height = 128, int samples = kDefaultDfgSamples);
 
 }  // namespace kiln::probes

@@ -1,6 +1,6 @@
 // kiln/probes/environment.h — distant environments as equirectangular radiance maps.
 //
-// Mapping (DESIGN.md "Units and conventions"): direction d ↦ u = 0.5 + atan2(d.x, −d.z) / 2π,
+// Mapping (docs/formats.md "Units and conventions"): direction d ↦ u = 0.5 + atan2(d.x, −d.z) / 2π,
 // v = acos(d.y) / π, v = 0 the top row (+Y). Texel (i, j) covers u ∈ [i/W, (i+1)/W], v ∈ [j/H, (j+1)/H];
 // its exact solid angle is Δφ · (cos θ₀ − cos θ₁) with θ = π v.
 #pragma once

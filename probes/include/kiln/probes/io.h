@@ -1,4 +1,4 @@
-// kiln/probes/io.h — probe files as DESIGN.md "Output files" lays them out.
+// kiln/probes/io.h — probe files as docs/formats.md "Probe files" lays them out.
 #pragma once
 
 #include <filesystem>

@@ -29,7 +29,7 @@ struct LightmapPage {
 };
 
 // A cube map level: six faces stacked vertically (+X, −X, +Y, −Y, +Z, −Z), each size × size, row 0 of a
-// face at t = 0 (DESIGN.md "Units and conventions").
+// face at t = 0 (docs/formats.md "Units and conventions").
 struct CubeLevel {
   int size = 0;
   std::vector<glm::vec3> texels;  // 6 × size × size
@@ -62,7 +62,7 @@ struct BakeData {
 // Reads a bake directory. Errors: bad_input for a missing, malformed or mismatched file.
 Result<BakeData> load_bake(const std::filesystem::path& dir);
 
-// Irradiance E(n) of SH9 radiance coefficients (Ramamoorthi & Hanrahan 2001; DESIGN.md's order).
+// Irradiance E(n) of SH9 radiance coefficients (Ramamoorthi & Hanrahan 2001; docs/formats.md's order).
 glm::vec3 sh_irradiance(const std::array<glm::vec3, 9>& sh, const glm::vec3& n);
 
 }  // namespace kiln::runtime

@@ -4,7 +4,7 @@
 // whose vertices are already in world space (metres, +Y up, counter-clockwise front faces), plus the
 // materials, the decoded base colour / emissive images and the punctual lights. Loading keeps the parsed
 // glTF document (GltfSource) so that saving can write everything we did not touch back unchanged.
-// Units follow ../shared/DESIGN.md "Units and conventions": light values are taken at face value.
+// Units follow docs/formats.md "Units and conventions": light values are taken at face value.
 #pragma once
 
 #include <cstddef>
