@@ -8,10 +8,15 @@ kiln_add_module(atlas
     src/atlas.cpp
     src/chart_geometry.cpp
     src/debug_image.cpp
+    src/density_search.cpp
     src/lscm.cpp
     src/metrics.cpp
+    src/outputs.cpp
+    src/pack.cpp
     src/pack_horizon.cpp
     src/pack_kdtree.cpp
+    src/pack_page.cpp
+    src/pack_pages.cpp
     src/segment.cpp
     src/unfold.cpp
     src/weld.cpp

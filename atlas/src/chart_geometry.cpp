@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <numeric>
 
 #include "internal.h"
@@ -122,8 +121,7 @@ int ceil_int(double v) {
 }
 }  // namespace
 
-// rows(), inlined into rasterize_runs() (where it is called hundreds of thousands of times a packing).
-[[gnu::always_inline]] inline bool TriangleColumns::column(int x, int& y0, int& y1) const {
+bool TriangleColumns::rows(int x, int& y0, int& y1) const {
   // The triangle meets the grown square of (x, y) exactly when its part inside the grown column
   // [x − m, x + 1 + m] reaches [y − m, y + 1 + m] in y: that part is convex, and its y-extent is that of
   // its cross-sections at the column's sides (clamped to the triangle: u0, u1 lie in [a.x, c.x]) and of
@@ -147,41 +145,15 @@ int ceil_int(double v) {
   return y0 <= y1;
 }
 
-bool TriangleColumns::rows(int x, int& y0, int& y1) const { return column(x, y0, y1); }
-
 int footprint_side(double size) {
   // Whole texels with at least the margin free on each side, so no rounded vertex leaves the box.
   return std::max(1, int(std::ceil(size + 4.0 * kFootprintMargin)));
 }
 
-Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
-  Footprint fp = place_footprint(chart, angle, scale);
-  rasterize_runs(chart, fp);
-  return fp;
-}
-
-Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale) {
-  Footprint fp;
-  const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
-  fp.uv.resize(chart.uv.size());
-  glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < chart.uv.size(); ++i) {
-    const auto& p = chart.uv[i];
-    fp.uv[i] = glm::dvec2(c * p.x - s * p.y, s * p.x + c * p.y);
-    lo = glm::min(lo, fp.uv[i]), hi = glm::max(hi, fp.uv[i]);
-  }
-  const glm::dvec2 size = hi - lo;
-  fp.width = footprint_side(size.x);
-  fp.height = footprint_side(size.y);
-  // Centre the chart in its whole-texel box.
-  const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
-  for (auto& p : fp.uv) p += offset;
-  if (fp.width <= kBoxedSide && fp.height <= kBoxedSide) {  // claims its whole box
-    fp.runs.assign(std::size_t(fp.width), RowRun{0, fp.height});
-    fp.run_begin.resize(std::size_t(fp.width) + 1);
-    std::iota(fp.run_begin.begin(), fp.run_begin.end(), 0);
-  }
-  return fp;
+bool Footprint::at(int x, int y) const {
+  for (const RowRun& r : texels.column(x))
+    if (y >= r.lo && y < r.hi) return true;
+  return false;
 }
 
 namespace {
@@ -204,83 +176,104 @@ void append_runs(const std::uint64_t* line, int words, int rows, std::vector<Row
     y = next(end, true);
   }
 }
-}  // namespace
 
-void rasterize_runs(const UnfoldedChart& chart, Footprint& fp) {
-  if (fp.indexed()) return;
+ColumnRuns whole_box(int width, int height) {
+  ColumnRuns box;
+  box.runs.assign(std::size_t(width), RowRun{0, height});
+  box.begin.resize(std::size_t(width) + 1);
+  std::iota(box.begin.begin(), box.begin.end(), 0);
+  return box;
+}
 
-  // Each column's texels as bits (64 rows a word): every triangle's rows in each column are set there,
-  // then read back, column by column, as runs (touching ones merge). The scratch is kept per thread: a
-  // packing rasterizes thousands of charts.
+// Each column's texels as bits (64 rows a word): every triangle's rows in each column are set there,
+// then read back, column by column, as runs (touching ones merge).
+ColumnRuns touched_texels(const UnfoldedChart& chart, const Footprint& fp) {
   const int w = fp.width, h = fp.height, words = (h + 63) / 64;
-  thread_local std::vector<std::uint64_t> bits;
+  thread_local std::vector<std::uint64_t> bits;  // scratch: thousands of charts per packing
   bits.assign(std::size_t(w) * std::size_t(words), 0);
   for (const auto& t : chart.corners) {
     const TriangleColumns tri(fp.uv[std::size_t(t[0])], fp.uv[std::size_t(t[1])], fp.uv[std::size_t(t[2])]);
     for (int x = std::max(0, tri.first); x <= std::min(w - 1, tri.last); ++x) {
       int y0, y1;
-      if (!tri.column(x, y0, y1)) continue;
+      if (!tri.rows(x, y0, y1)) continue;
       y0 = std::max(y0, 0), y1 = std::min(y1, h - 1);
       if (y0 <= y1) set_rows(&bits[std::size_t(x) * std::size_t(words)], y0, y1);
     }
   }
-  fp.run_begin.assign(std::size_t(w) + 1, 0);
-  fp.runs.clear();
-  fp.runs.reserve(std::size_t(w));
+  ColumnRuns out;
+  out.begin.assign(std::size_t(w) + 1, 0);
+  out.runs.reserve(std::size_t(w));
   for (int x = 0; x < w; ++x) {
-    append_runs(&bits[std::size_t(x) * std::size_t(words)], words, h, fp.runs);
-    fp.run_begin[std::size_t(x) + 1] = int(fp.runs.size());
+    append_runs(&bits[std::size_t(x) * std::size_t(words)], words, h, out.runs);
+    out.begin[std::size_t(x) + 1] = int(out.runs.size());
   }
+  return out;
+}
+}  // namespace
+
+Footprint rasterize(const UnfoldedChart& chart, double angle, double scale) {
+  Footprint fp;
+  const double c = std::cos(angle) * scale, s = std::sin(angle) * scale;
+  fp.uv.resize(chart.uv.size());
+  glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < chart.uv.size(); ++i) {
+    const auto& p = chart.uv[i];
+    fp.uv[i] = glm::dvec2(c * p.x - s * p.y, s * p.x + c * p.y);
+    lo = glm::min(lo, fp.uv[i]), hi = glm::max(hi, fp.uv[i]);
+  }
+  const glm::dvec2 size = hi - lo;
+  fp.width = footprint_side(size.x);
+  fp.height = footprint_side(size.y);
+  // Centre the chart in its whole-texel box.
+  const glm::dvec2 offset = glm::dvec2((fp.width - size.x) * 0.5, (fp.height - size.y) * 0.5) - lo;
+  for (auto& p : fp.uv) p += offset;
+  const bool boxed = fp.width <= kBoxedSide && fp.height <= kBoxedSide;
+  fp.texels = boxed ? whole_box(fp.width, fp.height) : touched_texels(chart, fp);
+  return fp;
 }
 
-void index_columns(Footprint& fp) {
-  // Runs start and end where a texel differs from the one above it (rows −1 and h are empty): two passes
-  // over those transitions, counting then filling, skipping eight equal texels at a time.
-  const int w = fp.width, h = fp.height;
-  const std::vector<std::uint8_t> empty(std::size_t(w), 0);
-  auto row = [&](int y) { return y < 0 || y >= h ? empty.data() : &fp.mask[std::size_t(y) * w]; };
-  auto for_each_change = [&](auto&& f) {
-    for (int y = 0; y <= h; ++y) {
-      const std::uint8_t *above = row(y - 1), *here = row(y);
-      int x = 0;
-      for (; x + 8 <= w; x += 8) {
-        std::uint64_t a, b;
-        std::memcpy(&a, above + x, 8);
-        std::memcpy(&b, here + x, 8);
-        if (a == b) continue;
-        for (int k = x; k < x + 8; ++k)
-          if (above[k] != here[k]) f(k, y, here[k] != 0);
+Footprint footprint_from_mask(int width, int height, const std::vector<std::uint8_t>& mask) {
+  Footprint fp;
+  fp.width = width, fp.height = height;
+  for (int x = 0; x < width; ++x) {
+    for (int y = 0; y < height; ++y) {
+      if (!mask[std::size_t(y) * std::size_t(width) + std::size_t(x)]) continue;
+      auto& runs = fp.texels.runs;
+      if (runs.size() > std::size_t(fp.texels.begin.back()) && runs.back().hi == y) {
+        runs.back().hi = y + 1;
+      } else {
+        runs.push_back({y, y + 1});
       }
-      for (; x < w; ++x)
-        if (above[x] != here[x]) f(x, y, here[x] != 0);
     }
-  };
-  fp.run_begin.assign(std::size_t(w) + 1, 0);
-  for_each_change([&](int x, int, bool starts) { fp.run_begin[std::size_t(x) + 1] += starts ? 1 : 0; });
-  for (int x = 0; x < w; ++x) fp.run_begin[std::size_t(x) + 1] += fp.run_begin[std::size_t(x)];
-  fp.runs.assign(std::size_t(fp.run_begin[std::size_t(w)]), RowRun{0, 0});
-  std::vector<int> next(fp.run_begin.begin(), fp.run_begin.end() - 1);
-  for_each_change([&](int x, int y, bool starts) {
-    if (starts) {
-      fp.runs[std::size_t(next[x])].lo = y;
-    } else {
-      fp.runs[std::size_t(next[x]++)].hi = y;
-    }
-  });
-  fp.claimed_padding = -1;
+    fp.texels.begin.push_back(int(fp.texels.runs.size()));
+  }
+  return fp;
 }
 
-namespace {
-// Column i of the result gathers the runs of columns i − padding … i of `shape` (w columns), each
-// extended by `padding` rows: the texels claimed with `padding` empty texels to the right and below.
-void grow(const RowRun* runs, const int* begin, int w, int padding, ColumnRuns& out) {
+ColumnRuns half_turn(const ColumnRuns& in, int height) {
+  // The columns in reverse order, each upside down: the whole list reversed and each run flipped.
+  const int w = in.width();
+  ColumnRuns out;
+  out.runs.assign(in.runs.rbegin(), in.runs.rend());
+  for (auto& r : out.runs) r = {height - r.hi, height - r.lo};
+  const int total = in.begin[std::size_t(w)];
+  out.begin.resize(std::size_t(w) + 1);
+  for (int x = 0; x <= w; ++x) out.begin[std::size_t(x)] = total - in.begin[std::size_t(w - x)];
+  return out;
+}
+
+ColumnRuns claimed(const ColumnRuns& in, int height, int padding) {
+  const int w = in.width();
+  const bool box = in.runs.size() == std::size_t(w) &&
+                   std::all_of(in.runs.begin(), in.runs.end(), [&](const RowRun& r) { return r.lo == 0 && r.hi == height; });
+  if (box) return whole_box(w + padding, height + padding);
+  // Column i gathers the runs of columns i − padding … i, each extended by `padding` rows.
   thread_local std::vector<RowRun> gather;
-  out.runs.clear();
-  out.begin.assign(1, 0);
+  ColumnRuns out;
   for (int i = 0; i < w + padding; ++i) {
     gather.clear();
     for (int cx = std::max(0, i - padding); cx <= std::min(i, w - 1); ++cx)
-      for (int k = begin[cx]; k < begin[cx + 1]; ++k) gather.push_back({runs[k].lo, runs[k].hi + padding});
+      for (const RowRun& r : in.column(cx)) gather.push_back({r.lo, r.hi + padding});
     std::sort(gather.begin(), gather.end(), [](const RowRun& a, const RowRun& b) { return a.lo < b.lo; });
     const std::size_t first = out.runs.size();
     for (const RowRun& r : gather) {
@@ -292,65 +285,12 @@ void grow(const RowRun* runs, const int* begin, int w, int padding, ColumnRuns& 
     }
     out.begin.push_back(int(out.runs.size()));
   }
-}
-// Column runs turned by 180° (w columns, h rows): the columns in reverse order, each upside down — the
-// whole list reversed and each run flipped.
-void half_turn_runs(const std::vector<RowRun>& runs, const std::vector<int>& begin, int w, int h,
-                    std::vector<RowRun>& out_runs, std::vector<int>& out_begin) {
-  out_runs.assign(runs.rbegin(), runs.rend());
-  for (auto& r : out_runs) r = {h - r.hi, h - r.lo};
-  const int total = begin[std::size_t(w)];
-  out_begin.resize(std::size_t(w) + 1);
-  for (int x = 0; x <= w; ++x) out_begin[std::size_t(x)] = total - begin[std::size_t(w - x)];
-}
-}  // namespace
-
-void claim(Footprint& fp, int padding) {
-  if (fp.claimed_padding == padding) return;
-  if (!fp.indexed()) index_columns(fp);
-  const int w = fp.width, h = fp.height;
-  const bool box = fp.runs.size() == std::size_t(w) &&
-                   std::all_of(fp.runs.begin(), fp.runs.end(), [&](const RowRun& r) { return r.lo == 0 && r.hi == h; });
-  if (box) {  // the whole box (small charts, see kBoxedSide): the same either way up
-    for (ColumnRuns& c : fp.claimed) {
-      c.runs.assign(std::size_t(w + padding), RowRun{0, h + padding});
-      c.begin.resize(std::size_t(w + padding) + 1);
-      std::iota(c.begin.begin(), c.begin.end(), 0);
-    }
-    fp.claimed_padding = padding;
-    return;
-  }
-  grow(fp.runs.data(), fp.run_begin.data(), w, padding, fp.claimed[0]);
-  thread_local ColumnRuns turned;
-  half_turn_runs(fp.runs, fp.run_begin, w, h, turned.runs, turned.begin);
-  grow(turned.runs.data(), turned.begin.data(), w, padding, fp.claimed[1]);
-  fp.claimed_padding = padding;
+  return out;
 }
 
-void rotate_half_turn(Footprint& fp) {
-  fp.turned = !fp.turned;
-  std::swap(fp.claimed[0], fp.claimed[1]);
-  std::reverse(fp.mask.begin(), fp.mask.end());  // (x, y) → (w−1−x, h−1−y)
+void turn_half(Footprint& fp) {
   for (auto& p : fp.uv) p = glm::dvec2(fp.width, fp.height) - p;
-  if (!fp.indexed()) return;
-  std::vector<RowRun> runs;
-  std::vector<int> begin;
-  half_turn_runs(fp.runs, fp.run_begin, fp.width, fp.height, runs, begin);
-  fp.runs = std::move(runs);
-  fp.run_begin = std::move(begin);
-}
-
-void adopt_runs(Footprint& into, const Footprint& from) {
-  if (into.indexed() || into.turned || !from.indexed() || from.width != into.width || from.height != into.height) return;
-  if (from.turned) {
-    half_turn_runs(from.runs, from.run_begin, from.width, from.height, into.runs, into.run_begin);
-  } else {
-    into.runs = from.runs;
-    into.run_begin = from.run_begin;
-  }
-  into.claimed_padding = from.claimed_padding;
-  into.claimed[0] = from.claimed[from.turned ? 1 : 0];
-  into.claimed[1] = from.claimed[from.turned ? 0 : 1];
+  fp.texels = half_turn(fp.texels, fp.height);
 }
 
 }  // namespace kiln::atlas::detail

@@ -5,11 +5,13 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "kiln/atlas/atlas.h"
+#include "kiln/core/result.h"
 
 namespace kiln::atlas::detail {
 
@@ -63,10 +65,6 @@ bool lscm(const std::vector<glm::dvec3>& positions, const std::vector<std::array
 // with the rectangle's longer side vertical (rotating calipers).
 double min_area_rect_angle(const std::vector<glm::dvec2>& points);
 
-// A chart rasterized at one density: the texels its triangles touch (conservatively; small charts see
-// kBoxedSide), in a w × h box, as runs of rows per column (what the horizon packer reads): column x's
-// runs, top to bottom, are runs[run_begin[x]] … runs[run_begin[x + 1] − 1]. rasterize() makes them
-// directly; a footprint made by hand (tests) sets `mask` instead and index_columns() makes the runs from it.
 struct RowRun {
   int lo, hi;  // rows [lo, hi)
   bool operator==(const RowRun&) const = default;
@@ -81,45 +79,32 @@ struct ColumnRuns {
   }
   bool operator==(const ColumnRuns&) const = default;
 };
+
+// A chart rasterized at one density: the texels its triangles touch (conservatively), in a w × h box,
+// as runs of rows per column.
 struct Footprint {
   int width = 0, height = 0;
-  std::vector<std::uint8_t> mask;   // empty, or width * height, row-major
-  std::vector<glm::dvec2> uv;       // per local vertex, texel units inside the box
-  std::vector<RowRun> runs;
-  std::vector<int> run_begin;       // width + 1 entries once indexed
-  // What it claims with `claimed_padding` empty texels to its right and below (the horizon packer's
-  // profile): width + padding columns of runs, as it is [0] and turned by 180° [1]; made by claim(), swapped
-  // by rotate_half_turn(), made again by claim() after index_columns() (claimed_padding −1: none).
-  int claimed_padding = -1;
-  ColumnRuns claimed[2];
-  bool turned = false;              // turned by 180° since it was made (rotate_half_turn())
-  bool indexed() const { return run_begin.size() == std::size_t(width) + 1; }
-  bool at(int x, int y) const {
-    if (!mask.empty()) return mask[std::size_t(y) * width + x] != 0;
-    for (int k = run_begin[std::size_t(x)]; k < run_begin[std::size_t(x) + 1]; ++k)
-      if (y >= runs[std::size_t(k)].lo && y < runs[std::size_t(k)].hi) return true;
-    return false;
-  }
+  std::vector<glm::dvec2> uv;  // per local vertex, texel units inside the box
+  ColumnRuns texels;           // width columns
+  bool at(int x, int y) const;
 };
 // A chart whose box is at most kBoxedSide texels both ways claims the whole box: grown by the padding,
-// the texels it touches are nearly the box anyway (the same densities on every mesh of bench/atlas), all
-// of one box size are then alike (the horizon packer's memo places runs of them: zdm2 packs 40% faster),
-// and it needs no rasterizing.
+// the texels it touches are nearly the box anyway, all charts of one box size are then alike (which the
+// horizon packer's memo of alike shapes reuses), and it needs no rasterizing.
 constexpr int kBoxedSide = 4;
 Footprint rasterize(const UnfoldedChart& chart, double angle, double scale);
-// rasterize() in two steps: the box and UVs (and the runs of a chart that claims its whole box), then the
-// runs (when not made yet).
-Footprint place_footprint(const UnfoldedChart& chart, double angle, double scale);
-void rasterize_runs(const UnfoldedChart& chart, Footprint& fp);
 // The side in texels of the box of a chart `size` texels long on that side (rasterize()'s width and height).
 int footprint_side(double size);
-// The runs of the mask.
-void index_columns(Footprint& fp);
-// Makes fp.claimed for `padding` (indexing the mask first when the runs are not made yet).
-void claim(Footprint& fp, int padding);
-// Turns the mask (when set), UVs, (when indexed) column runs and what it claims by 180°.
-void rotate_half_turn(Footprint& fp);
-// A column of texels as bits, 64 rows a word (rasterize_runs(), check_page()): sets rows y0 … y1.
+// A footprint of the set texels of a row-major w × h mask (hand-made footprints in tests), no UVs.
+Footprint footprint_from_mask(int width, int height, const std::vector<std::uint8_t>& mask);
+// Column runs of a `height`-row box turned by 180°.
+ColumnRuns half_turn(const ColumnRuns& runs, int height);
+// What runs of a `height`-row box claim with `padding` empty texels to their right and below: width +
+// padding columns, each run extended by the padding (the horizon packer's profile).
+ColumnRuns claimed(const ColumnRuns& runs, int height, int padding);
+// Turns the footprint's UVs and texels by 180° in its box.
+void turn_half(Footprint& fp);
+// A column of texels as bits, 64 rows a word (rasterize(), check_page()): sets rows y0 … y1.
 inline void set_rows(std::uint64_t* line, int y0, int y1) {
   const int k0 = y0 >> 6, k1 = y1 >> 6;
   const std::uint64_t first = ~std::uint64_t(0) << (y0 & 63), last = ~std::uint64_t(0) >> (63 - (y1 & 63));
@@ -131,9 +116,6 @@ inline void set_rows(std::uint64_t* line, int y0, int y1) {
     line[k1] |= last;
   }
 }
-// Gives `into` (not rasterized yet, not turned) the runs and claims of `from`: the same chart at the same
-// density, rasterized, and perhaps turned since (the turn undone). Nothing when `from` is not rasterized.
-void adopt_runs(Footprint& into, const Footprint& from);
 
 // True when the triangle (texel coordinates) may reach texel (x, y): it meets the square
 // [x, x+1] × [y, y+1] grown by a thousandth of a texel (float UVs).
@@ -147,8 +129,6 @@ class TriangleColumns {
   bool rows(int x, int& y0, int& y1) const;
 
  private:
-  friend void rasterize_runs(const UnfoldedChart& chart, Footprint& fp);
-  bool column(int x, int& y0, int& y1) const;  // rows(), inline
   glm::dvec2 a_, b_, c_;          // sorted by x
   double ac_ = 0, ab_ = 0, bc_ = 0;  // slopes dy/dx of the edges that are not vertical
   double ymin_, ymax_;
@@ -156,7 +136,7 @@ class TriangleColumns {
 
 // --- metrics.cpp -------------------------------------------------------------------------------------------
 // Overlapping texels (a texel held by a chart before, or off the page) and texels with another chart's
-// texel within `padding` (Chebyshev), of (indexed) footprints placed on one width × height page.
+// texel within `padding` (Chebyshev), of footprints placed on one width × height page.
 struct PlacedFootprint {
   const Footprint* fp;
   int x, y;
@@ -170,21 +150,110 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
 struct Placement {
   int page = -1;
   int x = 0, y = 0;
+  bool turned = false;  // the footprint goes on the page turned by 180°
 };
 
 // A page being filled; `try_place` puts a footprint (with `padding` empty texels to its right and below
-// it) somewhere free and returns false when it does not fit; it may turn the footprint by 180° (mask and
-// UVs together) when that fits better. snapshot/restore undo a failed group; reset empties the page
-// (keeping what it allocated, for the next packing).
+// it) somewhere free, perhaps turned by 180° when that fits better, and returns false when it does not
+// fit. snapshot/restore undo a failed group.
 class PagePacker {
  public:
   virtual ~PagePacker() = default;
-  virtual bool try_place(Footprint& fp, int padding, int& x, int& y) = 0;
+  virtual bool try_place(const Footprint& fp, int padding, Placement& out) = 0;
   virtual void snapshot() = 0;
   virtual void restore() = 0;
-  virtual void reset() = 0;
 };
 std::unique_ptr<PagePacker> make_kdtree_packer(int width, int height);
 std::unique_ptr<PagePacker> make_horizon_packer(int width, int height);
+std::unique_ptr<PagePacker> make_packer(Packer kind, int width, int height);
+
+// --- the driver's stages (one file each) -------------------------------------------------------------------
+// weld.cpp: every mesh welded with the options' tolerance (relative to all meshes' bounds) and hard angle.
+std::vector<WeldedMesh> weld_meshes(std::span<const MeshInput> meshes, const AtlasOptions& options);
+
+// segment.cpp: per mesh, per triangle, its chart.
+struct Segmentation {
+  std::vector<std::vector<std::uint32_t>> chart_of;  // per mesh, per triangle (kNone: degenerate)
+  std::vector<std::uint32_t> charts;                 // per mesh
+};
+// One segmentation at a fixed texel density; with a resolution, one per shared-edge bonus of
+// kSegmentations that gives different charts (the pack stage keeps the one that fits the page best).
+std::vector<Segmentation> segment_meshes(const std::vector<WeldedMesh>& welded, const AtlasOptions& options);
+
+// unfold.cpp: one segmentation's charts, unfolded and turned for packing.
+struct ChartSet {
+  std::vector<UnfoldedChart> charts;
+  std::vector<double> angle;        // per chart: rotation to its minimal-area rectangle, longer side vertical
+  std::vector<glm::dvec2> extent;   // per chart: size in metres after the rotation
+  std::vector<double> scale;        // per chart: its density multiplier (its mesh's texel_scale and fit)
+  std::size_t splits = 0;
+};
+ChartSet unfold_charts(const std::vector<WeldedMesh>& welded, const Segmentation& segmentation,
+                       std::span<const MeshInput> meshes, const AtlasOptions& options);
+
+// pack_page.cpp: one page at one density.
+struct PagePacking {
+  bool fits = false;
+  int width = 0, height = 0, pages = 0;
+  std::vector<Footprint> footprints;  // per chart, at this density, turned as placed once finished
+  std::vector<Placement> placement;   // per chart
+  double placed_area = 0.0, total_area = 0.0;  // padded box areas of the charts placed and of all
+  std::size_t failed_chart = 0;       // when it does not fit: the chart that found no room
+};
+// Whether every chart's box fits a w × h page at this density (before rasterizing: a bad density must
+// not allocate gigatexel footprints).
+bool boxes_fit(const ChartSet& charts, double density, int width, int height);
+std::vector<Footprint> footprints_at(const ChartSet& charts, double density);
+// Tallest first, wider first, then alike shapes together: the order the page is filled in.
+std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps);
+// Largest box area first: the refinement's second order.
+std::vector<std::size_t> area_order(const std::vector<Footprint>& fps);
+// Places the footprints on one side × side page in this order until one finds no room.
+PagePacking pack_in_order(std::vector<Footprint> fps, const std::vector<std::size_t>& order, int side,
+                          const AtlasOptions& options);
+// Every chart at this density on one resolution² page, in packing order.
+PagePacking pack_page(const ChartSet& charts, double density, const AtlasOptions& options);
+// Turns the footprints that were placed turned, so that they are as they lie on the page.
+void finish(PagePacking& packing);
+
+// density_search.cpp: with a resolution, the largest density at which every chart fits one page.
+struct DensityFit {
+  double density = 0.0;  // 0: nothing found
+  PagePacking packing;
+  std::size_t packs = 0;  // pages packed to find it
+};
+// Bracket and bisection. With `above` > 0 only a density higher than it counts; the result is then
+// empty (density 0) when none is found.
+Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& options, double above = 0.0);
+// Densities 0.5%, 1%, … above `fit`, each packed in two orders with up to pack_retries repackings,
+// until one fails: the highest that fitted. Nothing when pack_retries is 0.
+DensityFit refine_density(const ChartSet& charts, const AtlasOptions& options, DensityFit fit);
+
+// pack_pages.cpp: with a texel density, the smallest page, or several max_size pages.
+struct DensityPacking {
+  PagePacking packing;
+  std::vector<double> mesh_fit;  // per mesh: 1, or less when the mesh alone would overflow a page
+};
+Result<DensityPacking> pack_at_texel_density(ChartSet& charts, std::span<const MeshInput> meshes,
+                                             const AtlasOptions& options, std::vector<std::string>& warnings);
+
+// pack.cpp: the pack stage. Keeps the chart set that packs best in `sets[0]`.
+struct PackedAtlas {
+  PagePacking packing;
+  double density = 0.0;
+  std::vector<double> mesh_density;  // per mesh: texels per metre delivered
+  std::size_t packs = 0;
+};
+Result<PackedAtlas> pack_charts(std::vector<ChartSet>& sets, std::span<const MeshInput> meshes,
+                                const AtlasOptions& options, std::vector<std::string>& warnings);
+
+// outputs.cpp: the meshes' new vertices, UVs and chart ids, and the charts' records.
+void write_outputs(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
+                   const ChartSet& charts, const PackedAtlas& packed);
+
+// metrics.cpp: utilization, stretch and flips from the meshes' UVs; overlaps and padding violations
+// from the charts' placed footprints.
+void measure(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
+             const std::vector<Footprint>& footprints);
 
 }  // namespace kiln::atlas::detail

@@ -35,24 +35,25 @@ class HorizonPacker final : public PagePacker {
         columns_(std::size_t(width)), top_(std::size_t(width), 0), first_gap_(std::size_t(stride_) * kGapRows, 0),
         block_gap_(std::size_t(blocks_) * kGapRows, 0) {}
 
-  bool try_place(Footprint& fp, int padding, int& out_x, int& out_y) override {
+  bool try_place(const Footprint& fp, int padding, Placement& out) override {
     if (fp.width > width_ || fp.height > height_) return false;
-    claim(fp, padding);  // kept in the footprint: the refinement places it again and again
+    claims_[0] = claimed(fp.texels, fp.height, padding);
+    claims_[1] = claimed(half_turn(fp.texels, fp.height), fp.height, padding);
     // A footprint that claims the same either way up (rectangles: most charts of architecture) needs one
     // orientation. When it claims what the chart before did (either way up), the resting rows of its
     // orientations are kept between them.
-    const Profile &upright = fp.claimed[0], &turned = fp.claimed[1];
+    const Profile &upright = claims_[0], &turned = claims_[1];
     const bool symmetric = upright == turned;
     const bool repeated = last_valid_ && padding == last_padding_ && fp.height == last_height_ &&
                           (upright == last_profile_ || (!symmetric && turned == last_profile_));
-    if (fp.width <= 2 && fp.height <= 2) return place_memoized(fp, padding, 1, out_x, out_y);
-    if (repeated) return place_memoized(fp, padding, symmetric ? 1 : 2, out_x, out_y);
+    if (fp.width <= 2 && fp.height <= 2) return place_memoized(fp, padding, 1, out);
+    if (repeated) return place_memoized(fp, padding, symmetric ? 1 : 2, out);
     last_valid_ = true;
     last_profile_ = upright, last_padding_ = padding, last_height_ = fp.height;
     const Best as_is = search(upright, fp.width, fp.height, padding);
     Best other;
     if (!symmetric) other = search(turned, fp.width, fp.height, padding, &as_is);  // the turn must do better
-    return place_best(fp, as_is, other, out_x, out_y);
+    return place_best(as_is, other, out);
   }
 
   // Charts of a texel or two come last and in bulk, most of them alike, and runs of alike charts are
@@ -62,15 +63,15 @@ class HorizonPacker final : public PagePacker {
   // made exact (memo_best); the lowest row wins (ties: the leftmost), as search() would choose.
   // `orientations` is 1 (as it is: symmetric shapes, and the half turn changes little on a texel or two)
   // or 2 (also turned, which wins only when strictly better, as in try_place()).
-  bool place_memoized(Footprint& fp, int padding, int orientations, int& out_x, int& out_y) {
+  bool place_memoized(const Footprint& fp, int padding, int orientations, Placement& out) {
     const int positions = width_ - fp.width + 1;
     // The memo of the chart before may hold this chart's orientations the other way round.
-    if (orientations == 2 && memo_.valid && memo_.orientations == 2 && !(memo_.o[0].profile == fp.claimed[0]) &&
-        memo_.o[1].profile == fp.claimed[0])
+    if (orientations == 2 && memo_.valid && memo_.orientations == 2 && !(memo_.o[0].profile == claims_[0]) &&
+        memo_.o[1].profile == claims_[0])
       std::swap(memo_.o[0], memo_.o[1]);
     const int height = fp.height;
     const bool same = memo_.valid && memo_.padding == padding && memo_.orientations == orientations &&
-                      memo_.height == height && memo_.o[0].profile == fp.claimed[0];
+                      memo_.height == height && memo_.o[0].profile == claims_[0];
     if (!same) {
       memo_.valid = true;
       memo_.padding = padding;
@@ -78,7 +79,7 @@ class HorizonPacker final : public PagePacker {
       memo_.height = height;
       for (int k = 0; k < orientations; ++k) {
         Memo::Orientation& o = memo_.o[k];
-        o.profile = fp.claimed[k];
+        o.profile = claims_[k];
         bounds_of(o.profile, fp.width, o.bounds);
         block_bounds(o.bounds, positions, o.block_min);
         o.row.resize(std::size_t(positions));
@@ -104,7 +105,7 @@ class HorizonPacker final : public PagePacker {
     dirty_.clear();
     Best best[2];
     for (int k = 0; k < orientations; ++k) best[k] = memo_best(memo_.o[k], height, k == 0 ? nullptr : &best[0]);
-    return place_best(fp, best[0], best[1], out_x, out_y);
+    return place_best(best[0], best[1], out);
   }
 
   void snapshot() override {
@@ -122,18 +123,8 @@ class HorizonPacker final : public PagePacker {
     dirty_.clear();
     last_valid_ = false;
   }
-  void reset() override {
-    for (auto& c : columns_) c.clear();  // keeping their capacity
-    std::fill(top_.begin(), top_.end(), 0);
-    std::fill(first_gap_.begin(), first_gap_.end(), 0);
-    std::fill(block_gap_.begin(), block_gap_.end(), 0);
-    memo_.valid = false;
-    dirty_.clear();
-    last_valid_ = false;
-  }
-
  private:
-  // A footprint's profile: the texels it claims with its padding (Footprint::claimed).
+  // A footprint's profile: the texels it claims with its padding (claimed()).
   using Profile = ColumnRuns;
 
   struct Best {
@@ -143,15 +134,15 @@ class HorizonPacker final : public PagePacker {
 
   // Keeps the better of the two orientations' places (the turned one only when strictly better: a lower
   // top edge, or the same one further left) and occupies it.
-  bool place_best(Footprint& fp, const Best& as_is, const Best& turned, int& out_x, int& out_y) {
+  bool place_best(const Best& as_is, const Best& turned, Placement& out) {
     const bool use_turned =
         turned.x >= 0 && (as_is.x < 0 || std::tie(turned.top, turned.x) < std::tie(as_is.top, as_is.x));
     const Best& best = use_turned ? turned : as_is;
     if (best.x < 0) return false;
-    commit(fp.claimed[use_turned ? 1 : 0], best.x, best.y);
-    if (use_turned) rotate_half_turn(fp);
-    out_x = best.x;
-    out_y = best.y;
+    commit(claims_[use_turned ? 1 : 0], best.x, best.y);
+    out.x = best.x;
+    out.y = best.y;
+    out.turned = use_turned;
     return true;
   }
 
@@ -232,13 +223,12 @@ class HorizonPacker final : public PagePacker {
   // length, then column, so that a sweep over the columns reads one row.
   int first_gap(int length, int x) const { return first_gap_[std::size_t(length - 1) * stride_ + x]; }
   // The rows of first_gap_ are a cache line longer than a whole number of lines: with 1,024 columns a
-  // row is 4 KiB, and the 64 lengths of one column would all fall in one set of the L1 cache (commit()
-  // writes them together; that alone was a quarter of a packing's time on the living room).
+  // row is 4 KiB, and the lengths of one column, which commit() writes together, would all fall in one
+  // set of the L1 cache.
   static int gap_stride(int width) { return (width + 15) / 16 * 16 + 16; }
 
   int lowest_free_cached(int x, int y, int length) const {
-    // Most queries lie above everything in the column (half of those the first gap cannot answer on
-    // collision_world, nearly all on the living room): there the answer is y (and the first gap of
+    // Most queries lie above everything in the column: there the answer is y (and the first gap of
     // any length is at most the top).
     if (y >= top_[std::size_t(x)]) return y;
     if (length >= 1 && length <= kCachedLengths) {
@@ -251,9 +241,8 @@ class HorizonPacker final : public PagePacker {
   // The lowest row ≥ y where [row, row + length) is free in column c.
   static constexpr std::size_t kWalkedIntervals = 32;  // columns of more intervals are searched
   static int lowest_free(const std::vector<Interval>& c, int y, int length) {
-    // The first interval ending above y. Queries come mostly near the top (a few intervals down, of a
-    // dozen on zdm2's crowded page), where a walk down from it beats a binary search's mispredicted
-    // branches; long columns are searched.
+    // The first interval ending above y. Queries come mostly near the top (a few intervals down), where
+    // a walk down from it beats a binary search; long columns are searched.
     const Interval* it = c.data() + c.size();
     if (c.size() > kWalkedIntervals) {
       // Branch-free: the first of n intervals ending above y lies in [base, base + n].
@@ -517,6 +506,7 @@ class HorizonPacker final : public PagePacker {
   }
 
   std::vector<int> dirty_;  // columns changed since memo_'s rows were brought up to date
+  Profile claims_[2];  // what the footprint being placed claims, as it is [0] and turned [1]
   // What the last chart searched claims.
   bool last_valid_ = false;
   int last_padding_ = 0, last_height_ = 0;

@@ -14,7 +14,7 @@ class KdTreePacker final : public PagePacker {
  public:
   KdTreePacker(int width, int height) : width_(width), height_(height) {}
 
-  bool try_place(Footprint& fp, int padding, int& x, int& y) override {
+  bool try_place(const Footprint& fp, int padding, Placement& out) override {
     if (nodes_.empty()) start(padding);
     const int rw = fp.width + padding, rh = fp.height + padding;
     std::vector<int> stack{0};
@@ -48,8 +48,9 @@ class KdTreePacker final : public PagePacker {
         nodes_.push_back(b);
         i = nodes_[i].child[0];
       }
-      x = nodes_[i].x;
-      y = nodes_[i].y;
+      out.x = nodes_[i].x;
+      out.y = nodes_[i].y;
+      out.turned = false;
       nodes_[i].max_w = nodes_[i].max_h = 0;  // used
       for (int p = nodes_[i].parent; p >= 0; p = nodes_[p].parent) {
         const Node &c0 = nodes_[nodes_[p].child[0]], &c1 = nodes_[nodes_[p].child[1]];
@@ -63,10 +64,6 @@ class KdTreePacker final : public PagePacker {
 
   void snapshot() override { saved_ = nodes_; }
   void restore() override { nodes_ = saved_; }
-  void reset() override {
-    nodes_.clear();
-    saved_.clear();
-  }
 
  private:
   struct Node {
@@ -96,6 +93,10 @@ class KdTreePacker final : public PagePacker {
 
 std::unique_ptr<PagePacker> make_kdtree_packer(int width, int height) {
   return std::make_unique<KdTreePacker>(width, height);
+}
+
+std::unique_ptr<PagePacker> make_packer(Packer kind, int width, int height) {
+  return kind == Packer::kdtree ? make_kdtree_packer(width, height) : make_horizon_packer(width, height);
 }
 
 }  // namespace kiln::atlas::detail

@@ -18,6 +18,8 @@
 #include <numeric>
 #include <queue>
 
+#include <tbb/parallel_for.h>
+
 #include "internal.h"
 
 namespace kiln::atlas::detail {
@@ -287,64 +289,56 @@ void merge_charts(const WeldedMesh& m, const AtlasOptions& options, std::vector<
   charts = n;
 }
 
-}  // namespace
-
-std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, double shared_edge_bonus,
-                      std::vector<std::uint32_t>& chart_of) {
+// Step 1: planar regions that end at creases become charts (final_chart, numbered from `charts` on);
+// afterwards chart_of marks them taken (kNone − 1) and everything else free.
+void planar_charts(const WeldedMesh& m, const AtlasOptions& options, double shared_edge_bonus,
+                   std::vector<std::uint32_t>& chart_of, std::vector<std::uint32_t>& final_chart,
+                   std::uint32_t& charts) {
   const std::size_t nt = m.tris.size();
-  chart_of.assign(nt, kNone);
-  std::vector<std::uint32_t> final_chart(nt, kNone);
-  std::uint32_t charts = 0;
-
-  // 1. Planar regions.
-  {
-    Grower planar(m, options, shared_edge_bonus, chart_of);
-    std::vector<std::uint32_t> region, stack;
-    for (std::uint32_t t = 0; t < nt; ++t) {
-      if (chart_of[t] != kNone || m.degenerate[t]) continue;
-      std::uint32_t c = planar.new_chart();
-      region.clear();
-      stack.assign(1, t);
-      planar.add(c, t);
-      while (!stack.empty()) {
-        std::uint32_t f = stack.back();
-        stack.pop_back();
-        region.push_back(f);
-        for (int e = 0; e < 3; ++e) {
-          std::uint32_t g = m.neighbour[f][e];
-          if (g == kNone || chart_of[g] != kNone || m.degenerate[g]) continue;
-          if (glm::dot(m.normal[g], m.normal[t]) < kPlanarCos || !planar.fits_limits(c, g)) continue;
-          planar.add(c, g);
-          stack.push_back(g);
-        }
-      }
-      // Keep the region as a chart of its own only where it ends at a crease (as xatlas does): a wall
-      // meeting a floor, not a flat quad on a curved surface, which region growing handles better.
-      bool creased = region.size() >= 2;
-      for (std::size_t i = 0; i < region.size() && creased; ++i) {
-        const std::uint32_t f = region[i];
-        for (int e = 0; e < 3 && creased; ++e) {
-          std::uint32_t g = m.neighbour[f][e];
-          if (g != kNone && chart_of[g] != c && glm::dot(m.normal[g], m.normal[t]) > kCreaseCos) creased = false;
-        }
-      }
-      if (creased) {
-        for (std::uint32_t f : region) final_chart[f] = charts;
-        ++charts;
-      } else {
-        for (std::uint32_t f : region) chart_of[f] = kNone;
+  Grower planar(m, options, shared_edge_bonus, chart_of);
+  std::vector<std::uint32_t> region, stack;
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    if (chart_of[t] != kNone || m.degenerate[t]) continue;
+    std::uint32_t c = planar.new_chart();
+    region.clear();
+    stack.assign(1, t);
+    planar.add(c, t);
+    while (!stack.empty()) {
+      std::uint32_t f = stack.back();
+      stack.pop_back();
+      region.push_back(f);
+      for (int e = 0; e < 3; ++e) {
+        std::uint32_t g = m.neighbour[f][e];
+        if (g == kNone || chart_of[g] != kNone || m.degenerate[g]) continue;
+        if (glm::dot(m.normal[g], m.normal[t]) < kPlanarCos || !planar.fits_limits(c, g)) continue;
+        planar.add(c, g);
+        stack.push_back(g);
       }
     }
-    // Only planar charts stay assigned for the growth below.
-    for (std::uint32_t t = 0; t < nt; ++t) chart_of[t] = final_chart[t] != kNone ? kNone - 1 : kNone;
+    // Keep the region as a chart of its own only where it ends at a crease (as xatlas does): a wall
+    // meeting a floor, not a flat quad on a curved surface, which region growing handles better.
+    bool creased = region.size() >= 2;
+    for (std::size_t i = 0; i < region.size() && creased; ++i) {
+      const std::uint32_t f = region[i];
+      for (int e = 0; e < 3 && creased; ++e) {
+        std::uint32_t g = m.neighbour[f][e];
+        if (g != kNone && chart_of[g] != c && glm::dot(m.normal[g], m.normal[t]) > kCreaseCos) creased = false;
+      }
+    }
+    if (creased) {
+      for (std::uint32_t f : region) final_chart[f] = charts;
+      ++charts;
+    } else {
+      for (std::uint32_t f : region) chart_of[f] = kNone;
+    }
   }
+  // Only planar charts stay assigned for the growth below.
+  for (std::uint32_t t = 0; t < nt; ++t) chart_of[t] = final_chart[t] != kNone ? kNone - 1 : kNone;
+}
 
-  // 2. Region growing over what is left, then seed relocation.
-  std::vector<std::uint32_t> order;
-  for (std::uint32_t t = 0; t < nt; ++t)
-    if (chart_of[t] == kNone && !m.degenerate[t]) order.push_back(t);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return m.area[a] > m.area[b]; });
-
+// Step 2: region growing over the faces in `order` (what is left, largest first), then seed relocation.
+void grow_charts(const WeldedMesh& m, const AtlasOptions& options, double shared_edge_bonus,
+                 const std::vector<std::uint32_t>& order, std::vector<std::uint32_t>& chart_of) {
   std::vector<std::uint32_t> seeds;
   for (int iteration = 0; iteration <= options.relocation_iterations; ++iteration) {
     for (std::uint32_t t : order) chart_of[t] = kNone;
@@ -377,6 +371,22 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, double s
     for (std::uint32_t f : best_face)
       if (f != kNone) seeds.push_back(f);
   }
+}
+
+}  // namespace
+
+std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, double shared_edge_bonus,
+                      std::vector<std::uint32_t>& chart_of) {
+  const std::size_t nt = m.tris.size();
+  chart_of.assign(nt, kNone);
+  std::vector<std::uint32_t> final_chart(nt, kNone);
+  std::uint32_t charts = 0;
+  planar_charts(m, options, shared_edge_bonus, chart_of, final_chart, charts);
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t t = 0; t < nt; ++t)
+    if (chart_of[t] == kNone && !m.degenerate[t]) order.push_back(t);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return m.area[a] > m.area[b]; });
+  grow_charts(m, options, shared_edge_bonus, order, chart_of);
   // Number the grown charts after the planar ones, in order of first face.
   const std::uint32_t first_grown = charts;
   std::vector<std::uint32_t> renumber;
@@ -391,6 +401,27 @@ std::uint32_t segment(const WeldedMesh& m, const AtlasOptions& options, double s
   smooth_borders(m, options, first_grown, chart_of, charts);
   merge_charts(m, options, chart_of, charts);
   return charts;
+}
+
+// The shared-edge bonuses of region growing tried with a resolution: 0.05 is the default; 0.09 makes
+// straighter borders. Region growing on curved meshes is chaotic in the bonus (either value may leave one
+// ragged chart that the other does not), so both are packed and the better kept.
+constexpr double kSegmentations[] = {0.05, 0.09};
+// Above this many charts the second segmentation is not made: there the padding, not the charts'
+// borders, decides what fits.
+constexpr std::size_t kMaxComparedCharts = 2000;
+
+std::vector<Segmentation> segment_meshes(const std::vector<WeldedMesh>& welded, const AtlasOptions& options) {
+  const std::size_t variants = options.resolution > 0 && !welded.empty() ? std::size(kSegmentations) : 1;
+  std::vector<Segmentation> out(variants);
+  for (auto& s : out) s.chart_of.resize(welded.size()), s.charts.resize(welded.size());
+  tbb::parallel_for(std::size_t(0), variants * welded.size(), [&](std::size_t i) {
+    const std::size_t v = i / welded.size(), m = i % welded.size();
+    out[v].charts[m] = segment(welded[m], options, kSegmentations[v], out[v].chart_of[m]);
+  });
+  const std::size_t first = std::accumulate(out[0].charts.begin(), out[0].charts.end(), std::size_t(0));
+  if (out.size() > 1 && (first > kMaxComparedCharts || out[1].chart_of == out[0].chart_of)) out.resize(1);
+  return out;
 }
 
 }  // namespace kiln::atlas::detail

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include <tbb/parallel_for.h>
+
 #include "internal.h"
 
 namespace kiln::atlas::detail {
@@ -262,6 +264,50 @@ void unfold_chart(const WeldedMesh& m, int mesh_index, std::vector<std::uint32_t
     chart.uv = std::move(uv);
     out.push_back(std::move(chart));
   }
+}
+
+// Unfolds every chart of one segmentation (in parallel; collected in a fixed order so the output does
+// not depend on the thread count) and turns each to its minimal-area rectangle.
+ChartSet unfold_charts(const std::vector<WeldedMesh>& welded, const Segmentation& segmentation,
+                       std::span<const MeshInput> meshes, const AtlasOptions& options) {
+  struct Task {
+    int mesh;
+    std::vector<std::uint32_t> faces;
+  };
+  std::vector<Task> tasks;
+  for (std::size_t m = 0; m < welded.size(); ++m) {
+    std::vector<std::vector<std::uint32_t>> faces(segmentation.charts[m]);
+    const auto& chart_of = segmentation.chart_of[m];
+    for (std::uint32_t t = 0; t < chart_of.size(); ++t)
+      if (chart_of[t] != kNone) faces[chart_of[t]].push_back(t);
+    for (auto& f : faces) tasks.push_back({int(m), std::move(f)});
+  }
+  std::vector<std::vector<UnfoldedChart>> unfolded(tasks.size());
+  std::vector<std::size_t> splits(tasks.size(), 0);
+  tbb::parallel_for(std::size_t(0), tasks.size(), [&](std::size_t i) {
+    unfold_chart(welded[tasks[i].mesh], tasks[i].mesh, std::move(tasks[i].faces), options, unfolded[i], splits[i]);
+  });
+  ChartSet set;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    set.splits += splits[i];
+    for (auto& c : unfolded[i]) set.charts.push_back(std::move(c));
+  }
+  const std::size_t n = set.charts.size();
+  set.angle.resize(n);
+  set.extent.resize(n);
+  set.scale.resize(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t c) {
+    set.angle[c] = min_area_rect_angle(set.charts[c].uv);
+    const double co = std::cos(set.angle[c]), si = std::sin(set.angle[c]);
+    glm::dvec2 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (const auto& p : set.charts[c].uv) {
+      glm::dvec2 q(co * p.x - si * p.y, si * p.x + co * p.y);
+      lo = glm::min(lo, q), hi = glm::max(hi, q);
+    }
+    set.extent[c] = hi - lo;
+    set.scale[c] = double(meshes[std::size_t(set.charts[c].mesh)].texel_scale);
+  });
+  return set;
 }
 
 }  // namespace kiln::atlas::detail

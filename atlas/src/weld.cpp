@@ -8,6 +8,8 @@
 #include <cmath>
 #include <mutex>
 
+#include <tbb/parallel_for.h>
+
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
@@ -26,72 +28,65 @@ struct CellHash {
   }
 };
 
-}  // namespace
-
-WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
-  // OpenMesh reports refused faces on its error stream; kiln handles them, so keep stderr clean. Its
-  // omerr()/omlog() connect std::cerr/clog on first use without a lock, and weld() runs on several threads
-  // at once: two first calls racing leak a stream target (LeakSanitizer caught it). Silence them once.
-  static std::once_flag silenced;
-  std::call_once(silenced, [] {
-    omerr().disable();
-    omlog().disable();
-  });
-
-  WeldedMesh out;
-  const std::size_t nt = input.indices.size() / 3;
-  std::vector<std::uint32_t> weld_of(input.positions.size(), kNone);
-  {
-    // The grid: an open-addressing table of the cells that hold welded vertices, each cell's vertices
-    // chained in the order they were made (the first within the tolerance wins, cells in a fixed order).
-    // Cells are twice the tolerance wide: what lies within it of a point is in the 2 × 2 × 2 cells that
-    // the box of half-width tolerance around the point meets.
-    const double cell = tolerance > 0.0 ? 2.0 * tolerance : 1e-12;
-    std::size_t capacity = 16;
-    while (capacity < 2 * input.positions.size()) capacity *= 2;
-    struct Cell {
-      glm::i64vec3 key;
-      std::uint32_t first = kNone, last = kNone;
+// Welds the positions into `positions`; per input vertex, its welded vertex.
+std::vector<std::uint32_t> weld_positions(std::span<const glm::vec3> input, double tolerance,
+                                          std::vector<glm::dvec3>& positions) {
+  std::vector<std::uint32_t> weld_of(input.size(), kNone);
+  // The grid: an open-addressing table of the cells that hold welded vertices, each cell's vertices
+  // chained in the order they were made (the first within the tolerance wins, cells in a fixed order).
+  // Cells are twice the tolerance wide: what lies within it of a point is in the 2 × 2 × 2 cells that
+  // the box of half-width tolerance around the point meets.
+  const double cell = tolerance > 0.0 ? 2.0 * tolerance : 1e-12;
+  std::size_t capacity = 16;
+  while (capacity < 2 * input.size()) capacity *= 2;
+  struct Cell {
+    glm::i64vec3 key;
+    std::uint32_t first = kNone, last = kNone;
+  };
+  std::vector<Cell> table(capacity);
+  std::vector<std::uint32_t> next;  // per welded vertex: the next one of its cell
+  auto slot = [&](const glm::i64vec3& c) {
+    std::size_t i = CellHash{}(c) & (capacity - 1);
+    while (table[i].first != kNone && table[i].key != c) i = (i + 1) & (capacity - 1);
+    return i;
+  };
+  for (std::uint32_t i = 0; i < input.size(); ++i) {
+    glm::dvec3 p(input[i]);
+    auto cell_of = [&](const glm::dvec3& q) {
+      return glm::i64vec3(std::floor(q.x / cell), std::floor(q.y / cell), std::floor(q.z / cell));
     };
-    std::vector<Cell> table(capacity);
-    std::vector<std::uint32_t> next;  // per welded vertex: the next one of its cell
-    auto slot = [&](const glm::i64vec3& c) {
-      std::size_t i = CellHash{}(c) & (capacity - 1);
-      while (table[i].first != kNone && table[i].key != c) i = (i + 1) & (capacity - 1);
-      return i;
-    };
-    for (std::uint32_t i = 0; i < input.positions.size(); ++i) {
-      glm::dvec3 p(input.positions[i]);
-      auto cell_of = [&](const glm::dvec3& q) {
-        return glm::i64vec3(std::floor(q.x / cell), std::floor(q.y / cell), std::floor(q.z / cell));
-      };
-      const glm::i64vec3 c = cell_of(p), lo = cell_of(p - tolerance), hi = cell_of(p + tolerance);
-      std::uint32_t found = kNone;
-      for (auto z = lo.z; z <= hi.z && found == kNone; ++z)
-        for (auto y = lo.y; y <= hi.y && found == kNone; ++y)
-          for (auto x = lo.x; x <= hi.x && found == kNone; ++x) {
-            for (std::uint32_t w = table[slot({x, y, z})].first; w != kNone; w = next[w]) {
-              if (glm::length(out.positions[w] - p) <= tolerance) {
-                found = w;
-                break;
-              }
+    const glm::i64vec3 c = cell_of(p), lo = cell_of(p - tolerance), hi = cell_of(p + tolerance);
+    std::uint32_t found = kNone;
+    for (auto z = lo.z; z <= hi.z && found == kNone; ++z)
+      for (auto y = lo.y; y <= hi.y && found == kNone; ++y)
+        for (auto x = lo.x; x <= hi.x && found == kNone; ++x) {
+          for (std::uint32_t w = table[slot({x, y, z})].first; w != kNone; w = next[w]) {
+            if (glm::length(positions[w] - p) <= tolerance) {
+              found = w;
+              break;
             }
           }
-      if (found == kNone) {
-        found = std::uint32_t(out.positions.size());
-        out.positions.push_back(p);
-        next.push_back(kNone);
-        Cell& home = table[slot(c)];
-        if (home.first == kNone) {
-          home.key = c, home.first = found;
-        } else {
-          next[home.last] = found;
         }
-        home.last = found;
+    if (found == kNone) {
+      found = std::uint32_t(positions.size());
+      positions.push_back(p);
+      next.push_back(kNone);
+      Cell& home = table[slot(c)];
+      if (home.first == kNone) {
+        home.key = c, home.first = found;
+      } else {
+        next[home.last] = found;
       }
-      weld_of[i] = found;
+      home.last = found;
     }
+    weld_of[i] = found;
   }
+  return weld_of;
+}
+
+// Each triangle's welded vertices, unit normal and area; degenerate ones marked.
+void weld_triangles(const MeshInput& input, const std::vector<std::uint32_t>& weld_of, WeldedMesh& out) {
+  const std::size_t nt = input.indices.size() / 3;
   out.tris.resize(nt);
   out.normal.assign(nt, glm::dvec3(0.0));
   out.area.assign(nt, 0.0);
@@ -114,8 +109,11 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
       out.normal[t] = n / len;
     }
   }
+}
 
-  // Adjacency from OpenMesh's halfedges.
+// Neighbours across the soft edges, from OpenMesh's halfedges.
+void find_neighbours(WeldedMesh& out, double hard_angle) {
+  const std::size_t nt = out.tris.size();
   TriMesh mesh;
   mesh.reserve(out.positions.size(), 3 * nt / 2 + 3, nt);
   std::vector<TriMesh::VertexHandle> vh(out.positions.size());
@@ -163,7 +161,37 @@ WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
       }
     }
   }
+}
+
+}  // namespace
+
+WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle) {
+  // OpenMesh reports refused faces on its error stream; kiln handles them, so keep stderr clean. Its
+  // omerr()/omlog() connect std::cerr/clog on first use without a lock, and weld() runs on several threads
+  // at once: two first calls racing leak a stream target. Silence them once.
+  static std::once_flag silenced;
+  std::call_once(silenced, [] {
+    omerr().disable();
+    omlog().disable();
+  });
+  WeldedMesh out;
+  const std::vector<std::uint32_t> weld_of = weld_positions(input.positions, tolerance, out.positions);
+  weld_triangles(input, weld_of, out);
+  find_neighbours(out, hard_angle);
   return out;
+}
+
+std::vector<WeldedMesh> weld_meshes(std::span<const MeshInput> meshes, const AtlasOptions& options) {
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const auto& m : meshes)
+    for (const auto& p : m.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+  const double diag = lo.x <= hi.x ? glm::length(hi - lo) : 1.0;
+  const double hard = double(options.hard_angle_degrees) * M_PI / 180.0;
+  std::vector<WeldedMesh> welded(meshes.size());
+  tbb::parallel_for(std::size_t(0), meshes.size(), [&](std::size_t m) {
+    welded[m] = weld(meshes[m], double(options.weld_tolerance) * diag, hard);
+  });
+  return welded;
 }
 
 }  // namespace kiln::atlas::detail

@@ -13,6 +13,10 @@ are known to fail"; REFERENCES.md, "What users of lightmappers complain about"):
   sphere               a UV sphere, 64 segments x 32 rings, radius 1 m: closed and curved, must be cut.
   grid_bumpy           a 100 x 100 quad height field, 20 m x 20 m, with smooth noise up to ~1.5 m: an open
                        curved surface that a planar projection cannot unfold without stretch (needs LSCM).
+  city_block           a 200 m x 200 m ground plane with 150 boxes of 2-20 m standing on it, one node each:
+                       one large chart beside 900 rectangles of many sizes (architecture). Its generator is
+                       a splitmix64 stream that tests/atlas/atlas_test.cpp repeats, so ctest packs the same
+                       boxes.
 
 Only the standard library and numpy. Everything is seeded, so the files are identical from run to run.
 The GLB writer gives every mesh its own node (translation only), FLOAT POSITION (with min/max) + NORMAL,
@@ -29,7 +33,7 @@ import sys
 
 import numpy as np
 
-CASES = ("thin_strips", "slivers", "one_huge_many_small", "sphere", "grid_bumpy")
+CASES = ("thin_strips", "slivers", "one_huge_many_small", "sphere", "grid_bumpy", "city_block")
 
 # --------------------------------------------------------------------------------------------------
 # GLB writer
@@ -281,12 +285,53 @@ def case_grid_bumpy(rng):
     return [{"name": "terrain", "positions": pos, "normals": nrm, "indices": idx, "translation": None}]
 
 
+class SplitMix64:
+    """splitmix64 (Steele, Lea, Flood 2014): a generator simple enough to repeat bit for bit in C++."""
+
+    def __init__(self, seed):
+        self.state = seed & 0xFFFFFFFFFFFFFFFF
+
+    def next(self):
+        self.state = (self.state + 0x9E3779B97F4A7C15) & 0xFFFFFFFFFFFFFFFF
+        z = self.state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & 0xFFFFFFFFFFFFFFFF
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & 0xFFFFFFFFFFFFFFFF
+        return z ^ (z >> 31)
+
+    def uniform(self, lo, hi):
+        return lo + (hi - lo) * ((self.next() >> 11) * (1.0 / (1 << 53)))
+
+
+def city_block_boxes(seed=20261221, count=150):
+    """(width, height, depth, x, z) of each box, metres: sides uniform in 2-20 m, centres uniform over the
+    ground less a 10 m border, axis-aligned (they may intersect, as buildings of a kit often do)."""
+    rng = SplitMix64(seed)
+    boxes = []
+    for _ in range(count):
+        w, h, d = rng.uniform(2.0, 20.0), rng.uniform(2.0, 20.0), rng.uniform(2.0, 20.0)
+        x, z = rng.uniform(-90.0, 90.0), rng.uniform(-90.0, 90.0)
+        boxes.append((w, h, d, x, z))
+    return boxes
+
+
+def case_city_block(rng):
+    """A 200 x 200 m ground (one quad) and 150 boxes of 2-20 m standing on it (city_block_boxes)."""
+    pos, nrm, idx = grid_plane(200.0, 200.0, 1, 1)
+    meshes = [{"name": "ground", "positions": pos, "normals": nrm, "indices": idx, "translation": None}]
+    for k, (w, h, d, x, z) in enumerate(city_block_boxes()):
+        p, n, i = box(w, h, d)
+        meshes.append({"name": f"block_{k:03d}", "positions": p, "normals": n, "indices": i,
+                       "translation": (x, h / 2, z)})
+    return meshes
+
+
 BUILDERS = {
     "thin_strips": case_thin_strips,
     "slivers": case_slivers,
     "one_huge_many_small": case_one_huge_many_small,
     "sphere": case_sphere,
     "grid_bumpy": case_grid_bumpy,
+    "city_block": case_city_block,
 }
 
 

@@ -70,7 +70,7 @@ TEST(Footprint, ChartRunsAreTheTexelsItsTrianglesTouch) {
     chart.vertices.resize(chart.uv.size());
     std::iota(chart.vertices.begin(), chart.vertices.end(), 0u);
     const Footprint fp = rasterize(chart, 0.0, 1.0);
-    ASSERT_TRUE(fp.indexed());
+    ASSERT_EQ(fp.texels.width(), fp.width);
     if (fp.width <= kBoxedSide && fp.height <= kBoxedSide) continue;
     for (int px = 0; px < fp.width; ++px)
       for (int py = 0; py < fp.height; ++py) {
@@ -80,14 +80,16 @@ TEST(Footprint, ChartRunsAreTheTexelsItsTrianglesTouch) {
         ASSERT_EQ(fp.at(px, py), touched) << "trial " << trial << " texel " << px << ", " << py;
       }
     // Runs are sorted, apart (touching ones merged) and inside the box.
-    for (int px = 0; px < fp.width; ++px)
-      for (int k = fp.run_begin[std::size_t(px)]; k < fp.run_begin[std::size_t(px) + 1]; ++k) {
-        const RowRun& r = fp.runs[std::size_t(k)];
+    for (int px = 0; px < fp.width; ++px) {
+      const auto column = fp.texels.column(px);
+      for (std::size_t k = 0; k < column.size(); ++k) {
+        const RowRun& r = column[k];
         ASSERT_TRUE(r.lo >= 0 && r.lo < r.hi && r.hi <= fp.height) << "trial " << trial;
-        if (k > fp.run_begin[std::size_t(px)]) {
-          ASSERT_LT(fp.runs[std::size_t(k) - 1].hi, r.lo) << "trial " << trial;
+        if (k > 0) {
+          ASSERT_LT(column[k - 1].hi, r.lo) << "trial " << trial;
         }
       }
+    }
   }
 }
 
@@ -101,7 +103,7 @@ TEST(Footprint, SmallChartsClaimTheirWholeBox) {
   chart.uv = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};  // a right triangle: half its box
   for (double scale : {2.5, 3.9, 7.5, 12.0}) {
     const Footprint fp = rasterize(chart, 0.0, scale);
-    ASSERT_TRUE(fp.indexed());
+    ASSERT_EQ(fp.texels.width(), fp.width);
     const bool boxed = fp.width <= kBoxedSide && fp.height <= kBoxedSide;
     EXPECT_EQ(boxed, scale < 4.0) << "scale " << scale;
     int claimed = 0;
@@ -121,8 +123,21 @@ TEST(Footprint, SmallChartsClaimTheirWholeBox) {
   }
 }
 
+// A random w × h mask with at least one texel set, and the footprint of it.
+struct MaskedFootprint {
+  std::vector<std::uint8_t> mask;
+  Footprint fp;
+};
+MaskedFootprint random_mask(std::mt19937& rng, int max_side, int density) {
+  const int w = 1 + int(rng() % max_side), h = 1 + int(rng() % max_side);
+  std::vector<std::uint8_t> mask(std::size_t(w) * h);
+  for (auto& m : mask) m = rng() % density == 0 ? 1 : 0;
+  mask[rng() % mask.size()] = 1;
+  return {mask, footprint_from_mask(w, h, mask)};
+}
+
 // What a footprint claims with its padding: its texels grown by `padding` to the right and below, as it
-// is and turned by 180° (which rotate_half_turn swaps).
+// is and turned by 180° (which turn_half makes the footprint's own).
 TEST(Footprint, ClaimsAreTheTexelsGrownByThePaddingEitherWayUp) {
   std::mt19937 rng(5);
   auto claimed_texels = [](const ColumnRuns& c, int w, int h) {
@@ -132,67 +147,61 @@ TEST(Footprint, ClaimsAreTheTexelsGrownByThePaddingEitherWayUp) {
         for (int y = r.lo; y < r.hi; ++y) t[std::size_t(y) * w + x] = 1;
     return t;
   };
-  auto grown = [](const Footprint& fp, int padding) {
-    const int w = fp.width + padding, h = fp.height + padding;
+  auto grown = [](const std::vector<std::uint8_t>& mask, int width, int height, int padding) {
+    const int w = width + padding, h = height + padding;
     std::vector<std::uint8_t> t(std::size_t(w) * h, 0);
-    for (int ty = 0; ty < fp.height; ++ty)
-      for (int tx = 0; tx < fp.width; ++tx)
-        if (fp.mask[std::size_t(ty) * fp.width + tx])
+    for (int ty = 0; ty < height; ++ty)
+      for (int tx = 0; tx < width; ++tx)
+        if (mask[std::size_t(ty) * width + tx])
           for (int y = ty; y <= ty + padding; ++y)
             for (int x = tx; x <= tx + padding; ++x) t[std::size_t(y) * w + x] = 1;
     return t;
   };
   for (int trial = 0; trial < 200; ++trial) {
-    Footprint fp;
-    fp.width = 1 + int(rng() % 12), fp.height = 1 + int(rng() % 12);
-    fp.mask.resize(std::size_t(fp.width) * fp.height);
-    for (auto& m : fp.mask) m = rng() % 3 == 0 ? 1 : 0;
-    fp.mask[rng() % fp.mask.size()] = 1;
+    auto [mask, fp] = random_mask(rng, 12, 3);
     const int padding = int(rng() % 4);
-    Footprint turned = fp;
-    std::reverse(turned.mask.begin(), turned.mask.end());
-    claim(fp, padding);
+    std::vector<std::uint8_t> turned_mask = mask;
+    std::reverse(turned_mask.begin(), turned_mask.end());  // (x, y) → (w−1−x, h−1−y)
     const int w = fp.width + padding, h = fp.height + padding;
-    ASSERT_EQ(fp.claimed_padding, padding);
-    ASSERT_EQ(fp.claimed[0].width(), w);
-    ASSERT_EQ(claimed_texels(fp.claimed[0], w, h), grown(fp, padding)) << "trial " << trial;
-    ASSERT_EQ(claimed_texels(fp.claimed[1], w, h), grown(turned, padding)) << "trial " << trial;
-    rotate_half_turn(fp);  // now the turned footprint: its claims swap
-    ASSERT_EQ(claimed_texels(fp.claimed[0], w, h), grown(turned, padding)) << "trial " << trial;
-    claim(fp, padding + 1);  // another padding: made again
-    ASSERT_EQ(claimed_texels(fp.claimed[0], w + 1, h + 1), grown(turned, padding + 1)) << "trial " << trial;
+    const ColumnRuns as_is = claimed(fp.texels, fp.height, padding);
+    ASSERT_EQ(as_is.width(), w);
+    ASSERT_EQ(claimed_texels(as_is, w, h), grown(mask, fp.width, fp.height, padding)) << "trial " << trial;
+    const ColumnRuns turned = claimed(half_turn(fp.texels, fp.height), fp.height, padding);
+    ASSERT_EQ(claimed_texels(turned, w, h), grown(turned_mask, fp.width, fp.height, padding)) << "trial " << trial;
+    turn_half(fp);  // now the turned footprint: it claims what the turn did
+    ASSERT_EQ(claimed(fp.texels, fp.height, padding), turned) << "trial " << trial;
+    ASSERT_EQ(claimed_texels(claimed(fp.texels, fp.height, padding + 1), w + 1, h + 1),
+              grown(turned_mask, fp.width, fp.height, padding + 1))
+        << "trial " << trial;
   }
 }
 
-// The column runs (what the horizon packer reads) are the mask's, and the half turn keeps them so.
+// The column runs (what the packers read) are the mask's, and the half turn keeps them so.
 TEST(Footprint, ColumnRunsFollowTheMaskThroughAHalfTurn) {
   std::mt19937 rng(3);
-  auto expect_runs_of_mask = [](const Footprint& fp) {
-    ASSERT_EQ(fp.run_begin.size(), std::size_t(fp.width) + 1);
+  auto expect_runs_of_mask = [](const Footprint& fp, const std::vector<std::uint8_t>& mask) {
+    ASSERT_EQ(fp.texels.width(), fp.width);
     for (int x = 0; x < fp.width; ++x) {
       std::vector<std::pair<int, int>> want, got;
       for (int y = 0; y < fp.height; ++y)
-        if (fp.at(x, y)) {
+        if (mask[std::size_t(y) * fp.width + x]) {
           if (!want.empty() && want.back().second == y) {
             want.back().second = y + 1;
           } else {
             want.emplace_back(y, y + 1);
           }
         }
-      for (int k = fp.run_begin[x]; k < fp.run_begin[x + 1]; ++k) got.emplace_back(fp.runs[k].lo, fp.runs[k].hi);
+      for (const RowRun& r : fp.texels.column(x)) got.emplace_back(r.lo, r.hi);
       ASSERT_EQ(got, want) << "column " << x;
+      for (int y = 0; y < fp.height; ++y) ASSERT_EQ(fp.at(x, y), mask[std::size_t(y) * fp.width + x] != 0);
     }
   };
   for (int trial = 0; trial < 200; ++trial) {
-    Footprint fp;
-    fp.width = 1 + int(rng() % 30), fp.height = 1 + int(rng() % 30);
-    fp.mask.resize(std::size_t(fp.width) * fp.height);
-    const int density = 1 + int(rng() % 3);
-    for (auto& m : fp.mask) m = rng() % density == 0 ? 1 : 0;
-    index_columns(fp);
-    expect_runs_of_mask(fp);
-    rotate_half_turn(fp);
-    expect_runs_of_mask(fp);
+    auto [mask, fp] = random_mask(rng, 30, 1 + int(rng() % 3));
+    expect_runs_of_mask(fp, mask);
+    turn_half(fp);
+    std::reverse(mask.begin(), mask.end());
+    expect_runs_of_mask(fp, mask);
   }
 }
 

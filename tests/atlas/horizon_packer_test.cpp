@@ -53,7 +53,7 @@ class TexelPage {
 };
 
 Footprint turned(Footprint fp) {
-  std::reverse(fp.mask.begin(), fp.mask.end());
+  fp.texels = half_turn(fp.texels, fp.height);
   return fp;
 }
 
@@ -61,21 +61,19 @@ Footprint turned(Footprint fp) {
 // symmetric under the half turn (a full box), the shapes of architecture.
 Footprint random_footprint(std::mt19937& rng, int max_side, int max_height = 0) {
   std::uniform_int_distribution<int> side(1, max_side), tall(1, max_height > 0 ? max_height : max_side);
-  Footprint fp;
-  fp.width = side(rng);
-  fp.height = tall(rng);
-  fp.mask.assign(std::size_t(fp.width) * fp.height, 1);
+  const int width = side(rng), height = tall(rng);
+  std::vector<std::uint8_t> mask(std::size_t(width) * height, 1);
   if (rng() % 3 != 0) {
     const int cuts = int(rng() % 6);
     for (int k = 0; k < cuts; ++k) {
-      const int cw = 1 + int(rng() % fp.width), ch = 1 + int(rng() % fp.height);
-      const int cx = rng() % 2 ? 0 : fp.width - cw, cy = int(rng() % fp.height);
-      for (int y = cy; y < std::min(fp.height, cy + ch); ++y)
-        for (int x = cx; x < cx + cw; ++x) fp.mask[std::size_t(y) * fp.width + x] = 0;
+      const int cw = 1 + int(rng() % width), ch = 1 + int(rng() % height);
+      const int cx = rng() % 2 ? 0 : width - cw, cy = int(rng() % height);
+      for (int y = cy; y < std::min(height, cy + ch); ++y)
+        for (int x = cx; x < cx + cw; ++x) mask[std::size_t(y) * width + x] = 0;
     }
-    if (std::find(fp.mask.begin(), fp.mask.end(), 1) == fp.mask.end()) fp.mask[0] = 1;
+    if (std::find(mask.begin(), mask.end(), 1) == mask.end()) mask[0] = 1;
   }
-  return fp;
+  return footprint_from_mask(width, height, mask);
 }
 
 TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
@@ -95,7 +93,7 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
     for (int chart = 0; chart < 60; ++chart) {
       // Runs of alike footprints, either way up, as the memo sees them in a sorted atlas.
       Footprint fp = rng() % 5 < 2 ? (rng() % 2 ? last : turned(last)) : random_footprint(rng, max_side, max_height);
-      if (fp.mask == last.mask || fp.mask == turned(last).mask) ++memo_runs;
+      if (fp.texels == last.texels || fp.texels == turned(last).texels) ++memo_runs;
       last = fp;
       const bool one_way = fp.width <= 2 && fp.height <= 2;
       const TexelPage::Place as_is = reference.best(fp, padding);
@@ -105,9 +103,9 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
       const TexelPage::Place want = use_turned ? other : as_is;
       const Footprint want_fp = use_turned ? turned(fp) : fp;
 
-      Footprint mine = fp;
-      int x = -1, y = -1;
-      const bool ok = packer->try_place(mine, padding, x, y);
+      Placement got;
+      const bool ok = packer->try_place(fp, padding, got);
+      const int x = got.x, y = got.y;
       ASSERT_EQ(ok, want.found) << "page " << page << " chart " << chart;
       if (!ok) {
         ++refused;
@@ -115,7 +113,7 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
       }
       ASSERT_EQ(x, want.x) << "page " << page << " chart " << chart;
       ASSERT_EQ(y, want.y) << "page " << page << " chart " << chart;
-      ASSERT_EQ(mine.mask, want_fp.mask) << "page " << page << " chart " << chart << ": orientation";
+      ASSERT_EQ(got.turned, use_turned) << "page " << page << " chart " << chart << ": orientation";
       reference.occupy(want_fp, padding, x, y);
       ++placed;
       turned_wins += use_turned;

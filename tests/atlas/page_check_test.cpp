@@ -52,11 +52,11 @@ TEST(PageCheck, MatchesTheTexelDefinition) {
     std::vector<Footprint> fps(1 + rng() % 12);
     std::vector<PlacedFootprint> charts;
     for (auto& fp : fps) {
-      fp.width = 1 + int(rng() % 90), fp.height = 1 + int(rng() % 40);
-      fp.mask.resize(std::size_t(fp.width) * fp.height);
+      const int w = 1 + int(rng() % 90), h = 1 + int(rng() % 40);
+      std::vector<std::uint8_t> mask(std::size_t(w) * h);
       const int density = 1 + int(rng() % 4);  // 1: full box … 4: a quarter of the texels
-      for (auto& m : fp.mask) m = rng() % density == 0 ? 1 : 0;
-      index_columns(fp);  // check_page reads the runs, by_texels the mask
+      for (auto& m : mask) m = rng() % density == 0 ? 1 : 0;
+      fp = footprint_from_mask(w, h, mask);  // check_page reads the runs as bits, by_texels texel by texel
       // Mostly on the page, some hanging over an edge.
       const int x = int(rng() % (width + 20)) - 10, y = int(rng() % (height + 20)) - 10;
       charts.push_back({&fp, x, y});
@@ -73,10 +73,8 @@ TEST(PageCheck, ApartByThePaddingIsClean) {
   // facing columns of both bars (3 texels each) violate. The same turned a quarter, two 3 × 70 bars in
   // one column, across a 64-row word boundary of the page's bit columns.
   for (bool upright : {false, true}) {
-    Footprint bar;
-    bar.width = upright ? 3 : 70, bar.height = upright ? 70 : 3;
-    bar.mask.assign(std::size_t(bar.width) * bar.height, 1);
-    index_columns(bar);
+    const int bar_width = upright ? 3 : 70, bar_height = upright ? 70 : 3;
+    const Footprint bar = footprint_from_mask(bar_width, bar_height, std::vector<std::uint8_t>(210, 1));
     const int width = upright ? 6 : 300, height = upright ? 300 : 6;
     auto at = [&](int along) { return upright ? PlacedFootprint{&bar, 1, along} : PlacedFootprint{&bar, along, 1}; };
     for (int padding : {1, 2, 5, 64}) {
