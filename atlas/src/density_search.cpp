@@ -17,13 +17,16 @@ namespace kiln::atlas::detail {
 namespace {
 
 constexpr double kTolerance = 1.003;  // the bracket's final ratio, failure / fit
+// Pages of more charts than this: the bracket closes at 1% (the packings are costly, and with that
+// many small charts the fit changes little over it), and there is no refinement (there the padding,
+// not the order, decides what fits).
+constexpr std::size_t kManyCharts = 2000;
+constexpr double kManyChartsTolerance = 1.01;
 constexpr int kMaxTrials = 40;
 constexpr double kFirstTrial = 0.8;   // of the bound: padding and the charts' shapes waste some room
 constexpr int kRefineSteps = 10;
 constexpr double kRefineStep = 1.005;
-// Above this many charts the refinement is left out: there the padding, not the order, decides what
-// fits, and each packing is costly.
-constexpr std::size_t kMaxRefinedCharts = 2000;
+constexpr double kLargestShare = 0.95;  // of the padded box area: "the largest charts"
 
 // The density at which the charts' own area fills the page: an upper bound.
 double density_bound(const ChartSet& charts, int resolution) {
@@ -47,31 +50,58 @@ Error does_not_fit(const ChartSet& charts, const AtlasOptions& options) {
                                          std::to_string(options.padding) + " even at a tiny texel density"};
 }
 
+// How far a refinement step's packings must get: every chart, or the largest charts (those that hold
+// kLargestShare of the padded box area, first in packing order).
+enum class Test { whole, largest };
+
+bool passes(const PagePacking& p, Test test) {
+  return p.fits || (test == Test::largest && p.total_area > 0.0 && p.placed_area >= kLargestShare * p.total_area);
+}
+
 // The footprints in this order on one page; a chart that finds no room moves to the front and the page
 // is packed again, up to pack_retries times (a chart that no longer fits late in the order often fits
-// early, the small charts after it filling what it leaves). Whether one of the packings fitted.
-bool fits_with_retries(const std::vector<Footprint>& fps, std::vector<std::size_t> order,
-                       const AtlasOptions& options, PagePacking& out, std::size_t& packs) {
+// early, the small charts after it filling what it leaves), each attempt starting from the footprints
+// as the one before left them (turned where it turned them). Whether one of the packings passed.
+bool passes_with_retries(std::vector<Footprint> fps, std::vector<std::size_t> order, const AtlasOptions& options,
+                         Test test, PagePacking& out, std::size_t& packs) {
+  // What an attempt starts from; packing is deterministic, so once a start comes round again every
+  // attempt after it fails as before.
+  using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
+  std::vector<Start> seen;
+  std::vector<bool> turned(fps.size(), false);
   for (int attempt = 0; attempt <= options.pack_retries; ++attempt) {
+    if (std::find(seen.begin(), seen.end(), Start{order, turned}) != seen.end()) return false;
+    seen.push_back({order, turned});
     PagePacking p = pack_in_order(fps, order, options.resolution, options);
     ++packs;
-    if (p.fits) {
+    if (passes(p, test)) {
       out = std::move(p);
       return true;
     }
-    if (order.front() == p.failed_chart) return false;  // the same order again would fail the same way
+    for (std::size_t c = 0; c < fps.size(); ++c)
+      if (p.placement[c].turned) turn_half(fps[c]), turned[c] = !turned[c];
     const auto it = std::find(order.begin(), order.end(), p.failed_chart);
     std::rotate(order.begin(), it, it + 1);
   }
   return false;
 }
 
+// A refinement step: the charts at this density pass in packing order or, failing that, largest box first.
+bool step_passes(const ChartSet& charts, double density, const AtlasOptions& options, Test test, PagePacking& out,
+                 std::size_t& packs) {
+  if (!boxes_fit(charts, density, options.resolution, options.resolution)) return false;
+  const std::vector<Footprint> fps = footprints_at(charts, density);
+  return passes_with_retries(fps, packing_order(fps), options, test, out, packs) ||
+         passes_with_retries(fps, area_order(fps), options, test, out, packs);
+}
+
 }  // namespace
 
 Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& options, double above) {
+  const double tolerance = charts.charts.size() > kManyCharts ? kManyChartsTolerance : kTolerance;
   DensityFit best;
   double failed = density_bound(charts, options.resolution);  // the lowest failure
-  double trial = above > 0.0 ? above * kTolerance : failed * kFirstTrial;
+  double trial = above > 0.0 ? above * tolerance : failed * kFirstTrial;
   for (int k = 0; k < kMaxTrials && trial > 0.0 && std::isfinite(trial); ++k) {
     PagePacking p = pack_page(charts, trial, options);
     ++best.packs;
@@ -81,9 +111,10 @@ Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& op
       best.packing = std::move(p);
     } else {
       failed = trial;
+      if (passes(p, Test::largest)) best.largest_charts_decide = false;
       if (above > 0.0 && best.density == 0.0) return best;  // nothing above `above`
     }
-    if (best.density > 0.0 && failed <= best.density * kTolerance) return best;
+    if (best.density > 0.0 && failed <= best.density * tolerance) return best;
     if (!report(options.progress, "atlas: pack", std::min(1.0, double(k + 1) / 10.0)))
       return Error{ErrorCode::cancelled, "atlas: cancelled"};
     trial = best.density > 0.0 ? std::sqrt(best.density * failed) : next_down;
@@ -92,19 +123,28 @@ Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& op
   return does_not_fit(charts, options);
 }
 
+// Where the search's failures all came among the largest charts, a step passes when those fit (the
+// small charts mostly find room around them), and the highest step that passed in a row is then
+// packed whole, or the one below it, and so on; elsewhere each step is packed whole, and the first that
+// fails ends the refinement.
 DensityFit refine_density(const ChartSet& charts, const AtlasOptions& options, DensityFit fit) {
-  if (options.pack_retries <= 0 || charts.charts.size() > kMaxRefinedCharts) return fit;
+  if (options.pack_retries <= 0 || charts.charts.size() > kManyCharts) return fit;
+  const Test test = fit.largest_charts_decide ? Test::largest : Test::whole;
+  std::vector<std::pair<double, PagePacking>> passed;  // by density
   double density = fit.density;
   for (int step = 0; step < kRefineSteps; ++step) {
     density *= kRefineStep;
-    if (!boxes_fit(charts, density, options.resolution, options.resolution)) break;
-    const std::vector<Footprint> fps = footprints_at(charts, density);
     PagePacking p;
-    if (!fits_with_retries(fps, packing_order(fps), options, p, fit.packs) &&
-        !fits_with_retries(fps, area_order(fps), options, p, fit.packs))
-      break;
-    fit.density = density;
-    fit.packing = std::move(p);
+    if (!step_passes(charts, density, options, test, p, fit.packs)) break;
+    passed.emplace_back(density, std::move(p));
+  }
+  for (auto it = passed.rbegin(); it != passed.rend(); ++it) {
+    PagePacking whole;
+    const bool fits = it->second.fits || step_passes(charts, it->first, options, Test::whole, whole, fit.packs);
+    if (!fits) continue;
+    fit.density = it->first;
+    fit.packing = it->second.fits ? std::move(it->second) : std::move(whole);
+    break;
   }
   return fit;
 }

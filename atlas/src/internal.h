@@ -221,6 +221,7 @@ struct DensityFit {
   double density = 0.0;  // 0: nothing found
   PagePacking packing;
   std::size_t packs = 0;  // pages packed to find it
+  bool largest_charts_decide = true;  // every failure of the search came among the largest charts
 };
 // Bracket and bisection. With `above` > 0 only a density higher than it counts; the result is then
 // empty (density 0) when none is found.
