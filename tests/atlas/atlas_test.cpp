@@ -125,6 +125,22 @@ TEST(Atlas, ResolutionModeFillsOnePage) {
   }
 }
 
+// bench/atlas's city block at its page size and padding: each packer fills more of the page than xatlas
+// does there (79.4% with its own defaults and page size, 60.1% at padding 2 on a 1024² page).
+TEST(Atlas, CityBlockFillsMoreOfThePageThanXatlas) {
+  const std::vector<Mesh> meshes = test::city_block();
+  for (Packer p : {Packer::kdtree, Packer::horizon}) {
+    AtlasOptions o;
+    o.resolution = 1024;
+    o.padding = 2;
+    o.packer = p;
+    Atlas a = build(meshes, o);
+    expect_valid(a, meshes);
+    EXPECT_EQ(a.stats.charts, 901u) << to_string(p);
+    EXPECT_GT(a.stats.utilization, 0.80) << to_string(p);
+  }
+}
+
 TEST(Atlas, NewPagesOpenAtMaxSizeAndMeshesStayOnOnePage) {
   std::vector<Mesh> meshes;
   for (int i = 0; i < 6; ++i) meshes.push_back(test::plane(2, 1.0f));
@@ -160,6 +176,36 @@ TEST(Atlas, BadOptionsAreUsageErrors) {
   o = {};
   o.max_size = 4;
   EXPECT_EQ(build_atlas(in, o).error().code, ErrorCode::usage);
+}
+
+// Errors name the AtlasOptions field and its range, for the caller to put in its own words.
+TEST(Atlas, BadOptionsNameTheFieldAndTheRange) {
+  Mesh m = test::cube();
+  std::vector<MeshInput> in{{m.positions, m.indices, 1.0f}};
+  auto message = [&](AtlasOptions o) {
+    auto r = build_atlas(in, o);
+    EXPECT_FALSE(r.ok());
+    EXPECT_EQ(r.ok() ? ErrorCode::internal : r.error().code, ErrorCode::usage);
+    return r.ok() ? std::string() : r.error().message;
+  };
+  AtlasOptions o;
+  o.padding = 70;
+  EXPECT_EQ(message(o), "padding must be between 0 and 64 (got 70)");
+  o = {};
+  o.resolution = 8;  // between 1 and 15: neither off nor a page size
+  EXPECT_EQ(message(o), "resolution must be 0 (off) or between 16 and 16384 (got 8)");
+  o = {};
+  o.texel_density = -1.0f;
+  EXPECT_EQ(message(o).rfind("texel_density must be", 0), 0u);
+  o = {};
+  o.pack_retries = 65;
+  EXPECT_EQ(message(o).rfind("pack_retries must be between 0 and 64", 0), 0u);
+  o = {};
+  o.max_chart_area = -2.0f;
+  EXPECT_EQ(message(o).rfind("max_chart_area must be", 0), 0u);
+  o = {};
+  o.resolution = 16;
+  EXPECT_TRUE(build_atlas(in, o).ok());
 }
 
 TEST(Atlas, AMeshTooLargeForAPageGetsTheDensityThatFits) {
@@ -278,7 +324,8 @@ TEST(Atlas, SameInputSameOutputWithOneThreadOrMany) {
   expect_same_with_one_thread_or_many({test::cylinder(48, 0.5f, 1.0f, caps), test::cube(), test::plane(8, 2.0f)}, 256);
 }
 
-// Above 2,000 charts the density search packs two densities side by side in each round.
+// Above 2,000 charts the search closes its bracket sooner and there is no refinement; rasterizing and
+// the horizon packer's search still run in parallel.
 TEST(Atlas, ThousandsOfChartsSameOutputWithOneThreadOrMany) {
   Mesh m;
   for (int i = 0; i < 2100; ++i) {

@@ -66,4 +66,37 @@ inline Mesh cylinder(int segments, float radius, float height, std::size_t& cap_
   return m;
 }
 
+// An axis-aligned box of `size` metres centred on `centre`, flat-shaded.
+inline Mesh box(glm::vec3 size, glm::vec3 centre) {
+  Mesh m = cube(1.0f);
+  for (auto& p : m.positions) p = centre + (p - glm::vec3(0.5f)) * size;
+  return m;
+}
+
+// splitmix64 (Steele, Lea, Flood 2014), as bench/atlas/make_cases.py has it.
+struct SplitMix64 {
+  std::uint64_t state;
+  std::uint64_t next() {
+    std::uint64_t z = state += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * (double(next() >> 11) * 0x1.0p-53); }
+};
+
+// bench/atlas's city_block case: a 200 m × 200 m ground (one quad) and 150 boxes with sides of 2–20 m
+// standing on it, one mesh each (make_cases.py's city_block_boxes(): the same seed, the same boxes).
+inline std::vector<Mesh> city_block() {
+  std::vector<Mesh> meshes{plane(1, 200.0f)};
+  for (auto& p : meshes[0].positions) p -= glm::vec3(100.0f, 0.0f, 100.0f);
+  SplitMix64 rng{20261221};
+  for (int k = 0; k < 150; ++k) {
+    const double w = rng.uniform(2.0, 20.0), h = rng.uniform(2.0, 20.0), d = rng.uniform(2.0, 20.0);
+    const double x = rng.uniform(-90.0, 90.0), z = rng.uniform(-90.0, 90.0);
+    meshes.push_back(box(glm::vec3(float(w), float(h), float(d)), glm::vec3(float(x), float(h / 2), float(z))));
+  }
+  return meshes;
+}
+
 }  // namespace kiln::atlas::test
