@@ -12,4 +12,4 @@ kiln_add_module(bake
     src/surface.cpp
     src/tracer.cpp
   PUBLIC kiln::core kiln::scene kiln::atlas kiln::probes glm::glm
-  PRIVATE embree TBB::tbb OpenEXR::OpenEXR)
+  PRIVATE embree TBB::tbb)

@@ -11,7 +11,6 @@
 #include "output.h"
 #include "kiln/atlas/atlas.h"
 #include "kiln/bake/scene_atlas.h"
-#include "kiln/core/image_io.h"
 #include "kiln/core/log.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
@@ -76,8 +75,6 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
   // TBB starts its worker threads on first use: a task for them now starts them while the scene loads,
   // rather than in the atlas's first parallel loop (a millisecond on the living room).
   tbb::this_task_arena::enqueue([] {});
-  // The debug image is written last: without the image plugin, fail before writing anything.
-  if (std::string why; !args.debug_image.empty() && !image_io::available(&why)) return fail(Error{ErrorCode::internal, why});
   scene::LoadOptions load_options;
   load_options.decode_images = false;  // the atlas needs geometry only
   load_options.progress = progress.callback();

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "kiln/core/exr.h"
 #include "kiln/core/image_io.h"
 
 namespace kiln::cli {
@@ -13,7 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A temporary name beside `path` with the same extension (OpenImageIO picks the format from it).
+// A temporary name beside `path`, with the same extension.
 fs::path temporary_name(const fs::path& path) {
   return path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + path.filename().string());
 }
@@ -46,16 +47,18 @@ Result<void> write_text(const fs::path& path, const std::string& text) {
 
 namespace {
 
-template <class T>
-Result<void> write_image(const fs::path& path, int width, int height, const std::vector<T>& rgb,
-                         image_io::Type type) {
+// `write(tmp)` writes the file under a temporary name, then it is renamed into place. The writers name
+// the file they were given in their errors: the user is told `path`.
+template <class Write>
+Result<void> write_image(const fs::path& path, Write write) {
   std::error_code ec;
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   const fs::path tmp = temporary_name(path);
-  if (auto r = image_io::write_file(tmp, width, height, 3, rgb.data(), type); !r) {
+  if (Result<void> r = write(tmp); !r) {
     fs::remove(tmp, ec);
-    if (r.error().code == ErrorCode::internal) return r.error();
-    return Error{ErrorCode::io, path.string() + ": " + r.error().message};
+    Error e = r.error();
+    if (e.message.rfind(tmp.string(), 0) == 0) e.message.replace(0, tmp.string().size(), path.string());
+    return e;
   }
   return rename_into_place(tmp, path);
 }
@@ -63,11 +66,13 @@ Result<void> write_image(const fs::path& path, int width, int height, const std:
 }  // namespace
 
 Result<void> write_png(const fs::path& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-  return write_image(path, width, height, rgb, image_io::Type::uint8);
+  return write_image(path, [&](const fs::path& tmp) { return image_io::write_png(tmp, width, height, 3, rgb.data()); });
 }
 
 Result<void> write_exr(const fs::path& path, int width, int height, const std::vector<float>& rgb) {
-  return write_image(path, width, height, rgb, image_io::Type::float32);
+  return write_image(path, [&](const fs::path& tmp) {
+    return exr::write_rgb(tmp, width, height, rgb, exr::PixelType::float32, exr::Compression::zip);
+  });
 }
 
 Result<StagedDirectory> StagedDirectory::open(const fs::path& dir) {

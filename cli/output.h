@@ -15,7 +15,7 @@ namespace kiln::cli {
 Result<void> write_text(const std::filesystem::path& path, const std::string& text);
 // An 8-bit RGB image (row-major, 3 bytes per pixel) as PNG through OpenImageIO.
 Result<void> write_png(const std::filesystem::path& path, int width, int height, const std::vector<std::uint8_t>& rgb);
-// A float RGB image (row-major, 3 floats per pixel) as OpenEXR through OpenImageIO.
+// A float RGB image (row-major, 3 floats per pixel) as OpenEXR: R, G, B in 32-bit float, ZIP.
 Result<void> write_exr(const std::filesystem::path& path, int width, int height, const std::vector<float>& rgb);
 
 class StagedDirectory {

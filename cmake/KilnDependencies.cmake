@@ -10,5 +10,21 @@ find_dependency(TBB CONFIG COMPONENTS tbb)
 find_dependency(OpenMesh CONFIG)
 find_dependency(embree 3.13 CONFIG)
 find_dependency(OpenEXR 3 CONFIG)
-# OpenImageIO: found by core/CMakeLists.txt for the image plugin alone, which nothing links (a consumer
-# does not need it to build).
+find_dependency(OpenImageIO CONFIG)
+# Debian bug: OpenImageIO's target lists /usr/include/opencv4, which does not exist, and CMake refuses to
+# generate. Keep only the include directories that exist (in a function, to leave the caller's scope alone).
+function(kiln_drop_missing_include_dirs target)
+  foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(dirs ${target} ${prop})
+    if(dirs)
+      set(kept "")
+      foreach(d IN LISTS dirs)
+        if(EXISTS "${d}" OR d MATCHES "^\\$<")
+          list(APPEND kept "${d}")
+        endif()
+      endforeach()
+      set_target_properties(${target} PROPERTIES ${prop} "${kept}")
+    endif()
+  endforeach()
+endfunction()
+kiln_drop_missing_include_dirs(OpenImageIO::OpenImageIO)

@@ -40,5 +40,5 @@ target_include_directories(kiln_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kiln_runtime
   PUBLIC kiln::core kiln::scene glm::glm
-  PRIVATE PkgConfig::EPOXY OpenGL::EGL glfw OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+  PRIVATE PkgConfig::EPOXY OpenGL::EGL glfw nlohmann_json::nlohmann_json)
 kiln_target_defaults(kiln_runtime)

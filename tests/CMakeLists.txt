@@ -24,6 +24,7 @@ function(kiln_add_test name)
 endfunction()
 
 kiln_add_test(core_test SOURCES core/result_test.cpp core/progress_test.cpp core/sampling_test.cpp core/image_io_test.cpp
+  core/exr_test.cpp
   LIBS kiln::core)
 kiln_add_test(scene_test
   SOURCES scene/accessor_suite_test.cpp scene/features_test.cpp scene/corpus_test.cpp
@@ -35,7 +36,7 @@ kiln_add_test(atlas_test SOURCES atlas/atlas_test.cpp atlas/shared_atlas_test.cp
 target_include_directories(atlas_test PRIVATE ${PROJECT_SOURCE_DIR}/atlas/src)  # footprint, page_check, horizon packer: white-box
 kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp probes/irradiance_test.cpp probes/specular_test.cpp LIBS kiln::probes)
 kiln_add_test(bake_test SOURCES bake/analytic_test.cpp bake/leak_seam_test.cpp bake/lights_test.cpp bake/post_test.cpp bake/probe_test.cpp LIBS kiln::bake)
-kiln_add_test(cli_test SOURCES cli/cli_test.cpp cli/bake_cli_test.cpp cli/probes_cli_test.cpp LIBS nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
+kiln_add_test(cli_test SOURCES cli/cli_test.cpp cli/bake_cli_test.cpp cli/probes_cli_test.cpp LIBS kiln::core nlohmann_json::nlohmann_json)
 add_dependencies(cli_test kiln)
 
 # The runtime renders bakes made once per ctest run by the runtime_bakes fixture.
@@ -45,7 +46,7 @@ add_test(NAME runtime_bakes
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/runtime_bakes.cmake)
 set_tests_properties(runtime_bakes PROPERTIES FIXTURES_SETUP runtime_bakes TIMEOUT 300)
 kiln_add_test(runtime_test SOURCES runtime/view_test.cpp
-  LIBS kiln::runtime kiln::scene OpenEXR::OpenEXR
+  LIBS kiln::runtime kiln::scene
   PROPERTIES FIXTURES_REQUIRED runtime_bakes)
 add_dependencies(runtime_test kiln)
 

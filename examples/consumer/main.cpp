@@ -1,9 +1,6 @@
 // Loads a scene with kiln::scene and prints what it holds: the smallest use of the installed package.
-// It also says whether kiln's image plugin (OpenImageIO, loaded on first use to decode textures) is found.
 #include <cstdio>
-#include <string>
 
-#include <kiln/core/image_io.h>
 #include <kiln/scene/load.h>
 
 int main(int argc, char** argv) {
@@ -18,11 +15,5 @@ int main(int argc, char** argv) {
   }
   std::printf("instances: %zu\ntriangles: %zu\nmaterials: %zu\n", scene->instances.size(), scene->triangle_count(),
               scene->materials.size());
-  std::string why;
-  if (kiln::image_io::available(&why)) {
-    std::printf("image plugin: available\n");
-  } else {
-    std::printf("image plugin: %s\n", why.c_str());
-  }
   return 0;
 }

@@ -1,23 +1,57 @@
-// Equirectangular environment maps: loading through OpenImageIO (kiln/core/image_io.h's plugin) and the
-// direction mapping of docs/formats.md.
+// Equirectangular environment maps: loading (.exr through kiln/core/exr.h, other formats through
+// kiln/core/image_io.h) and the direction mapping of docs/formats.md.
 #include "kiln/probes/environment.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
+#include "kiln/core/exr.h"
 #include "kiln/core/image_io.h"
 
 namespace kiln::probes {
+
+namespace {
+
+bool is_exr(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".exr";
+}
+
+// An OpenEXR map as interleaved floats: R, G, B, or Y alone for a grey map.
+Result<image_io::Image> read_exr_map(const std::filesystem::path& path) {
+  auto info = exr::read_info(path);
+  if (!info) return info.error();
+  std::vector<std::string> names;
+  if (info->has("R") && info->has("G") && info->has("B")) {
+    names = {"R", "G", "B"};
+  } else if (info->has("Y")) {
+    names = {"Y"};
+  } else {
+    return bad_input(path.string(), "has neither R, G, B nor Y channels");
+  }
+  auto planes = exr::read(path, names);
+  if (!planes) return planes.error();
+  image_io::Image image;
+  image.width = planes->width;
+  image.height = planes->height;
+  image.channels = int(names.size());
+  const std::size_t n = std::size_t(image.width) * std::size_t(image.height);
+  image.pixels.resize(n * names.size());
+  for (std::size_t c = 0; c < names.size(); ++c)
+    for (std::size_t i = 0; i < n; ++i) image.pixels[i * names.size() + c] = planes->channels[c].values[i];
+  return image;
+}
+
+}  // namespace
 
 Result<EquirectMap> load_equirect(const std::filesystem::path& path, std::size_t* bad_texels) {
   const std::string file = path.string();
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return bad_input(file, "no such file");
-  auto image = image_io::read_file(path);
-  if (!image) {
-    const Error& e = image.error();
-    return e.code == ErrorCode::bad_input ? bad_input(file, e.message) : e;
-  }
+  auto image = is_exr(path) ? read_exr_map(path) : image_io::read_file(path);
+  if (!image) return image.error();
   if (image->width < 2) {
     return bad_input(file, "implausible image size " + std::to_string(image->width) + "x" + std::to_string(image->height));
   }

@@ -5,12 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
 #include <nlohmann/json.hpp>
 
+#include "kiln/core/exr.h"
 #include "kiln/scene/load.h"
 
 namespace kiln::runtime {
@@ -20,47 +17,18 @@ using nlohmann::json;
 
 namespace {
 
-// The named channels of an EXR file as floats, channel by channel; a missing channel reads as `fallback`
-// when one is given, else it is an error.
-struct ExrImage {
-  int width = 0, height = 0;
-  std::vector<std::vector<float>> channels;
-};
-
-Result<ExrImage> read_exr(const fs::path& path, const std::vector<std::string>& names,
-                          const std::vector<float>& fallback) {
+// The named channels of a bake's EXR file (exr::read), every value finite.
+Result<exr::Image> read_exr(const fs::path& path, const std::vector<std::string>& names,
+                            const std::vector<float>& fallback) {
   const std::string file = path.string();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return bad_input(file, "missing (the bake directory is incomplete)");
-  try {
-    Imf::InputFile in(file.c_str());
-    const Imath::Box2i dw = in.header().dataWindow();
-    ExrImage img;
-    img.width = dw.max.x - dw.min.x + 1;
-    img.height = dw.max.y - dw.min.y + 1;
-    if (img.width <= 0 || img.height <= 0 || img.width > 65536 || img.height > 65536)
-      return bad_input(file, "has an invalid data window");
-    const std::size_t n = std::size_t(img.width) * img.height;
-    Imf::FrameBuffer fb;
-    img.channels.resize(names.size());
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      const bool present = in.header().channels().findChannel(names[c]) != nullptr;
-      if (!present && c >= fallback.size()) return bad_input(file, "has no channel " + names[c]);
-      img.channels[c].assign(n, present ? 0.0f : fallback[c]);
-      if (!present) continue;
-      char* base = reinterpret_cast<char*>(img.channels[c].data()) -
-                   (std::ptrdiff_t(dw.min.x) + std::ptrdiff_t(dw.min.y) * img.width) * std::ptrdiff_t(sizeof(float));
-      fb.insert(names[c], Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * std::size_t(img.width)));
-    }
-    in.setFrameBuffer(fb);
-    in.readPixels(dw.min.y, dw.max.y);
-    for (auto& ch : img.channels)
-      for (float& v : ch)
-        if (!std::isfinite(v)) return bad_input(file, "holds a value that is not finite");
-    return img;
-  } catch (const std::exception& e) {
-    return bad_input(file, std::string("cannot read it as OpenEXR: ") + e.what());
-  }
+  auto img = exr::read(path, names, fallback);
+  if (!img) return img.error();
+  for (const auto& ch : img->channels)
+    for (float v : ch.values)
+      if (!std::isfinite(v)) return bad_input(file, "holds a value that is not finite");
+  return img;
 }
 
 Result<json> read_json(const fs::path& path) {
@@ -93,7 +61,7 @@ Result<CubeLevel> read_cube(const fs::path& path) {
   level.size = img->width;
   level.texels.resize(std::size_t(img->width) * img->height);
   for (std::size_t i = 0; i < level.texels.size(); ++i)
-    level.texels[i] = {img->channels[0][i], img->channels[1][i], img->channels[2][i]};
+    level.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i]};
   return level;
 }
 
@@ -151,7 +119,7 @@ Result<void> load_probes(const fs::path& dir, const json& manifest, BakeData& ou
     out.dfg.height = img->height;
     out.dfg.texels.resize(std::size_t(img->width) * img->height);
     for (std::size_t i = 0; i < out.dfg.texels.size(); ++i)
-      out.dfg.texels[i] = {img->channels[0][i], img->channels[1][i]};
+      out.dfg.texels[i] = {img->channels[0].values[i], img->channels[1].values[i]};
   }
   return {};
 }
@@ -205,7 +173,7 @@ Result<BakeData> load_bake(const fs::path& dir) {
     page.height = h;
     page.texels.resize(std::size_t(w) * h);
     for (std::size_t i = 0; i < page.texels.size(); ++i)
-      page.texels[i] = {img->channels[0][i], img->channels[1][i], img->channels[2][i], img->channels[3][i]};
+      page.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i], img->channels[3].values[i]};
     out.pages.push_back(std::move(page));
   }
   for (const auto& inst : out.scene.instances) {

@@ -1,4 +1,4 @@
-// Image decoding from memory with OpenImageIO (through kiln/core/image_io.h's plugin), to linear RGBA
+// Image decoding from memory with OpenImageIO (through kiln/core/image_io.h), to linear RGBA
 // float. The sRGB → linear conversion is OpenImageIO's own colour processor; alpha is left linear, as
 // glTF 2.0 §3.9.2 says.
 #include <cstdio>

@@ -150,36 +150,6 @@ TEST(CliAtlas, WritesSceneReportAndPicture) {
   EXPECT_EQ(run_kiln("info -q " + q(out)).exit_code, 0);
 }
 
-// OpenImageIO is loaded on first use (kiln/core/image_io.h): a command that touches no image does not
-// load it, and without the image plugin such a command still runs, while one that needs it fails before
-// writing anything, with one line naming the plugin.
-TEST(CliAtlas, TheImagePluginLoadsOnlyWhenAnImageIsWritten) {
-  test::TempDir dir;
-  const std::string box = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
-  auto plain = run_kiln("atlas -q " + box + " -o " + q(dir.path() / "a.glb"), "LD_DEBUG=files");
-  ASSERT_EQ(plain.exit_code, 0) << plain.err.substr(0, 2000);
-  EXPECT_EQ(plain.err.find("libOpenImageIO"), std::string::npos) << "kiln atlas loaded OpenImageIO";
-  auto pictured = run_kiln("atlas -q " + box + " -o " + q(dir.path() / "b.glb") + " --debug-image " +
-                               q(dir.path() / "b.png"), "LD_DEBUG=files");
-  ASSERT_EQ(pictured.exit_code, 0);
-  EXPECT_NE(pictured.err.find("libkiln_imageio.so"), std::string::npos);
-  EXPECT_NE(pictured.err.find("libOpenImageIO"), std::string::npos);
-
-  test::TempDir empty;
-  const std::string missing = (empty.path() / "no-such-plugin.so").string();
-  auto without = run_kiln("atlas -q " + box + " -o " + q(empty.path() / "c.glb"), "KILN_IMAGEIO_PLUGIN=" + q(missing));
-  EXPECT_EQ(without.exit_code, 0) << without.err;
-  std::filesystem::remove(empty.path() / "c.glb");
-  auto failed = run_kiln("atlas -q " + box + " -o " + q(empty.path() / "d.glb") + " --report " +
-                             q(empty.path() / "d.json") + " --debug-image " + q(empty.path() / "d.png"),
-                         "KILN_IMAGEIO_PLUGIN=" + q(missing));
-  EXPECT_EQ(failed.exit_code, 1);
-  EXPECT_EQ(std::count(failed.err.begin(), failed.err.end(), '\n'), 1) << failed.err;
-  EXPECT_NE(failed.err.find("image plugin"), std::string::npos) << failed.err;
-  EXPECT_NE(failed.err.find(missing), std::string::npos) << failed.err;
-  EXPECT_TRUE(std::filesystem::is_empty(empty.path())) << "a failed run left files behind";
-}
-
 TEST(CliAtlas, SameInputGivesByteIdenticalOutput) {
   test::TempDir dir;
   const std::string box = q(test::source_dir() / "tests/data/accessors/features.gltf");

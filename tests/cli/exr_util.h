@@ -1,36 +1,39 @@
-// Reading the EXR files kiln writes, for the command-line tests.
+// Reading the EXR files kiln writes, for the command-line and runtime tests (through kiln/core/exr.h).
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
+#include <gtest/gtest.h>
+
+#include "kiln/core/exr.h"
 
 namespace kiln::test {
 
-// One channel as floats, with the image's width and height.
+// One channel as floats, with the image's width and height; a failed read fails the test and gives an
+// empty channel of size 0 × 0.
 inline std::vector<float> read_exr_channel(const std::filesystem::path& exr, const char* name, int& w, int& h) {
-  Imf::InputFile file(exr.string().c_str());
-  const auto dw = file.header().dataWindow();
-  w = dw.max.x - dw.min.x + 1;
-  h = dw.max.y - dw.min.y + 1;
-  std::vector<float> v(std::size_t(w) * h);
-  Imf::FrameBuffer fb;
-  fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(v.data()), sizeof(float), sizeof(float) * w));
-  file.setFrameBuffer(fb);
-  file.readPixels(dw.min.y, dw.max.y);
-  return v;
+  auto image = exr::read(exr, {name});
+  w = h = 0;
+  if (!image) {
+    ADD_FAILURE() << image.error().message;
+    return {};
+  }
+  w = image->width;
+  h = image->height;
+  return std::move(image->channels[0].values);
 }
 
+// The channel names, in the file's (alphabetical) order.
 inline std::vector<std::string> exr_channels(const std::filesystem::path& exr) {
-  Imf::InputFile file(exr.string().c_str());
+  auto info = exr::read_info(exr);
+  if (!info) {
+    ADD_FAILURE() << info.error().message;
+    return {};
+  }
   std::vector<std::string> names;
-  for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
-    names.push_back(it.name());
+  for (const auto& c : info->channels) names.push_back(c.name);
   return names;
 }
 

@@ -4,10 +4,6 @@
 #include <cmath>
 #include <fstream>
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfOutputFile.h>
 #include <nlohmann/json.hpp>
 
 #include "exr_util.h"
@@ -20,17 +16,13 @@ using test::run_kiln;
 std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 void write_constant_exr(const std::filesystem::path& path, int w, int h, float r, float g, float b) {
-  std::vector<float> px[3] = {std::vector<float>(w * h, r), std::vector<float>(w * h, g), std::vector<float>(w * h, b)};
-  Imf::Header header(w, h);
-  const char* names[3] = {"R", "G", "B"};
-  Imf::FrameBuffer fb;
-  for (int c = 0; c < 3; ++c) {
-    header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
-    fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(px[c].data()), sizeof(float), sizeof(float) * w));
-  }
-  Imf::OutputFile file(path.string().c_str(), header);
-  file.setFrameBuffer(fb);
-  file.writePixels(h);
+  exr::Image image;
+  image.width = w;
+  image.height = h;
+  image.channels = {{"R", std::vector<float>(w * h, r)}, {"G", std::vector<float>(w * h, g)},
+                    {"B", std::vector<float>(w * h, b)}};
+  auto written = exr::write(path, image, exr::PixelType::float32, exr::Compression::none);
+  ASSERT_TRUE(written) << written.error().message;
 }
 
 std::vector<float> read_green(const std::filesystem::path& path, int& w, int& h) {

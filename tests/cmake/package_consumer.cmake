@@ -6,8 +6,8 @@ set(consumer_build "${BUILD_DIR}/test-consumer")
 include("${CMAKE_CURRENT_LIST_DIR}/run_command.cmake")
 
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(f bin/kiln include/kiln/scene/scene.h include/kiln/core/result.h lib/cmake/Kiln/KilnConfig.cmake
-        lib/kiln/libkiln_imageio.so)
+foreach(f bin/kiln include/kiln/scene/scene.h include/kiln/core/result.h include/kiln/core/exr.h
+        lib/cmake/Kiln/KilnConfig.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "the install tree lacks ${f}")
   endif()
@@ -23,26 +23,20 @@ if(NOT EXISTS "${consumer_build}/build.ninja")
 endif()
 run(${CMAKE_COMMAND} --build "${consumer_build}")
 run("${consumer_build}/kiln_consumer" "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf")
-if(NOT last_output MATCHES "triangles: 32" OR NOT last_output MATCHES "image plugin: available")
+if(NOT last_output MATCHES "triangles: 32")
   message(FATAL_ERROR "unexpected consumer output: ${last_output}")
 endif()
 message(STATUS "consumer output: ${last_output}")
 
-# The installed kiln loads the installed image plugin (beside its own directory, not the build tree's).
+# The installed kiln writes images.
 set(debug_png "${consumer_build}/cornell-atlas.png")
 file(REMOVE "${debug_png}")
-execute_process(COMMAND ${CMAKE_COMMAND} -E env LD_DEBUG=files
-                  "${prefix}/bin/kiln" atlas -q "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf"
+execute_process(COMMAND "${prefix}/bin/kiln" atlas -q "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf"
                   -o "${consumer_build}/cornell-atlas.glb" --debug-image "${debug_png}"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0 OR NOT EXISTS "${debug_png}")
   message(FATAL_ERROR "the installed kiln could not write a debug image (${rc}): ${err}")
 endif()
-string(FIND "${err}" "${prefix}/bin/../lib/kiln/libkiln_imageio.so" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "the installed kiln did not load ${prefix}/lib/kiln/libkiln_imageio.so")
-endif()
-message(STATUS "the installed kiln loads the installed image plugin")
 
 # kiln_add_bake from the installed package: the first build bakes, a second does nothing, and touching a
 # file the scene references (its external .bin) bakes again.

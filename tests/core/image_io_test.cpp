@@ -1,7 +1,5 @@
-// kiln/core/image_io.h: the OpenImageIO plugin, loaded on first use, reads back what it writes.
+// kiln/core/image_io.h (OpenImageIO) reads back what it writes.
 #include "kiln/core/image_io.h"
-
-#include <dlfcn.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,29 +14,12 @@
 namespace kiln {
 namespace {
 
-// A 5 × 3 gradient with every channel different.
-std::vector<float> gradient(int w, int h, int channels) {
-  std::vector<float> v(std::size_t(w) * h * channels);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < channels; ++c) v[(std::size_t(y) * w + x) * channels + c] = float(x + 7 * y + 31 * c) / 128.0f;
-  return v;
-}
-
-TEST(ImageIo, OpenImageIoIsLoadedOnFirstUseOnly) {
-  // Nothing in this test program has touched an image yet (ctest runs each test in its own process).
-  EXPECT_EQ(::dlopen("libOpenImageIO.so.2.4", RTLD_NOW | RTLD_NOLOAD), nullptr) << "OpenImageIO was loaded at start-up";
-  std::string why;
-  ASSERT_TRUE(image_io::available(&why)) << why;
-  EXPECT_NE(::dlopen("libOpenImageIO.so.2.4", RTLD_NOW | RTLD_NOLOAD), nullptr);
-}
-
 TEST(ImageIo, PngRoundTripIsExact) {
   test::TempDir dir;
   const int w = 5, h = 3;
   std::vector<std::uint8_t> rgb(std::size_t(w) * h * 3);
   for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = std::uint8_t((i * 37 + 11) % 256);
-  auto written = image_io::write_file(dir.path() / "a.png", w, h, 3, rgb.data());
+  auto written = image_io::write_png(dir.path() / "a.png", w, h, 3, rgb.data());
   ASSERT_TRUE(written) << written.error().message;
   auto back = image_io::read_file(dir.path() / "a.png");
   ASSERT_TRUE(back) << back.error().message;
@@ -55,18 +36,22 @@ TEST(ImageIo, PngRoundTripIsExact) {
   EXPECT_EQ(mem->pixels, back->pixels);
 }
 
-TEST(ImageIo, ExrRoundTripInFloatAndHalf) {
+// Environment maps in Radiance's format: RGBE texels (mantissa × 2^(exponent − 136)) as linear floats.
+TEST(ImageIo, RadianceHdrReadsAsLinearFloats) {
   test::TempDir dir;
-  const int w = 5, h = 3;
-  const auto rgb = gradient(w, h, 3);
-  ASSERT_TRUE(image_io::write_file(dir.path() / "f.exr", w, h, 3, rgb.data(), image_io::Type::float32));
-  ASSERT_TRUE(image_io::write_file(dir.path() / "h.exr", w, h, 3, rgb.data(), image_io::Type::half, "zip"));
-  auto f = image_io::read_file(dir.path() / "f.exr");
-  auto hh = image_io::read_file(dir.path() / "h.exr");
-  ASSERT_TRUE(f && hh);
-  EXPECT_EQ(f->pixels, rgb);  // float is exact
-  ASSERT_EQ(hh->pixels.size(), rgb.size());
-  for (std::size_t i = 0; i < rgb.size(); ++i) EXPECT_NEAR(hh->pixels[i], rgb[i], rgb[i] / 1024.0f + 1e-6f) << i;
+  {
+    std::ofstream out(dir.path() / "two.hdr", std::ios::binary);
+    out << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n";
+    const unsigned char texels[8] = {128, 64, 32, 129, 128, 128, 128, 137};  // (1, .5, .25) and (256, 256, 256)
+    out.write(reinterpret_cast<const char*>(texels), sizeof texels);
+  }
+  auto hdr = image_io::read_file(dir.path() / "two.hdr");
+  ASSERT_TRUE(hdr) << hdr.error().message;
+  ASSERT_EQ(hdr->width, 2);
+  ASSERT_EQ(hdr->height, 1);
+  ASSERT_EQ(hdr->channels, 3);
+  const std::vector<float> expected = {1.0f, 0.5f, 0.25f, 256.0f, 256.0f, 256.0f};
+  EXPECT_EQ(hdr->pixels, expected);
 }
 
 TEST(ImageIo, SrgbToLinearIsTheSrgbCurve) {
@@ -94,12 +79,14 @@ TEST(ImageIo, BadFilesAreBadInputWithAReason) {
   EXPECT_EQ(bad.error().code, ErrorCode::bad_input);
   EXPECT_FALSE(bad.error().message.empty());
   EXPECT_EQ(bad.error().message.find('\n'), std::string::npos);
+  EXPECT_EQ(bad.error().message.rfind((dir.path() / "text.png").string() + ": ", 0), 0u) << bad.error().message;
   auto missing = image_io::read_file(dir.path() / "missing.exr");
   EXPECT_FALSE(missing);
-  const float px[3] = {1, 2, 3};
-  auto unwritable = image_io::write_file(dir.path() / "no-dir" / "x.exr", 1, 1, 3, px, image_io::Type::float32);
+  const std::uint8_t px[3] = {1, 2, 3};
+  auto unwritable = image_io::write_png(dir.path() / "no-dir" / "x.png", 1, 1, 3, px);
   ASSERT_FALSE(unwritable);
   EXPECT_EQ(unwritable.error().code, ErrorCode::io);
+  EXPECT_NE(unwritable.error().message.find("x.png"), std::string::npos) << unwritable.error().message;
 }
 
 }  // namespace

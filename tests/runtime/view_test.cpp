@@ -10,7 +10,6 @@
 #include <fstream>
 #include <set>
 
-#include <OpenEXR/ImfOutputFile.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
@@ -51,7 +50,7 @@ bool read_png(const fs::path& path, Rgb8& out) {
 
 void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
   fs::create_directories(path.parent_path());
-  auto r = image_io::write_file(path, w, h, 3, rgb.data());
+  auto r = image_io::write_png(path, w, h, 3, rgb.data());
   ASSERT_TRUE(r) << r.error().message;
 }
 
@@ -484,25 +483,13 @@ TEST(RuntimeInvalid, InvalidTexelsShowRed) {
   for (const char* f : {"bake.json", "scene.glb"}) fs::copy_file(src / f, copy / f);
   fs::copy(src / "probes", copy / "probes", fs::copy_options::recursive);
   {
-    Imf::InputFile in((src / "lightmap-0.exr").string().c_str());
-    const auto dw = in.header().dataWindow();
-    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
-    std::vector<std::string> names;
-    for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it) names.push_back(it.name());
-    std::vector<std::vector<float>> data(names.size(), std::vector<float>(std::size_t(w) * h));
-    Imf::FrameBuffer fb;
-    for (std::size_t c = 0; c < names.size(); ++c)
-      fb.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(data[c].data()), sizeof(float), sizeof(float) * w));
-    in.setFrameBuffer(fb);
-    in.readPixels(dw.min.y, dw.max.y);
-    for (std::size_t c = 0; c < names.size(); ++c)
-      if (names[c] == "state.Y")
-        for (float& v : data[c]) v = v == 1.0f ? 2.0f : v;
-    Imf::Header header(w, h);
-    for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
-    Imf::OutputFile out((copy / "lightmap-0.exr").string().c_str(), header);
-    out.setFrameBuffer(fb);
-    out.writePixels(h);
+    auto lightmap = exr::read(src / "lightmap-0.exr", test::exr_channels(src / "lightmap-0.exr"));
+    ASSERT_TRUE(lightmap) << lightmap.error().message;
+    for (auto& c : lightmap->channels)
+      if (c.name == "state.Y")
+        for (float& v : c.values) v = v == 1.0f ? 2.0f : v;
+    auto written = exr::write(copy / "lightmap-0.exr", *lightmap, exr::PixelType::float32, exr::Compression::none);
+    ASSERT_TRUE(written) << written.error().message;
   }
   auto bake = runtime::load_bake(copy);
   ASSERT_TRUE(bake) << bake.error().message;

@@ -20,8 +20,9 @@ struct EquirectMap {
   const glm::vec3& at(int x, int y) const { return radiance[std::size_t(y) * width + x]; }
 };
 
-// Reads an equirectangular .hdr or .exr (any format OpenImageIO reads) as linear RGB. Non-finite or
-// negative texels become 0 and are counted in `*bad_texels` when given.
+// Reads an equirectangular map as linear RGB: .exr with OpenEXR (channels R, G, B, or Y for grey), any
+// other file (.hdr) with OpenImageIO. Non-finite or negative texels become 0 and are counted in
+// `*bad_texels` when given.
 Result<EquirectMap> load_equirect(const std::filesystem::path& path, std::size_t* bad_texels = nullptr);
 
 // A map of constant radiance (tests, the furnace).
