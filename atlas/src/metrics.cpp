@@ -1,4 +1,4 @@
-// Quality figures of a finished atlas (DESIGN.md "Quality figures"): utilization, L2 and L∞ stretch
+// Quality figures of a finished atlas (docs/atlas.md, "The report"): utilization, L2 and L∞ stretch
 // (Sander, Snyder, Gortler, Hoppe 2001: for the map from texture space to the surface with Jacobian
 // singular values Γ ≥ γ, L2 = √((Γ² + γ²)/2) and L∞ = Γ; texture space measured in metres at each mesh's
 // target density, so an isometry at that density scores 1), flipped triangles, and overlaps and padding

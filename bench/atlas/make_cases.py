@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Synthetic stress cases for the atlas benchmark, written as small .glb files.
 
-Each case targets a way atlas generators are known to fail (DESIGN.md, "Stability is tested where methods
-are known to fail"; REFERENCES.md, "What users of lightmappers complain about"):
+Each case targets a way atlas generators are known to fail (long thin atlases, thousands of tiny charts,
+curved surfaces that must be cut or need LSCM):
 
   thin_strips          300 separate planks 4 m x 0.05 m x 0.02 m, one node each: long thin charts, which
-                       make bounding-rectangle packers waste space and give long thin atlases (complaint 6).
+                       make bounding-rectangle packers waste space and give long thin atlases.
   slivers              3000 isolated triangles with aspect ratio 60-200 in one mesh: thousands of tiny
                        charts, needles for the parameterizer, packer throughput.
   one_huge_many_small  a 50 m x 50 m ground plane (50 x 50 quads) plus 500 cubes of 0.2 m, one node each:
