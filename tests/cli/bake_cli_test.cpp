@@ -120,11 +120,13 @@ TEST(CliBake, BadInputIsExitCode3WithOneLineAndNoOutput) {
 
 TEST(CliBake, InterruptStopsCleanlyWithoutAManifest) {
   test::TempDir dir;
-  const auto out = dir.path() / "out", status = dir.path() / "status";
-  // A bake that would take minutes, interrupted once it is tracing.
-  const std::string cmd = "'" + std::string(KILN_EXE) + "' bake -q " + kBox + " -o " + q(out) +
-                          " --samples 1000000 2>/dev/null & pid=$!; sleep 1; kill -INT $pid; wait $pid; echo $? > " +
-                          q(status);
+  const auto out = dir.path() / "out", status = dir.path() / "status", log = dir.path() / "log";
+  // A bake that would take minutes, interrupted once it is tracing: once its progress shows a bake stage,
+  // as kiln sets its SIGINT handler before any output. A script's background job starts with SIGINT
+  // ignored, so a signal sent while kiln is still starting (its libraries load in ~0.4 s) would be lost.
+  const std::string cmd = "'" + std::string(KILN_EXE) + "' bake " + kBox + " -o " + q(out) + " --samples 1000000 2>" +
+                          q(log) + " & pid=$!; for i in $(seq 600); do grep -q 'bake: ' " + q(log) +
+                          " && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo $? > " + q(status);
   const auto script = dir.path() / "interrupt.sh";
   { std::ofstream(script) << cmd << "\n"; }
   ASSERT_EQ(std::system(("bash " + q(script)).c_str()), 0);
