@@ -77,7 +77,7 @@ TEST_P(SharedScenesAtlas, BothPackers) {
 
 // The refinement after the density search (pack_retries) keeps what the search found or raises it, never
 // lowers it, and on the living room's 124 charts it raises the density by a step at least (the
-// utilization 78.8% → 81.1% at 1024²).
+// utilization 77.5% → 81.5% at 1024²).
 TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
   KILN_REQUIRE_SHARED_SCENES();
   const LoadedMeshes loaded = lightmapped_meshes(kiln::test::shared_scenes() / "living-room-godot/living_room.glb");
@@ -99,11 +99,9 @@ TEST(SharedScenesAtlasRefinement, RaisesTheDensityOnTheLivingRoom) {
   EXPECT_EQ(check.padding_violations, 0u);
 }
 
-// The refinement's tests run as tasks on as many workers as there are threads (the next density's first
-// order beside this one's second), and with more than one the density search packs trials beside the one
-// it waits for; which steps pass, and so the atlas, must not depend on that. On the living room five
-// steps pass, the fifth in its second order, and two of the search's trials come from packings beside;
-// on collision_world the whole search after its first trial is packed beside that trial's verdict.
+// Rasterizing, unfolding and the horizon packer's search of wide charts run on as many threads as there
+// are; the density search and the refinement are sequential, and the atlas must not depend on the
+// thread count. Both scenes go through the refinement (the living room's raises its density).
 TEST(SharedScenesAtlasRefinement, SameAtlasWithOneThreadOrMany) {
   KILN_REQUIRE_SHARED_SCENES();
   for (const char* scene : {"living-room-godot/living_room.glb", "collision-world-threejs/collision-world.glb"}) {
