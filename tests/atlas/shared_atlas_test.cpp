@@ -135,7 +135,7 @@ std::vector<std::string> files_or_placeholder() {
   return f;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& info) { return kiln::test::param_name(info.param); });
+INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& param_info) { return kiln::test::param_name(param_info.param); });
 
 }  // namespace
 }  // namespace kiln::atlas
