@@ -79,10 +79,13 @@ PagePacking pack_one_page(const std::vector<Footprint>& fps, const std::vector<s
     widest = std::max(widest, fp.width);
     tallest = std::max(tallest, fp.height);
   }
-  for (int side = std::max({round4(std::sqrt(area)), round4(widest), round4(tallest)}); side <= options.max_size;
-       side = side == options.max_size ? side + 1 : std::min(options.max_size, round4(side * 1.05))) {
+  int side = std::max({round4(std::sqrt(area)), round4(widest), round4(tallest)});
+  for (; side <= options.max_size; side = std::min(options.max_size, round4(side * 1.05))) {
     PagePacking p = pack_in_order(fps, order, side, options);
-    if (!p.fits) continue;
+    if (!p.fits) {
+      if (side == options.max_size) break;
+      continue;
+    }
     int used_w = 0, used_h = 0;
     for (std::size_t c = 0; c < fps.size(); ++c) {
       used_w = std::max(used_w, p.placement[c].x + fps[c].width);
@@ -118,11 +121,10 @@ PagePacking pack_several_pages(std::vector<Footprint> fps, const std::vector<std
       const bool fresh = p == pages.size();
       if (fresh) pages.push_back(make_packer(options.packer, r.width, r.height));
       pages[p]->snapshot();
-      bool all = true;
-      for (std::size_t c : of_mesh[m]) {
-        if (!(all = pages[p]->try_place(fps[c], options.padding, r.placement[c]))) break;
+      const bool all = std::all_of(of_mesh[m].begin(), of_mesh[m].end(), [&](std::size_t c) {
         r.placement[c].page = int(p);
-      }
+        return pages[p]->try_place(fps[c], options.padding, r.placement[c]);
+      });
       if (all) break;
       pages[p]->restore();
       if (fresh) {
