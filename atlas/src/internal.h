@@ -176,8 +176,8 @@ struct Segmentation {
   std::vector<std::vector<std::uint32_t>> chart_of;  // per mesh, per triangle (kNone: degenerate)
   std::vector<std::uint32_t> charts;                 // per mesh
 };
-// One segmentation at a fixed texel density; with a resolution, one per shared-edge bonus of
-// kSegmentations that gives different charts (the pack stage keeps the one that fits the page best).
+// One segmentation at a fixed texel density; with a resolution, one per shared-edge bonus that gives
+// different charts (segment.cpp's kSegmentations; the pack stage keeps the one that fits the page best).
 std::vector<Segmentation> segment_meshes(const std::vector<WeldedMesh>& welded, const AtlasOptions& options);
 
 // unfold.cpp: one segmentation's charts, unfolded and turned for packing.
@@ -226,8 +226,9 @@ struct DensityFit {
 // Bracket and bisection. With `above` > 0 only a density higher than it counts; the result is then
 // empty (density 0) when none is found.
 Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& options, double above = 0.0);
-// Densities 0.5%, 1%, … above `fit`, each packed in two orders with up to pack_retries repackings,
-// until one fails: the highest that fitted. Nothing when pack_retries is 0.
+// The optional pass after the search: densities 0.5%, 1%, … 5% above `fit`, each packed in two orders
+// with up to pack_retries repackings; the highest that fits (density_search.cpp says how steps pass).
+// `fit` as it is when pack_retries is 0 or the page has over 2,000 charts.
 DensityFit refine_density(const ChartSet& charts, const AtlasOptions& options, DensityFit fit);
 
 // pack_pages.cpp: with a texel density, the smallest page, or several max_size pages.
