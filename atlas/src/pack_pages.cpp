@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <numeric>
 
+#include <tbb/parallel_for.h>
+
 #include "internal.h"
 
 namespace kiln::atlas::detail {
@@ -24,16 +26,19 @@ void set_mesh_fit(ChartSet& charts, std::span<const MeshInput> meshes, int m, do
 // practice no better than the horizon packer on a whole page of one mesh's charts; the final packing
 // checks again).
 bool mesh_fits_a_page(const ChartSet& charts, int m, double density, const AtlasOptions& options) {
-  ChartSet mine;
+  std::vector<std::size_t> mine;
   for (std::size_t c = 0; c < charts.charts.size(); ++c) {
     if (charts.charts[c].mesh != m) continue;
-    mine.charts.push_back(charts.charts[c]);
-    mine.angle.push_back(charts.angle[c]);
-    mine.extent.push_back(charts.extent[c]);
-    mine.scale.push_back(charts.scale[c]);
+    const double scale = density * charts.scale[c];
+    if (charts.extent[c].x * scale + 1.0 > options.max_size || charts.extent[c].y * scale + 1.0 > options.max_size)
+      return false;
+    mine.push_back(c);
   }
-  if (!boxes_fit(mine, density, options.max_size, options.max_size)) return false;
-  std::vector<Footprint> fps = footprints_at(mine, density);
+  std::vector<Footprint> fps(mine.size());
+  tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t i) {
+    const std::size_t c = mine[i];
+    fps[i] = rasterize(charts.charts[c], charts.angle[c], density * charts.scale[c]);
+  });
   const std::vector<std::size_t> order = packing_order(fps);
   AtlasOptions kdtree = options;
   kdtree.packer = Packer::kdtree;
@@ -155,10 +160,7 @@ Result<DensityPacking> pack_at_texel_density(ChartSet& charts, std::span<const M
     std::vector<Footprint> fps = footprints_at(charts, density);
     const std::vector<std::size_t> order = packing_order(fps);
     out.packing = pack_one_page(fps, order, options);
-    if (out.packing.fits) {
-      out.packing.footprints = std::move(fps);
-      return out;
-    }
+    if (out.packing.fits) return out;
     out.packing = pack_several_pages(std::move(fps), order, charts, meshes.size(), options);
     if (out.packing.fits) return out;
     // The chosen packer did not fit what the kd-tree fitted: 5% less for that mesh, and again.
