@@ -399,7 +399,7 @@ class HorizonPacker final : public PagePacker {
   // left to right; a bound that cannot beat the best so far closes them (a tie goes to the leftmost).
   // With a `rival` (the other orientation's place), only a place strictly better than it counts: the
   // result is then that place or none.
-  Best search(const Profile& prof, int fp_width, int fp_height, int padding, const Best* rival = nullptr) const {
+  Best search(const Profile& prof, int fp_width, int fp_height, int padding, const Best* rival = nullptr) {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
     if (positions <= 0) return {};
@@ -512,8 +512,8 @@ class HorizonPacker final : public PagePacker {
   int last_padding_ = 0, last_height_ = 0;
   Profile last_profile_;
   // Scratch of search(): its bounds, per position and per block bounds, blocks by bound.
-  mutable Bounds search_bounds_;
-  mutable std::vector<int> lower_, block_lower_, by_bound_[2];
+  Bounds search_bounds_;
+  std::vector<int> lower_, block_lower_, by_bound_[2];
 };
 
 }  // namespace
