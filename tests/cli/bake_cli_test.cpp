@@ -48,6 +48,7 @@ TEST(CliBake, WritesSceneLightmapsAndManifest) {
   auto names = test::exr_channels(exr);
   for (const char* c : {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G", "indirect.B", "ao.Y"})
     EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
+  test::expect_exr_layout(exr, exr::PixelType::half, exr::Compression::zip);
   int w = 0, h = 0;
   auto g = test::read_exr_channel(exr, "G", w, h);
   EXPECT_EQ(w, j["pages"][0]["width"].get<int>());

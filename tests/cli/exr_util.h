@@ -37,4 +37,13 @@ inline std::vector<std::string> exr_channels(const std::filesystem::path& exr) {
   return names;
 }
 
+// Every channel of the file is stored as `type`, the file compressed with `compression`: the layout
+// docs/formats.md gives each file kiln writes.
+inline void expect_exr_layout(const std::filesystem::path& exr, exr::PixelType type, exr::Compression compression) {
+  auto info = exr::read_info(exr);
+  ASSERT_TRUE(info) << info.error().message;
+  EXPECT_EQ(info->compression, compression) << exr;
+  for (const auto& c : info->channels) EXPECT_EQ(c.type, type) << exr << " channel " << c.name;
+}
+
 }  // namespace kiln::test

@@ -61,6 +61,9 @@ TEST(CliProbes, ConstantEnvironmentGivesTheAnalyticFiles) {
   const auto dfg = read_green(out / "dfg.exr", w, h);
   EXPECT_EQ(w, 32);
   EXPECT_EQ(h, 32);
+  test::expect_exr_layout(out / "irradiance-0.exr", exr::PixelType::half, exr::Compression::zip);
+  test::expect_exr_layout(out / "specular-0-0.exr", exr::PixelType::half, exr::Compression::zip);
+  test::expect_exr_layout(out / "dfg.exr", exr::PixelType::float32, exr::Compression::zip);
 }
 
 TEST(CliProbes, BadInputAndOptions) {

@@ -589,14 +589,20 @@ TEST(RuntimeLoad, BadBakeDirectoriesFailWithOneLineNamingTheFile) {
 
 TEST(RuntimeCli, HeadlessWritesThePngAndHelpWorks) {
   test::TempDir dir;
-  const fs::path png = dir.path() / "shot.png";
+  const fs::path png = dir.path() / "shot.png", hdr = dir.path() / "shot.exr";
   const auto r = test::run_kiln("view '" + (bakes_dir() / "cornell-box").string() + "' --headless --size 200x150 --mode albedo -o '" +
-                                png.string() + "' --camera 0.278,0.273,-0.8,0.278,0.273,0,40");
+                                png.string() + "' --hdr-output '" + hdr.string() + "' --camera 0.278,0.273,-0.8,0.278,0.273,0,40");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   Rgb8 img;
   ASSERT_TRUE(read_png(png, img));
   EXPECT_EQ(img.width, 200);
   EXPECT_EQ(img.height, 150);
+  EXPECT_EQ(test::exr_channels(hdr), (std::vector<std::string>{"B", "G", "R"}));
+  test::expect_exr_layout(hdr, exr::PixelType::float32, exr::Compression::zip);
+  int w = 0, h = 0;
+  test::read_exr_channel(hdr, "G", w, h);
+  EXPECT_EQ(w, 200);
+  EXPECT_EQ(h, 150);
   EXPECT_EQ(test::run_kiln("view --help").exit_code, 0);
   EXPECT_EQ(test::run_kiln("view '" + dir.path().string() + "' --headless").exit_code, 2);
   EXPECT_EQ(test::run_kiln("view x --headless -o y.png --size 12").exit_code, 2);
