@@ -33,6 +33,23 @@ struct WeldedMesh {
 // `tolerance` is absolute (metres). Edges whose dihedral angle exceeds `hard_angle` (radians) are cut.
 WeldedMesh weld(const MeshInput& input, double tolerance, double hard_angle);
 
+// Appends to `out` the faces reachable from `start` across neighbours (depth first): `start`, then each
+// neighbour g of a face f reached that `take(f, g)` accepts (take marks what it accepts, so that no face
+// is taken twice).
+template <class Take>
+void flood(const WeldedMesh& mesh, std::uint32_t start, std::vector<std::uint32_t>& out, Take&& take) {
+  std::vector<std::uint32_t> stack{start};
+  while (!stack.empty()) {
+    const std::uint32_t f = stack.back();
+    stack.pop_back();
+    out.push_back(f);
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t g = mesh.neighbour[f][e];
+      if (g != kNone && take(f, g)) stack.push_back(g);
+    }
+  }
+}
+
 // --- segment.cpp ---------------------------------------------------------------------------------------
 // Per triangle: its chart (0 … n−1), or kNone for degenerate triangles. Returns the number of charts.
 // `shared_edge_bonus` is subtracted from a candidate face's growth cost per edge it shares with the chart

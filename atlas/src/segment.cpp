@@ -296,25 +296,18 @@ void planar_charts(const WeldedMesh& m, const AtlasOptions& options, double shar
                    std::uint32_t& charts) {
   const std::size_t nt = m.tris.size();
   Grower planar(m, options, shared_edge_bonus, chart_of);
-  std::vector<std::uint32_t> region, stack;
+  std::vector<std::uint32_t> region;
   for (std::uint32_t t = 0; t < nt; ++t) {
     if (chart_of[t] != kNone || m.degenerate[t]) continue;
     std::uint32_t c = planar.new_chart();
     region.clear();
-    stack.assign(1, t);
     planar.add(c, t);
-    while (!stack.empty()) {
-      std::uint32_t f = stack.back();
-      stack.pop_back();
-      region.push_back(f);
-      for (int e = 0; e < 3; ++e) {
-        std::uint32_t g = m.neighbour[f][e];
-        if (g == kNone || chart_of[g] != kNone || m.degenerate[g]) continue;
-        if (glm::dot(m.normal[g], m.normal[t]) < kPlanarCos || !planar.fits_limits(c, g)) continue;
-        planar.add(c, g);
-        stack.push_back(g);
-      }
-    }
+    flood(m, t, region, [&](std::uint32_t, std::uint32_t g) {
+      if (chart_of[g] != kNone || m.degenerate[g]) return false;
+      if (glm::dot(m.normal[g], m.normal[t]) < kPlanarCos || !planar.fits_limits(c, g)) return false;
+      planar.add(c, g);
+      return true;
+    });
     // Keep the region as a chart of its own only where it ends at a crease (as xatlas does): a wall
     // meeting a floor, not a flat quad on a curved surface, which region growing handles better.
     bool creased = region.size() >= 2;

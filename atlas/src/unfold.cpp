@@ -193,20 +193,14 @@ std::vector<std::vector<std::uint32_t>> split(const WeldedMesh& m, const std::ve
   std::unordered_map<std::uint32_t, char> seen;
   for (std::uint32_t start : faces) {
     if (seen[start]) continue;
-    std::vector<std::uint32_t> piece, stack{start};
+    std::vector<std::uint32_t> piece;
     seen[start] = 1;
-    while (!stack.empty()) {
-      std::uint32_t f = stack.back();
-      stack.pop_back();
-      piece.push_back(f);
-      for (int e = 0; e < 3; ++e) {
-        std::uint32_t g = m.neighbour[f][e];
-        auto it = side.find(g);
-        if (g == kNone || it == side.end() || it->second != side[f] || seen[g]) continue;
-        seen[g] = 1;
-        stack.push_back(g);
-      }
-    }
+    flood(m, start, piece, [&](std::uint32_t f, std::uint32_t g) {
+      const auto it = side.find(g);
+      if (it == side.end() || it->second != side[f] || seen[g]) return false;
+      seen[g] = 1;
+      return true;
+    });
     std::sort(piece.begin(), piece.end());
     pieces.push_back(std::move(piece));
   }
