@@ -4,11 +4,10 @@ add_executable(kiln
   atlas_command.cpp
   bake_command.cpp
   info_command.cpp
-  output.cpp
-  probe_files.cpp
   probes_command.cpp
+  tables.cpp
   view_command.cpp)
-target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::runtime CLI11::CLI11
+target_link_libraries(kiln PRIVATE kiln::scene kiln::atlas kiln::bake kiln::probes kiln::output kiln::runtime CLI11::CLI11
                                    nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(kiln PRIVATE KILN_VERSION="${PROJECT_VERSION}")
 kiln_target_defaults(kiln)

@@ -8,65 +8,18 @@
 #include <tbb/task_arena.h>
 
 #include "commands.h"
-#include "output.h"
+#include "kiln/output/files.h"
 #include "kiln/atlas/atlas.h"
 #include "kiln/bake/scene_atlas.h"
 #include "kiln/core/log.h"
+#include "kiln/output/atlas_report.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
 
 namespace kiln::cli {
 
-nlohmann::json atlas_report(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
-                           const std::vector<std::size_t>& instance_of_mesh, double total_seconds) {
-  const auto& st = a.stats;
-  nlohmann::json j;
-  j["scene"] = s.path.string();
-  j["packer"] = args.packer;
-  j["padding"] = a.padding;
-  j["charts"] = st.charts;
-  j["planar_charts"] = st.planar_charts;
-  j["lscm_charts"] = st.lscm_charts;
-  j["splits"] = st.splits;
-  j["packs"] = st.packs;
-  j["pages"] = a.pages;
-  j["width"] = a.width;
-  j["height"] = a.height;
-  j["texel_density"] = a.texel_density;
-  j["utilization"] = st.utilization;
-  j["stretch"] = {{"l2", st.stretch_l2}, {"linf", st.stretch_linf}};
-  j["overlaps"] = st.overlaps;
-  j["padding_violations"] = st.padding_violations;
-  j["flipped_triangles"] = st.flipped_triangles;
-  j["warnings"] = a.warnings;
-  j["seconds"] = {{"weld", st.seconds_weld},     {"segment", st.seconds_segment}, {"parameterize", st.seconds_unfold},
-                  {"pack", st.seconds_pack},     {"atlas", st.seconds_atlas}, {"total", total_seconds}};
-  std::vector<std::size_t> charts_per_mesh(a.meshes.size(), 0);
-  for (const auto& c : a.charts) ++charts_per_mesh[c.mesh];
-  j["instances"] = nlohmann::json::array();
-  for (std::size_t m = 0; m < a.meshes.size(); ++m) {
-    j["instances"].push_back({{"name", s.instances[instance_of_mesh[m]].name},
-                              {"charts", charts_per_mesh[m]},
-                              {"page", a.meshes[m].page},
-                              {"texel_density", a.meshes[m].texel_density}});
-  }
-  return j;
-}
-
-atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress) {
-  atlas::AtlasOptions options;
-  options.texel_density = args.texel_density;
-  options.resolution = args.resolution;
-  options.padding = args.padding;
-  options.max_size = args.max_size;
-  options.pack_retries = args.pack_retries;
-  options.packer = args.packer == "horizon" ? atlas::Packer::horizon : atlas::Packer::kdtree;
-  options.hard_angle_degrees = args.hard_angle;
-  options.max_chart_area = args.max_chart_area;
-  options.max_chart_size = args.max_chart_size;
-  options.progress = std::move(progress);
-  return options;
-}
+using output::write_text;
+using output::write_png;
 
 int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -83,9 +36,12 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
   const scene::Scene& s = *loaded;
   for (const auto& w : s.warnings) log::warn(s.path.string() + ": " + w.message);
 
-  auto built = bake::build_scene_atlas(s, atlas_options(args, progress.callback()));
+  auto built = bake::build_scene_atlas(s, output::atlas_options(args.atlas, progress.callback()));
   progress.finish();
-  if (!built) return fail(built.error());
+  if (!built) {
+    AtlasArgs names;  // the table's names and fields only
+    return fail(built.error(), atlas_command_settings(names));
+  }
   const atlas::Atlas& a = built->atlas;
   const auto& instance_of_mesh = built->instance_of_mesh;
   for (const auto& w : a.warnings) log::warn(s.path.string() + ": " + w);
@@ -96,7 +52,7 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
 
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!args.report.empty()) {
-    if (auto r = write_text(args.report, atlas_report(a, args, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
+    if (auto r = write_text(args.report, output::atlas_report(a, args.atlas.packer, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
       return fail(r.error());
     }
   }

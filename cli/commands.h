@@ -7,7 +7,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "kiln/atlas/atlas.h"
+#include "kiln/output/bake_settings.h"
+#include "kiln/output/settings.h"
 
 #include "kiln/core/progress.h"
 #include "kiln/core/result.h"
@@ -31,53 +32,18 @@ struct AtlasArgs {
   std::string output;        // .glb
   std::string report;        // atlas.json; empty: none
   std::string debug_image;   // atlas.png; empty: none
-  float texel_density = 40.0f;
-  int resolution = 0;
-  int padding = 2;
-  int max_size = 4096;
-  int pack_retries = 8;
-  std::string packer = "kdtree";
-  float hard_angle = 60.0f;
-  float max_chart_area = 0.0f;
-  float max_chart_size = 0.0f;
-  int threads = 0;           // kiln atlas only (kiln bake has its own); 0: all cores
+  int threads = 0;           // 0: all cores
+  output::AtlasSettings atlas;
 };
 
 int run_atlas(const CommonArgs& common, const AtlasArgs& args, ProgressReporter& progress);
-atlas::AtlasOptions atlas_options(const AtlasArgs& args, ProgressFn progress);
-// The quality figures of DESIGN.md for atlas.json (and the atlas part of bake.json).
-nlohmann::json atlas_report(const atlas::Atlas& a, const AtlasArgs& args, const scene::Scene& s,
-                            const std::vector<std::size_t>& instance_of_mesh, double total_seconds);
 
 struct BakeArgs {
   std::string scene;
   std::string output;          // directory
-  AtlasArgs atlas;             // scene/output/report fields unused
   std::string config;          // bake config JSON: settings and area lights; the command line wins
-  int samples = 256;
-  int bounces = 2;
-  int texel_samples = 4;
-  std::uint32_t seed = 0;
-  int threads = 0;
-  std::string env;
-  float env_intensity = 1.0f;
-  float env_rotation = 0.0f;
-  std::vector<float> sky;      // R,G,B radiance
-  float ao_distance = 0.0f;
-  float ao_falloff = 0.0f;
-  float sun_angle = 0.0f;
-  std::vector<float> sun;      // a directional light: travel direction x,y,z and illuminance E
-  int validity_rays = 32;
-  float backface_fraction = 0.5f;
-  bool denoise = false;
-  bool no_seams = false;
-  bool no_dilate = false;
-  bool preview = false;        // also write preview-<page>.png, tone-mapped
-  std::string depfile;         // write a Makefile-syntax depfile: OUTDIR/bake.json and the files it depends on
-  std::string probes;          // "NX,NY,NZ" (a grid over the bounds) or "nodes"; empty: the scene's probe nodes only
-  int probe_size = 32;         // face size of each captured cube (specular level 0)
-  int probe_samples = 256;     // GGX samples per specular texel of captured probes
-  std::set<std::string> given; // the long names of the options given on the command line
+  output::BakeSettings settings;
+  std::set<std::string> given; // the keys of the settings given on the command line
 };
 
 int run_bake(const CommonArgs& common, BakeArgs& args, ProgressReporter& progress);
@@ -120,7 +86,16 @@ struct ViewArgs {
 
 int run_view(const CommonArgs& common, const ViewArgs& args);
 
+// The options tables of the commands (the settings of `kiln bake` are output::bake_settings()). Positional
+// arguments, -o, --config and --quiet are not in them: they say what to run, not how.
+output::Settings info_settings(InfoArgs& args);
+output::Settings atlas_command_settings(AtlasArgs& args);
+output::Settings probes_settings(ProbesArgs& args);
+output::Settings view_settings(ViewArgs& args);
+
 // Prints "kiln: error: <message>" as one line on stderr and returns the exit code of `code`.
 int fail(const Error& error);
+// The same for an error of a library call configured from `settings`: field names become option names.
+int fail(const Error& error, const output::Settings& settings);
 
 }  // namespace kiln::cli

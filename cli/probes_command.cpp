@@ -9,13 +9,20 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "kiln/output/bake_directory.h"
 #include "kiln/core/log.h"
 #include "kiln/probes/cubemap.h"
 #include "kiln/probes/environment.h"
-#include "output.h"
-#include "probe_files.h"
+#include "kiln/output/files.h"
+#include "kiln/output/probe_files.h"
 
 namespace kiln::cli {
+
+using output::write_text;
+using output::StagedDirectory;
+using output::write_probe;
+using output::write_dfg;
+using output::ProbeFileOptions;
 
 namespace {
 
@@ -30,7 +37,7 @@ namespace {
 // and keep only the probe files, moved into DIR. A probe sees the lightmaps only through its cube texels,
 // so a coarse bake does: 10 texels per metre, 64 samples, 2 bounces (`kiln bake --probes` bakes both at
 // full quality).
-int run_scene_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress) {
+int run_scene_probes(const ProbesArgs& args, ProgressReporter& progress) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(args.output, ec);
@@ -42,16 +49,22 @@ int run_scene_probes(const CommonArgs& common, const ProbesArgs& args, ProgressR
       fs::remove_all(dir, e);
     }
   } cleanup{scratch};
-  BakeArgs bake;
+  output::BakeRequest bake;
   bake.scene = args.scene;
-  bake.output = scratch.string();
-  bake.probes = args.grid.empty() ? "nodes" : args.grid;
-  bake.atlas.texel_density = 10.0f;
-  bake.samples = 64;
-  bake.bounces = 2;
-  bake.probe_size = std::min(args.size, 512);
-  bake.probe_samples = args.samples;
-  if (int rc = run_bake(common, bake, progress); rc != 0) return rc;
+  bake.output = scratch;
+  bake.settings.probes = args.grid.empty() ? "nodes" : args.grid;
+  bake.settings.atlas.texel_density = 10.0f;
+  bake.settings.samples = 64;
+  bake.settings.bounces = 2;
+  bake.settings.probe_size = std::min(args.size, 512);
+  bake.settings.probe_samples = args.samples;
+  bake.progress = progress.callback();
+  auto baked = output::bake_directory(bake);
+  progress.finish();
+  if (!baked) {
+    ProbesArgs names;  // the table's names and fields only
+    return fail(baked.error(), probes_settings(names));
+  }
   if (!fs::exists(scratch / "probes/probes.json"))
     return fail(bad_input(args.scene, "no probes: give --grid, or add nodes with extras.kiln.probe"));
   auto staged = StagedDirectory::open(args.output);
@@ -66,8 +79,8 @@ int run_scene_probes(const CommonArgs& common, const ProbesArgs& args, ProgressR
 
 }  // namespace
 
-int run_probes(const CommonArgs& common, const ProbesArgs& args, ProgressReporter& progress) {
-  if (!args.scene.empty()) return run_scene_probes(common, args, progress);
+int run_probes(const CommonArgs&, const ProbesArgs& args, ProgressReporter& progress) {
+  if (!args.scene.empty()) return run_scene_probes(args, progress);
   const auto start = Clock::now();
   nlohmann::json stages = nlohmann::json::object();
   auto t = Clock::now();

@@ -5,9 +5,12 @@
 #include "commands.h"
 #include "kiln/core/log.h"
 #include "kiln/runtime/view.h"
-#include "output.h"
+#include "kiln/output/files.h"
 
 namespace kiln::cli {
+
+using output::write_png;
+using output::write_exr;
 
 namespace fs = std::filesystem;
 

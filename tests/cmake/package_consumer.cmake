@@ -1,12 +1,12 @@
 # Installs kiln from BUILD_DIR into BUILD_DIR/test-install, builds examples/consumer against that tree
-# with find_package(Kiln), and runs it on the example Cornell box.
+# with find_package(Kiln), and runs it on the example Cornell box: it bakes through the library alone.
 set(prefix "${BUILD_DIR}/test-install")
 set(consumer_build "${BUILD_DIR}/test-consumer")
 
 include("${CMAKE_CURRENT_LIST_DIR}/run_command.cmake")
 
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(f bin/kiln include/kiln/scene/scene.h include/kiln/core/result.h include/kiln/core/exr.h
+foreach(f bin/kiln include/kiln/scene/scene.h include/kiln/core/result.h include/kiln/output/bake_directory.h include/kiln/core/exr.h
         lib/cmake/Kiln/KilnConfig.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "the install tree lacks ${f}")
@@ -22,10 +22,17 @@ if(NOT EXISTS "${consumer_build}/build.ninja")
       "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release ${extra})
 endif()
 run(${CMAKE_COMMAND} --build "${consumer_build}")
-run("${consumer_build}/kiln_consumer" "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf")
-if(NOT last_output MATCHES "triangles: 32")
+file(REMOVE_RECURSE "${consumer_build}/baked")
+run("${consumer_build}/kiln_consumer" "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" "${consumer_build}/baked")
+if(NOT last_output MATCHES "triangles: 32" OR NOT last_output MATCHES "pages: 1"
+   OR NOT last_output MATCHES "files: lightmap-0.exr scene.glb bake.json")
   message(FATAL_ERROR "unexpected consumer output: ${last_output}")
 endif()
+foreach(f bake.json lightmap-0.exr scene.glb)
+  if(NOT EXISTS "${consumer_build}/baked/${f}")
+    message(FATAL_ERROR "the consumer's bake lacks ${f}")
+  endif()
+endforeach()
 message(STATUS "consumer output: ${last_output}")
 
 # The installed kiln writes images.

@@ -10,7 +10,7 @@
 
 #include "kiln/core/result.h"
 
-namespace kiln::cli {
+namespace kiln::output {
 
 Result<void> write_text(const std::filesystem::path& path, const std::string& text);
 // An 8-bit RGB image (row-major, 3 bytes per pixel) as PNG through OpenImageIO.
@@ -40,4 +40,4 @@ class StagedDirectory {
 // 64-bit FNV-1a of a file's bytes, as 16 hex digits; empty when the file cannot be read.
 std::string file_hash(const std::filesystem::path& path);
 
-}  // namespace kiln::cli
+}  // namespace kiln::output

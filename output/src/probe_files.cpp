@@ -1,5 +1,5 @@
 // The files of one light probe (probe_files.h).
-#include "probe_files.h"
+#include "kiln/output/probe_files.h"
 
 #include "kiln/probes/dfg.h"
 #include "kiln/probes/io.h"
@@ -7,7 +7,7 @@
 #include "kiln/probes/sh.h"
 #include "kiln/probes/specular.h"
 
-namespace kiln::cli {
+namespace kiln::output {
 
 Result<nlohmann::json> write_probe(const StagedDirectory& out, const std::string& prefix, int index,
                                    const probes::EquirectMap& map, const probes::CubeMap& cube,
@@ -54,4 +54,4 @@ Result<void> write_dfg(const StagedDirectory& out, const std::string& prefix, in
   return {};
 }
 
-}  // namespace kiln::cli
+}  // namespace kiln::output

@@ -1,4 +1,4 @@
-// The files of one light probe (DESIGN.md "Output files"), shared by `kiln probes` and `kiln bake --probes`.
+// The files of one light probe (docs/formats.md "Probe files"), shared by `kiln probes` and `kiln bake --probes`.
 #pragma once
 
 #include <string>
@@ -8,9 +8,9 @@
 #include "kiln/core/result.h"
 #include "kiln/probes/cubemap.h"
 #include "kiln/probes/environment.h"
-#include "output.h"
+#include "kiln/output/files.h"
 
-namespace kiln::cli {
+namespace kiln::output {
 
 struct ProbeFileOptions {
   int specular_samples = 1024;
@@ -33,4 +33,4 @@ Result<nlohmann::json> write_probe(const StagedDirectory& out, const std::string
 // dfg.exr under `prefix` (Karis's split-sum table, `size` × `size`), described in manifest["dfg"].
 Result<void> write_dfg(const StagedDirectory& out, const std::string& prefix, int size, nlohmann::json& manifest);
 
-}  // namespace kiln::cli
+}  // namespace kiln::output

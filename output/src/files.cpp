@@ -1,5 +1,5 @@
 // Output files written whole or not at all (output.h).
-#include "output.h"
+#include "kiln/output/files.h"
 
 #include <algorithm>
 #include <fstream>
@@ -8,7 +8,7 @@
 #include "kiln/core/exr.h"
 #include "kiln/core/image_io.h"
 
-namespace kiln::cli {
+namespace kiln::output {
 
 namespace fs = std::filesystem;
 
@@ -131,4 +131,4 @@ std::string file_hash(const fs::path& path) {
   return hex;
 }
 
-}  // namespace kiln::cli
+}  // namespace kiln::output
