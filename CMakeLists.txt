@@ -14,6 +14,7 @@ option(KILN_BUILD_TESTS "Build kiln's tests" ${KILN_TOP_LEVEL})
 option(KILN_INSTALL "Generate kiln's install rules" ${KILN_TOP_LEVEL})
 option(KILN_BUILD_BENCH "Build the benchmark programs of bench/" ${KILN_TOP_LEVEL})
 option(KILN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(KILN_WERROR "Treat warnings in kiln's own code as errors (CI sets it)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -39,7 +40,10 @@ function(kiln_target_defaults target)
   endif()
   # -fno-math-errno: kiln never reads errno after maths, and without it every sqrt carries a branch to
   # libm's errno path (it showed in the bake's sampling hot path). Results are unchanged.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-math-errno)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -fno-math-errno)
+  if(KILN_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
 endfunction()
 
 # kiln_add_module(<name> SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): the static library kiln_<name>,
@@ -71,6 +75,7 @@ add_subdirectory(atlas)
 add_subdirectory(probes)
 add_subdirectory(runtime)
 add_subdirectory(bake)
+add_subdirectory(output)
 add_subdirectory(cli)
 if(KILN_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,10 +1,14 @@
 # The README's two commands. `make demo`: install what is missing, build, run the main job on the example
 # scene. `make test`: the same set-up, then the whole test suite. SANITIZE=1 builds and tests under
-# AddressSanitizer + UndefinedBehaviorSanitizer in a separate build folder.
+# AddressSanitizer + UndefinedBehaviorSanitizer in a separate build folder; WERROR=1 makes warnings in
+# kiln's own code errors (CI).
 BUILD_DIR ?= build
 ifeq ($(SANITIZE),1)
   BUILD_DIR := build-sanitize
   CMAKE_FLAGS += -DKILN_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+endif
+ifeq ($(WERROR),1)
+  CMAKE_FLAGS += -DKILN_WERROR=ON
 endif
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_SCENE := examples/cornell-box/cornell-box.gltf

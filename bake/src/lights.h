@@ -43,10 +43,11 @@ enum Slot : std::uint32_t { kSlotDirection = 0, kSlotPickAndRoulette, kSlotEmiss
 // The samplers of one path vertex's dimension pairs for one stream: built once per wave of paths and
 // vertex depth, not once per sample.
 struct VertexSamplers {
-  VertexSamplers(std::uint32_t seed, std::uint32_t stream, std::uint32_t vertex)
-      : seed(seed), stream(stream), base(vertex * kPairsPerVertex), direction(seed, stream, base + kSlotDirection),
-        pick_and_roulette(seed, stream, base + kSlotPickAndRoulette), emissive_point(seed, stream, base + kSlotEmissivePoint),
-        environment(seed, stream, base + kSlotEnvironment), sun(seed, stream, base + kSlotSun) {}
+  VertexSamplers(std::uint32_t sampler_seed, std::uint32_t path_stream, std::uint32_t vertex)
+      : seed(sampler_seed), stream(path_stream), base(vertex * kPairsPerVertex),
+        direction(seed, stream, base + kSlotDirection), pick_and_roulette(seed, stream, base + kSlotPickAndRoulette),
+        emissive_point(seed, stream, base + kSlotEmissivePoint), environment(seed, stream, base + kSlotEnvironment),
+        sun(seed, stream, base + kSlotSun) {}
   std::uint32_t seed, stream, base;
   sampling::Sampler2D direction, pick_and_roulette, emissive_point, environment, sun;
 };

@@ -45,7 +45,9 @@ int usage() {
 }
 
 int run_rays(const std::string& file, long long n, double shadow_fraction, int threads, bool robust) {
-  auto loaded = kiln::scene::load_scene(file, {.decode_images = false});
+  kiln::scene::LoadOptions load_options;
+  load_options.decode_images = false;
+  auto loaded = kiln::scene::load_scene(file, load_options);
   if (!loaded) {
     std::fprintf(stderr, "bake_bench: %s\n", loaded.error().message.c_str());
     return 3;

@@ -222,7 +222,7 @@ void Renderer::upload_scene(const BakeData& bake) {
       std::vector<std::pair<float, const Probe*>> by_distance;
       for (const Probe* p : valid) by_distance.push_back({glm::length(p->position - centre), p});
       std::sort(by_distance.begin(), by_distance.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
+                [](const auto& x, const auto& y) { return x.first < y.first; });
       by_distance.resize(std::min<std::size_t>(4, by_distance.size()));
       float total = 0.0f;
       for (const auto& [d, p] : by_distance) {

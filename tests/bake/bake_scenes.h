@@ -18,7 +18,7 @@ namespace kiln::bake::test {
 inline int add_material(scene::Scene& s, glm::vec3 albedo, glm::vec3 emissive = glm::vec3(0.0f),
                         bool double_sided = false) {
   scene::Material m;
-  m.name = "m" + std::to_string(s.materials.size());
+  m.name = std::string("m").append(std::to_string(s.materials.size()));
   m.base_color = glm::vec4(albedo, 1.0f);
   m.metallic = 0.0f;
   m.emissive = emissive;

@@ -48,8 +48,8 @@ TEST_P(BakeScale, PointLightOverPlaneAtAnyScale) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scales, BakeScale, ::testing::Values(0.001f, 1.0f, 1000.0f),
-                         [](const auto& info) { return info.param < 0.01f ? std::string("millimetres")
-                                                       : info.param > 10.0f ? std::string("kilometres")
+                         [](const auto& test_info) { return test_info.param < 0.01f ? std::string("millimetres")
+                                                       : test_info.param > 10.0f ? std::string("kilometres")
                                                                             : std::string("metres"); });
 
 TEST(BakeLights, AlphaMaskedOccluderCastsAShadowOnlyWhereOpaque) {
@@ -239,7 +239,7 @@ TEST_P(BakeAreaLight, MatchesAQuadratureOfItsSurface) {
 
 INSTANTIATE_TEST_SUITE_P(Types, BakeAreaLight,
                          ::testing::Values(AreaLightType::rectangle, AreaLightType::disk, AreaLightType::tube),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         [](const auto& test_info) { return std::string(to_string(test_info.param)); });
 
 }  // namespace
 }  // namespace kiln::bake::test

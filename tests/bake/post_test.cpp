@@ -64,7 +64,9 @@ TEST(BakePost, DilationFillsThePaddingRingsAndInvalidTexelsFromTheirChart) {
   // The floor texels right beside the block see half a sky at most; the texels under it were filled
   // from those neighbours, so none is brighter than the open floor (π).
   for (std::size_t i = 0; i < page.state.size(); ++i)
-    if (page.state[i] == TexelState::invalid) EXPECT_LE(page.irradiance[i].g, kPi * 1.001);
+    if (page.state[i] == TexelState::invalid) {
+      EXPECT_LE(page.irradiance[i].g, kPi * 1.001);
+    }
 }
 
 TEST(BakePost, DenoiserLowersTheIndirectNoiseWithoutShiftingIt) {

@@ -134,7 +134,9 @@ TEST(CliBake, InterruptStopsCleanlyWithoutAManifest) {
   EXPECT_EQ(test::read_text(status), "130\n");
   EXPECT_FALSE(std::filesystem::exists(out / "bake.json"));
   EXPECT_FALSE(std::filesystem::exists(out / "lightmap-0.exr"));
-  if (std::filesystem::exists(out)) EXPECT_TRUE(no_staging_left(out));
+  if (std::filesystem::exists(out)) {
+    EXPECT_TRUE(no_staging_left(out));
+  }
 }
 
 }  // namespace

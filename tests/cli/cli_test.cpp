@@ -80,7 +80,7 @@ TEST_P(CliCorpus, ExitCode3AndOneLine) {
   EXPECT_TRUE(r.out.empty()) << "printed a report: " << r.out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& info) { return test::param_name(info.param); });
+INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& test_info) { return test::param_name(test_info.param); });
 
 TEST(Cli, CorpusIsComplete) { EXPECT_GE(broken_corpus().size(), 20u); }
 

@@ -142,7 +142,7 @@ TEST_P(SharedHdri, MonteCarloIrradianceWithinItsNoiseOfTheBruteForceSum) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, SharedHdri, ::testing::ValuesIn(shared_hdris()),
-                         [](const auto& info) { return kiln::test::param_name(info.param); });
+                         [](const auto& test_info) { return kiln::test::param_name(test_info.param); });
 
 }  // namespace
 }  // namespace kiln::probes

@@ -127,7 +127,7 @@ TEST_P(GoldenCornell, MatchesWithoutGlErrors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, GoldenCornell, ::testing::ValuesIn(runtime::mode_names()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test_info) { return test_info.param; });
 
 class GoldenLivingRoom : public ::testing::TestWithParam<std::string> {};
 
@@ -150,7 +150,7 @@ TEST_P(GoldenLivingRoom, MatchesWithoutGlErrors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, GoldenLivingRoom, ::testing::ValuesIn(runtime::mode_names()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test_info) { return test_info.param; });
 
 // --- the pixel test ----------------------------------------------------------------------------------------
 
@@ -296,7 +296,7 @@ TEST_P(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bakes, RuntimePixel, ::testing::Values("cornell-box", "cornell-pages"),
-                         [](const auto& info) { return test::param_name(info.param); });
+                         [](const auto& test_info) { return test::param_name(test_info.param); });
 
 // Dynamic point lights, culled per 16×16 tile: 300 small lights scattered in the box add exactly
 // albedo/π × Σ I·window²/d²·cosθ to each wall pixel (the analytic point light over a plane, with glTF's

@@ -75,7 +75,7 @@ std::vector<std::string> suite_files() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, AccessorSuite, ::testing::ValuesIn(suite_files()),
-                         [](const auto& info) { return test::param_name(info.param); });
+                         [](const auto& test_info) { return test::param_name(test_info.param); });
 
 TEST(AccessorSuiteFiles, CoverEveryAccessorFeature) {
   // A guard against the suite silently shrinking: these encodings must all be in it.
