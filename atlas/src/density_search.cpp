@@ -72,7 +72,7 @@ bool passes_with_retries(std::vector<Footprint> fps, std::vector<std::size_t> or
   for (int attempt = 0; attempt <= options.pack_retries; ++attempt) {
     if (std::find(seen.begin(), seen.end(), Start{order, turned}) != seen.end()) return false;
     seen.push_back({order, turned});
-    PagePacking p = pack_in_order(fps, order, options.resolution, options);
+    PagePacking p = pack_in_order(fps, order, options.resolution, options, test == Test::largest ? kLargestShare : 1.0);
     ++packs;
     if (passes(p, test)) {
       out = std::move(p);
@@ -124,9 +124,9 @@ Result<DensityFit> search_density(const ChartSet& charts, const AtlasOptions& op
 }
 
 // Where the search's failures all came among the largest charts, a step passes when those fit (the
-// small charts mostly find room around them), and the highest step that passed in a row is then
-// packed whole, or the one below it, and so on; elsewhere each step is packed whole, and the first that
-// fails ends the refinement.
+// small charts mostly find room around them; its packings stop once the largest are placed), and the
+// highest step that passed in a row is then packed to the end, or the one below it, and so on;
+// elsewhere each step is packed whole, and the first that fails ends the refinement.
 DensityFit refine_density(const ChartSet& charts, const AtlasOptions& options, DensityFit fit) {
   if (options.pack_retries <= 0 || charts.charts.size() > kManyCharts) return fit;
   const Test test = fit.largest_charts_decide ? Test::largest : Test::whole;
@@ -138,12 +138,14 @@ DensityFit refine_density(const ChartSet& charts, const AtlasOptions& options, D
     if (!step_passes(charts, density, options, test, p, fit.packs)) break;
     passed.emplace_back(density, std::move(p));
   }
+  // The highest step that passed: its passing packing finished (the same start, packed to the end),
+  // else the step tested again whole, else the one below.
   for (auto it = passed.rbegin(); it != passed.rend(); ++it) {
-    PagePacking whole;
-    const bool fits = it->second.fits || step_passes(charts, it->first, options, Test::whole, whole, fit.packs);
-    if (!fits) continue;
+    PagePacking& p = it->second;
+    if (!p.fits) p = pack_in_order(std::move(p.footprints), p.order, options.resolution, options), ++fit.packs;
+    if (!p.fits && !step_passes(charts, it->first, options, Test::whole, p, fit.packs)) continue;
     fit.density = it->first;
-    fit.packing = it->second.fits ? std::move(it->second) : std::move(whole);
+    fit.packing = std::move(p);
     break;
   }
   return fit;

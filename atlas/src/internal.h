@@ -216,6 +216,7 @@ struct PagePacking {
   std::vector<Placement> placement;   // per chart
   double placed_area = 0.0, total_area = 0.0;  // padded box areas of the charts placed and of all
   std::size_t failed_chart = 0;       // when it does not fit: the chart that found no room
+  std::vector<std::size_t> order;     // the order it was packed in
 };
 // Whether every chart's box fits a w × h page at this density (before rasterizing: a bad density must
 // not allocate gigatexel footprints).
@@ -225,9 +226,10 @@ std::vector<Footprint> footprints_at(const ChartSet& charts, double density);
 std::vector<std::size_t> packing_order(const std::vector<Footprint>& fps);
 // Largest box area first: the refinement's second order.
 std::vector<std::size_t> area_order(const std::vector<Footprint>& fps);
-// Places the footprints on one side × side page in this order until one finds no room.
+// Places the footprints on one side × side page in this order until one finds no room, or until
+// `stop_at` of their padded box area is placed (fits is then false, but nothing failed).
 PagePacking pack_in_order(std::vector<Footprint> fps, const std::vector<std::size_t>& order, int side,
-                          const AtlasOptions& options);
+                          const AtlasOptions& options, double stop_at = 1.0);
 // Every chart at this density on one resolution² page, in packing order.
 PagePacking pack_page(const ChartSet& charts, double density, const AtlasOptions& options);
 // Turns the footprints that were placed turned, so that they are as they lie on the page.

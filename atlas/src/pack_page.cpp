@@ -79,15 +79,20 @@ std::vector<std::size_t> area_order(const std::vector<Footprint>& fps) {
 }
 
 PagePacking pack_in_order(std::vector<Footprint> fps, const std::vector<std::size_t>& order, int side,
-                          const AtlasOptions& options) {
+                          const AtlasOptions& options, double stop_at) {
   PagePacking p;
   p.width = p.height = side;
   p.pages = 1;
+  p.order = order;
   p.placement.assign(fps.size(), Placement{});
   for (const Footprint& fp : fps) p.total_area += padded_area(fp, options.padding);
   auto packer = make_packer(options.packer, side, side);
   p.fits = true;
   for (std::size_t c : order) {
+    if (stop_at < 1.0 && p.placed_area >= stop_at * p.total_area) {
+      p.fits = false;
+      break;
+    }
     if (!packer->try_place(fps[c], options.padding, p.placement[c])) {
       p.fits = false;
       p.failed_chart = c;
