@@ -8,7 +8,9 @@
 //              verified (no flipped triangle, no self-overlap, bounded stretch) and split when it fails
 //   pack       charts scaled to the texel density, turned to their minimal-area bounding rectangle, and
 //              packed with a kd-tree of free rectangles (Jim Scott) or Lévy et al.'s horizon packer,
-//              `padding` empty texels between the conservative texel footprints of any two charts
+//              `padding` empty texels between the conservative texel footprints of any two charts; with
+//              `resolution`, the density found by a bracket and bisection, then (pack_retries > 0) refined
+//   outputs    per mesh its new vertices and page UVs; then the quality figures (AtlasStats)
 // kiln::atlas knows nothing of lighting; it works on world-space positions in metres.
 #pragma once
 
@@ -38,10 +40,11 @@ struct MeshInput {
 
 struct AtlasOptions {
   float texel_density = 40.0f;   // texels per metre; ignored when resolution > 0 (Unity's default is 40)
-  int resolution = 0;            // > 0: the largest density at which every chart fits one N × N page
-  int padding = 2;               // empty texels between the footprints of any two charts (>= 0)
-  int max_size = 4096;           // largest page side in texels; a new page opens when one is full
-  int pack_retries = 8;          // with resolution: repackings per order in the refinement (0: none)
+  int resolution = 0;            // 0: off; 16 … 16384: the largest density at which every chart fits one
+                                 // N × N page
+  int padding = 2;               // 0 … 64 empty texels between the footprints of any two charts
+  int max_size = 4096;           // 16 … 16384: largest page side in texels; a new page opens when one is full
+  int pack_retries = 8;          // 0 … 64, with resolution: repackings per order in the refinement (0: none)
   Packer packer = Packer::kdtree;
   float hard_angle_degrees = 60.0f;   // an edge whose dihedral angle exceeds this is a chart border
   float max_cone_degrees = 70.0f;     // a face joins a chart only within this angle of the chart's normal
@@ -80,7 +83,7 @@ struct AtlasStats {
   std::size_t planar_charts = 0;       // unfolded by projection
   std::size_t lscm_charts = 0;
   std::size_t splits = 0;              // charts split because an unfolding failed verification
-  std::size_t packs = 0;               // page packings tried (the density search's trials)
+  std::size_t packs = 0;               // page packings tried (the density search and the refinement)
   double utilization = 0.0;            // Σ triangle UV area (texels²) / (pages × width × height)
   double stretch_l2 = 1.0;             // area-weighted L2 stretch (Sander et al. 2001), isometry = 1
   double stretch_linf = 1.0;           // worst triangle
@@ -102,7 +105,9 @@ struct Atlas {
   std::vector<std::string> warnings;  // e.g. a mesh whose density was lowered to fit one page
 };
 
-// Fails with ErrorCode::usage for bad options, ErrorCode::cancelled when `progress` returns false. With a
+// Fails with ErrorCode::usage for bad options (the message starts with the AtlasOptions field's name and
+// gives its range: "padding must be between 0 and 64 (got 70)"), ErrorCode::cancelled when `progress`
+// returns false. With a
 // texel density, a mesh too large for one max_size page gets the largest density at which it fits, and a
 // warning says so (all of a mesh's charts share one page, as its primitive has one lightmap).
 Result<Atlas> build_atlas(std::span<const MeshInput> meshes, const AtlasOptions& options);
