@@ -41,18 +41,18 @@ Result<void> check_options(const BakeOptions& o) {
   auto bad = [](const std::string& what) { return Error{ErrorCode::usage, what}; };
   if (o.samples < 1 || o.samples > (1 << 20)) return bad("samples must be between 1 and 1048576");
   if (o.bounces < 0 || o.bounces > 64) return bad("bounces must be between 0 and 64");
-  if (o.texel_samples < 1 || o.texel_samples > 64) return bad("texel samples must be between 1 and 64");
-  if (o.validity_rays < 0 || o.validity_rays > 4096) return bad("validity rays must be between 0 and 4096");
-  if (!(o.backface_fraction >= 0.0f && o.backface_fraction <= 1.0f)) return bad("backface fraction must be in [0, 1]");
-  if (!(o.ao_distance >= 0.0f) || !std::isfinite(o.ao_distance)) return bad("AO distance must be >= 0");
-  if (!(o.ao_falloff >= 0.0f) || !std::isfinite(o.ao_falloff)) return bad("AO falloff must be >= 0");
-  if (!(o.sun_angle_degrees >= 0.0f && o.sun_angle_degrees < 90.0f)) return bad("sun angle must be in [0, 90) degrees");
+  if (o.texel_samples < 1 || o.texel_samples > 64) return bad("texel_samples must be between 1 and 64");
+  if (o.validity_rays < 0 || o.validity_rays > 4096) return bad("validity_rays must be between 0 and 4096");
+  if (!(o.backface_fraction >= 0.0f && o.backface_fraction <= 1.0f)) return bad("backface_fraction must be between 0 and 1");
+  if (!(o.ao_distance >= 0.0f) || !std::isfinite(o.ao_distance)) return bad("ao_distance must be >= 0");
+  if (!(o.ao_falloff >= 0.0f) || !std::isfinite(o.ao_falloff)) return bad("ao_falloff must be >= 0");
+  if (!(o.sun_angle_degrees >= 0.0f && o.sun_angle_degrees < 90.0f)) return bad("sun_angle_degrees must be in [0, 90)");
   if (!(o.environment_intensity >= 0.0f) || !std::isfinite(o.environment_intensity))
-    return bad("environment intensity must be >= 0");
-  if (!std::isfinite(o.environment_rotation_degrees)) return bad("environment rotation must be finite");
+    return bad("environment_intensity must be >= 0");
+  if (!std::isfinite(o.environment_rotation_degrees)) return bad("environment_rotation_degrees must be finite");
   for (int c = 0; c < 3; ++c)
-    if (!(o.sky[c] >= 0.0f) || !std::isfinite(o.sky[c])) return bad("sky radiance must be finite and >= 0");
-  if (o.seam_iterations < 0 || o.seam_iterations > 1000) return bad("seam iterations must be between 0 and 1000");
+    if (!(o.sky[c] >= 0.0f) || !std::isfinite(o.sky[c])) return bad("sky must be finite and >= 0");
+  if (o.seam_iterations < 0 || o.seam_iterations > 1000) return bad("seam_iterations must be between 0 and 1000");
   for (const auto& l : o.punctual_lights) {
     if (!(l.intensity >= 0.0f) || !std::isfinite(l.intensity)) return bad("light '" + l.name + "': intensity must be >= 0");
     if (!(std::fabs(glm::length(l.direction) - 1.0f) < 1e-3f)) return bad("light '" + l.name + "': direction must be a unit vector");

@@ -54,7 +54,7 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
                                                   std::span<const ProbePoint> points,
                                                   const ProbeCaptureOptions& capture) {
   if (capture.cube_size < 1 || capture.samples_per_texel < 1)
-    return Error{ErrorCode::usage, "probes: cube size and samples per texel must be positive"};
+    return Error{ErrorCode::usage, "cube_size and samples_per_texel must be > 0"};
   const detail::SceneSurfaces surfaces(scene);
   auto tracer_or = detail::Tracer::build(surfaces, options.threads);
   if (!tracer_or) return tracer_or.error();

@@ -17,8 +17,13 @@ namespace {
 using json = nlohmann::json;
 using test::run_kiln;
 
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-const std::string kBox = "'" + (test::source_dir() / "examples/cornell-box/cornell-box.gltf").string() + "'";
+std::string q(const std::filesystem::path& p) {
+  std::string quoted = "'";
+  quoted += p.string();
+  quoted += "'";
+  return quoted;
+}
+const std::string kBox = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
 
 void write_sky_exr(const std::filesystem::path& path) {
   exr::Image image;
