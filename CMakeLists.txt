@@ -41,6 +41,9 @@ function(kiln_target_defaults target)
   # -fno-math-errno: kiln never reads errno after maths, and without it every sqrt carries a branch to
   # libm's errno path (it showed in the bake's sampling hot path). Results are unchanged.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -fno-math-errno)
+  # GCC 12 warns of overlapping memcpy inside std::string's operator+ where none can happen (GCC bug
+  # 105329); with -Werror that false positive would fail the build of ordinary string concatenations.
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
   if(KILN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -13,7 +13,7 @@ endif
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 DEMO_SCENE := examples/cornell-box/cornell-box.gltf
 
-.PHONY: all deps configure build demo test clean
+.PHONY: all deps configure build demo test format clean
 
 all: build
 
@@ -43,6 +43,10 @@ demo: build
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# Formats every C++ file git tracks with .clang-format (Debian's clang-format-14).
+format:
+	git ls-files '*.cpp' '*.h' | xargs clang-format-14 -i
 
 clean:
 	rm -rf build build-sanitize
