@@ -3,23 +3,23 @@
 #include <chrono>
 #include <optional>
 
-#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "kiln/output/files.h"
 #include "kiln/atlas/atlas.h"
 #include "kiln/bake/scene_atlas.h"
 #include "kiln/core/log.h"
 #include "kiln/output/atlas_report.h"
+#include "kiln/output/files.h"
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
 
 namespace kiln::cli {
 
-using output::write_text;
 using output::write_png;
+using output::write_text;
 
 int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -52,7 +52,9 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
 
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!args.report.empty()) {
-    if (auto r = write_text(args.report, output::atlas_report(a, args.atlas.packer, s, instance_of_mesh, total).dump(2) + "\n"); !r) {
+    if (auto r = write_text(args.report,
+                            output::atlas_report(a, args.atlas.packer, s, instance_of_mesh, total).dump(2) + "\n");
+        !r) {
       return fail(r.error());
     }
   }
@@ -62,8 +64,10 @@ int run_atlas(const CommonArgs&, const AtlasArgs& args, ProgressReporter& progre
     if (auto r = write_png(args.debug_image, img.width, img.height, img.rgb); !r) return fail(r.error());
   }
   char line[256];
-  std::snprintf(line, sizeof line, "atlas: %zu charts on %d page(s) of %dx%d at %.4g texels/m, utilization %.1f%%, stretch L2 %.3f",
-                a.stats.charts, a.pages, a.width, a.height, a.texel_density, 100.0 * a.stats.utilization, a.stats.stretch_l2);
+  std::snprintf(line, sizeof line,
+                "atlas: %zu charts on %d page(s) of %dx%d at %.4g texels/m, utilization %.1f%%, stretch L2 %.3f",
+                a.stats.charts, a.pages, a.width, a.height, a.texel_density, 100.0 * a.stats.utilization,
+                a.stats.stretch_l2);
   log::info(line);
   return 0;
 }

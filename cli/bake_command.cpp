@@ -24,10 +24,9 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   BakeArgs names;  // the table's names and fields only
   if (!baked) return fail(baked.error(), output::bake_settings(names.settings));
   char line[256];
-  std::snprintf(line, sizeof line,
-                "bake: %zu texels (%zu invalid) on %d page(s), %.3g Mrays at %.3g Mrays/s, %.2f s", baked->texels,
-                baked->invalid_texels, baked->pages, double(baked->rays) * 1e-6, baked->rays_per_second * 1e-6,
-                baked->seconds);
+  std::snprintf(line, sizeof line, "bake: %zu texels (%zu invalid) on %d page(s), %.3g Mrays at %.3g Mrays/s, %.2f s",
+                baked->texels, baked->invalid_texels, baked->pages, double(baked->rays) * 1e-6,
+                baked->rays_per_second * 1e-6, baked->seconds);
   log::info(line);
   return 0;
 }

@@ -64,8 +64,11 @@ json to_json(const scene::Scene& s, const scene::SceneStats& st, const std::vect
   }
   j["lights"] = json::array();
   for (const auto& l : s.lights) {
-    json lj = {{"name", l.name},   {"type", std::string(scene::to_string(l.type))},
-               {"color", vec(l.color)}, {"intensity", l.intensity}, {"range", l.range}};
+    json lj = {{"name", l.name},
+               {"type", std::string(scene::to_string(l.type))},
+               {"color", vec(l.color)},
+               {"intensity", l.intensity},
+               {"range", l.range}};
     if (l.type != scene::LightType::directional) lj["position"] = vec(l.position);
     if (l.type != scene::LightType::point) lj["direction"] = vec(l.direction);
     if (l.type == scene::LightType::spot) {
@@ -76,10 +79,14 @@ json to_json(const scene::Scene& s, const scene::SceneStats& st, const std::vect
   }
   j["probes"] = json::array();
   for (const auto& p : s.probe_nodes)
-    j["probes"].push_back({{"name", p.name}, {"node", p.node}, {"position", vec(p.position)}, {"reflection", p.reflection}});
+    j["probes"].push_back(
+        {{"name", p.name}, {"node", p.node}, {"position", vec(p.position)}, {"reflection", p.reflection}});
   j["images"] = json::array();
   for (const auto& img : s.images) {
-    j["images"].push_back({{"name", img.name}, {"source", img.source}, {"width", img.width}, {"height", img.height},
+    j["images"].push_back({{"name", img.name},
+                           {"source", img.source},
+                           {"width", img.width},
+                           {"height", img.height},
                            {"decoded", !img.texels.empty()}});
   }
   j["totals"] = {{"instances", s.instances.size()},
@@ -114,8 +121,10 @@ void print_text(std::ostream& out, const scene::Scene& s, const scene::SceneStat
   for (const auto& l : s.lights) {
     out << "  " << scene::to_string(l.type) << " '" << l.name << "' colour "
         << fmt("(%.3g, %.3g, %.3g)", l.color.r, l.color.g, l.color.b) << " intensity " << l.intensity;
-    if (l.type != scene::LightType::directional) out << fmt(" at (%.4g, %.4g, %.4g)", l.position.x, l.position.y, l.position.z);
-    if (l.type != scene::LightType::point) out << fmt(" towards (%.3g, %.3g, %.3g)", l.direction.x, l.direction.y, l.direction.z);
+    if (l.type != scene::LightType::directional)
+      out << fmt(" at (%.4g, %.4g, %.4g)", l.position.x, l.position.y, l.position.z);
+    if (l.type != scene::LightType::point)
+      out << fmt(" towards (%.3g, %.3g, %.3g)", l.direction.x, l.direction.y, l.direction.z);
     out << "\n";
   }
   if (!s.probe_nodes.empty()) {
@@ -132,10 +141,11 @@ void print_text(std::ostream& out, const scene::Scene& s, const scene::SceneStat
   for (std::size_t i = 0; i < s.instances.size(); ++i) {
     const auto& inst = s.instances[i];
     char line[256];
-    std::snprintf(line, sizeof line, "%3zu %10zu  %-20.20s  %-8s  %-7s %-4s %s\n", i, st.instances[i].triangles,
-                  s.materials[inst.material].name.c_str(),
-                  inst.lightmapped ? (inst.lightmap_scale != 1.0f ? fmt("x%.3g", inst.lightmap_scale).c_str() : "yes") : "no",
-                  inst.normals.empty() ? "no" : "yes", inst.uv0.empty() ? "no" : "yes", inst.name.c_str());
+    std::snprintf(
+        line, sizeof line, "%3zu %10zu  %-20.20s  %-8s  %-7s %-4s %s\n", i, st.instances[i].triangles,
+        s.materials[inst.material].name.c_str(),
+        inst.lightmapped ? (inst.lightmap_scale != 1.0f ? fmt("x%.3g", inst.lightmap_scale).c_str() : "yes") : "no",
+        inst.normals.empty() ? "no" : "yes", inst.uv0.empty() ? "no" : "yes", inst.name.c_str());
     out << line;
   }
 }

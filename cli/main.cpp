@@ -84,11 +84,16 @@ void print_markdown() {
   kiln::output::BakeSettings bake;
   kiln::cli::ProbesArgs probes;
   kiln::cli::ViewArgs view;
-  std::cout << "### kiln info\n\n" << kiln::output::markdown(kiln::cli::info_settings(info)) << "\n"
-            << "### kiln atlas\n\n" << kiln::output::markdown(kiln::cli::atlas_command_settings(atlas)) << "\n"
-            << "### kiln bake\n\n" << kiln::output::markdown(kiln::output::bake_settings(bake)) << "\n"
-            << "### kiln probes\n\n" << kiln::output::markdown(kiln::cli::probes_settings(probes)) << "\n"
-            << "### kiln view\n\n" << kiln::output::markdown(kiln::cli::view_settings(view));
+  std::cout << "### kiln info\n\n"
+            << kiln::output::markdown(kiln::cli::info_settings(info)) << "\n"
+            << "### kiln atlas\n\n"
+            << kiln::output::markdown(kiln::cli::atlas_command_settings(atlas)) << "\n"
+            << "### kiln bake\n\n"
+            << kiln::output::markdown(kiln::output::bake_settings(bake)) << "\n"
+            << "### kiln probes\n\n"
+            << kiln::output::markdown(kiln::cli::probes_settings(probes)) << "\n"
+            << "### kiln view\n\n"
+            << kiln::output::markdown(kiln::cli::view_settings(view));
 }
 
 }  // namespace
@@ -124,18 +129,20 @@ constexpr const char* kScene = "Scene file: .gltf, .glb or .obj";
 constexpr const char* kQuiet = "No progress or info lines (warnings and errors still print)";
 
 void add_info(CLI::App& app, Commands& c) {
-  c.info = app.add_subcommand(
-      "info", "Summarize a scene: instances, triangles, materials, lights, emitters, bounds, what would be "
-              "lightmapped, and problems (degenerate triangles, non-manifold edges, missing images)");
+  c.info =
+      app.add_subcommand("info",
+                         "Summarize a scene: instances, triangles, materials, lights, emitters, bounds, what would be "
+                         "lightmapped, and problems (degenerate triangles, non-manifold edges, missing images)");
   c.info->add_option("scene", c.info_args.scene, kScene)->required();
   add_settings(c.info, kiln::cli::info_settings(c.info_args));
   c.info->add_flag("-q,--quiet", c.common.quiet, kQuiet);
 }
 
 void add_atlas(CLI::App& app, Commands& c) {
-  c.atlas = app.add_subcommand(
-      "atlas", "Cut the lightmapped meshes into charts and pack them into lightmap pages: writes the scene "
-               "as .glb with TEXCOORD_1 and the page of each primitive");
+  c.atlas =
+      app.add_subcommand("atlas",
+                         "Cut the lightmapped meshes into charts and pack them into lightmap pages: writes the scene "
+                         "as .glb with TEXCOORD_1 and the page of each primitive");
   c.atlas->add_option("scene", c.atlas_args.scene, kScene)->required();
   c.atlas->add_option("-o,--output", c.atlas_args.output, "Output scene (.glb)")->required();
   add_settings(c.atlas, kiln::cli::atlas_command_settings(c.atlas_args));
@@ -144,9 +151,9 @@ void add_atlas(CLI::App& app, Commands& c) {
 }
 
 void add_bake(CLI::App& app, Commands& c) {
-  c.bake = app.add_subcommand(
-      "bake", "Bake direct and indirect diffuse lightmaps: writes OUTDIR/scene.glb with TEXCOORD_1, "
-              "lightmap-<page>.exr (E in RGB, direct/indirect/ao layers) and the bake.json manifest");
+  c.bake = app.add_subcommand("bake",
+                              "Bake direct and indirect diffuse lightmaps: writes OUTDIR/scene.glb with TEXCOORD_1, "
+                              "lightmap-<page>.exr (E in RGB, direct/indirect/ao layers) and the bake.json manifest");
   c.bake->add_option("scene", c.bake_args.scene, kScene)->required();
   c.bake->add_option("-o,--output", c.bake_args.output, "Output directory")->required();
   add_settings(c.bake, kiln::output::bake_settings(c.bake_args.settings));
@@ -158,8 +165,9 @@ void add_bake(CLI::App& app, Commands& c) {
 
 void add_probes(CLI::App& app, Commands& c) {
   c.probes = app.add_subcommand(
-      "probes", "Probe files of a distant environment map, as Filament's cmgen: SH9 irradiance (and its ringing), "
-                "an irradiance cube, GGX pre-convolved specular levels and the split-sum DFG table");
+      "probes",
+      "Probe files of a distant environment map, as Filament's cmgen: SH9 irradiance (and its ringing), "
+      "an irradiance cube, GGX pre-convolved specular levels and the split-sum DFG table");
   auto* scene = c.probes->add_option("scene", c.probes_args.scene,
                                      "Or a scene: it is baked (kiln bake's defaults) and probes are captured in it");
   c.probes->add_option("-o,--output", c.probes_args.output, "Output directory")->required();
@@ -171,9 +179,9 @@ void add_probes(CLI::App& app, Commands& c) {
 }
 
 void add_view(CLI::App& app, Commands& c) {
-  c.view = app.add_subcommand(
-      "view", "Preview a bake with deferred shading (OpenGL 4.5): in a window, or headless to a PNG "
-              "(EGL; Mesa's llvmpipe needs no GPU and no display)");
+  c.view = app.add_subcommand("view",
+                              "Preview a bake with deferred shading (OpenGL 4.5): in a window, or headless to a PNG "
+                              "(EGL; Mesa's llvmpipe needs no GPU and no display)");
   c.view->add_option("bakedir", c.view_args.bake_dir, "Output directory of kiln bake")->required();
   c.view->add_option("-o,--output", c.view_args.output,
                      "PNG to write (headless), or a screenshot of the last frame (windowed)");
@@ -220,8 +228,9 @@ void log_to_stderr(const kiln::cli::CommonArgs& common, kiln::ProgressReporter& 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"kiln: offline baking pipeline for real-time renderers (lightmap atlases, lightmaps, probes).\n"
-               "Run 'kiln <command> --help' for a command's options; docs/cli.md has the whole reference."};
+  CLI::App app{
+      "kiln: offline baking pipeline for real-time renderers (lightmap atlases, lightmaps, probes).\n"
+      "Run 'kiln <command> --help' for a command's options; docs/cli.md has the whole reference."};
   app.set_version_flag("--version", std::string("kiln ") + KILN_VERSION);
   app.set_help_all_flag("--help-all", "Print the help of every command");
   bool markdown = false;

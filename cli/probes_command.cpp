@@ -1,28 +1,28 @@
 // `kiln probes --env FILE -o DIR`: the probe files of one distant environment — what Filament's cmgen
 // does: SH9 (with the ringing figure, optionally deringed), an irradiance cube, the GGX pre-convolved
 // specular levels and the split-sum DFG table (docs/formats.md "Probe files").
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "kiln/output/bake_directory.h"
 #include "kiln/core/log.h"
-#include "kiln/probes/cubemap.h"
-#include "kiln/probes/environment.h"
+#include "kiln/output/bake_directory.h"
 #include "kiln/output/files.h"
 #include "kiln/output/probe_files.h"
+#include "kiln/probes/cubemap.h"
+#include "kiln/probes/environment.h"
 
 namespace kiln::cli {
 
-using output::write_text;
-using output::StagedDirectory;
-using output::write_probe;
-using output::write_dfg;
 using output::ProbeFileOptions;
+using output::StagedDirectory;
+using output::write_dfg;
+using output::write_probe;
+using output::write_text;
 
 namespace {
 
@@ -71,7 +71,8 @@ int run_scene_probes(const ProbesArgs& args, ProgressReporter& progress) {
   if (!staged) return fail(staged.error());
   for (const auto& e : fs::directory_iterator(scratch / "probes", ec)) {
     fs::rename(e.path(), staged->staged(e.path().filename().string()), ec);
-    if (ec) return fail({ErrorCode::io, (fs::path(args.output) / e.path().filename()).string() + ": cannot write the file"});
+    if (ec)
+      return fail({ErrorCode::io, (fs::path(args.output) / e.path().filename()).string() + ": cannot write the file"});
   }
   if (auto r = staged->commit("probes.json"); !r) return fail(r.error());
   return 0;
@@ -120,18 +121,23 @@ int run_probes(const CommonArgs&, const ProbesArgs& args, ProgressReporter& prog
     const int levels = int(probe["specular"].size());
     nlohmann::json roughness = nlohmann::json::array();
     for (int k = 0; k < levels; ++k) roughness.push_back(double(k) / double(levels - 1));
-    manifest["specular"] = {{"levels", levels}, {"base_size", args.size}, {"samples", args.samples},
-                            {"filtered_importance_sampling", !args.no_filtering}, {"roughness", roughness},
-                            {"layout", "faces stacked top to bottom: +X, -X, +Y, -Y, +Z, -Z"}};
-    manifest["irradiance"] = {{"method", args.irradiance_method}, {"size", args.irradiance_size},
+    manifest["specular"] = {
+        {"levels", levels},        {"base_size", args.size},
+        {"samples", args.samples}, {"filtered_importance_sampling", !args.no_filtering},
+        {"roughness", roughness},  {"layout", "faces stacked top to bottom: +X, -X, +Y, -Y, +Z, -Z"}};
+    manifest["irradiance"] = {{"method", args.irradiance_method},
+                              {"size", args.irradiance_size},
                               {"samples", args.irradiance_method == "mc" ? args.irradiance_samples : 0}};
     t = Clock::now();
     if (auto r = write_dfg(*staged, "", args.dfg_size, manifest); !r) return fail(r.error());
     stages["dfg"] = seconds_since(t);
   }
   manifest["probes"] = nlohmann::json::array({probe});
-  manifest["stats"] = {{"probes", 1}, {"invalid_probes", 0}, {"sh_ringing", ringing},
-                       {"seconds", seconds_since(start)}, {"stages", stages}};
+  manifest["stats"] = {{"probes", 1},
+                       {"invalid_probes", 0},
+                       {"sh_ringing", ringing},
+                       {"seconds", seconds_since(start)},
+                       {"stages", stages}};
   if (auto r = write_text(staged->staged("probes.json"), manifest.dump(2) + "\n"); !r) return fail(r.error());
   if (auto r = staged->commit("probes.json"); !r) return fail(r.error());
   char line[200];

@@ -21,8 +21,8 @@ Settings atlas_command_settings(AtlasArgs& a) {
   Settings t = output::atlas_settings(a.atlas);
   t.push_back(option("report", "", &a.report, "Write the quality figures as JSON (atlas.json)"));
   t.push_back(option("debug-image", "", &a.debug_image, "Write a PNG of the pages, each chart in its own colour"));
-  t.push_back(option("threads", "", &a.threads, "Worker threads (0: all cores; the atlas is the same with any)")
-                  .in(0, 4096));
+  t.push_back(
+      option("threads", "", &a.threads, "Worker threads (0: all cores; the atlas is the same with any)").in(0, 4096));
   return t;
 }
 

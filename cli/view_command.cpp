@@ -4,13 +4,13 @@
 
 #include "commands.h"
 #include "kiln/core/log.h"
-#include "kiln/runtime/view.h"
 #include "kiln/output/files.h"
+#include "kiln/runtime/view.h"
 
 namespace kiln::cli {
 
-using output::write_png;
 using output::write_exr;
+using output::write_png;
 
 namespace fs = std::filesystem;
 
@@ -68,7 +68,8 @@ int run_view(const CommonArgs& common, const ViewArgs& args) {
     const auto& c = args.camera;
     runtime::ViewCamera cam{{c[0], c[1], c[2]}, {c[3], c[4], c[5]}, c[6]};
     if (!(c[6] > 0.0f && c[6] < 180.0f) || glm::length(cam.target - cam.eye) <= 0.0f)
-      return fail({ErrorCode::usage, "--camera: the eye must differ from the target and the field of view lie in (0, 180)"});
+      return fail(
+          {ErrorCode::usage, "--camera: the eye must differ from the target and the field of view lie in (0, 180)"});
     o.camera = cam;
   }
   for (const auto& text : args.lights) {
@@ -82,8 +83,7 @@ int run_view(const CommonArgs& common, const ViewArgs& args) {
   o.tonemap = !args.no_tonemap;
   o.specular = !args.no_specular;
   o.bloom = args.bloom;
-  if (args.headless && args.output.empty())
-    return fail({ErrorCode::usage, "view --headless needs -o shot.png"});
+  if (args.headless && args.output.empty()) return fail({ErrorCode::usage, "view --headless needs -o shot.png"});
 
   auto bake = runtime::load_bake(args.bake_dir);
   if (!bake) return fail(bake.error());

@@ -1,6 +1,8 @@
 // Helpers shared by kiln's tests.
 #pragma once
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
@@ -8,8 +10,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -19,11 +19,11 @@ inline std::filesystem::path source_dir() { return KILN_SOURCE_DIR; }
 inline std::filesystem::path shared_scenes() { return KILN_SHARED_SCENES; }
 
 // Skips the calling test, with a message saying why, when ../shared/scenes is not beside the checkout.
-#define KILN_REQUIRE_SHARED_SCENES()                                                                        \
-  do {                                                                                                     \
-    if (!std::filesystem::is_directory(::kiln::test::shared_scenes()))                                     \
-      GTEST_SKIP() << "needs the shared test scenes at " << ::kiln::test::shared_scenes().string()        \
-                   << " (../shared/scenes beside the checkout), which is absent here";                      \
+#define KILN_REQUIRE_SHARED_SCENES()                                                               \
+  do {                                                                                             \
+    if (!std::filesystem::is_directory(::kiln::test::shared_scenes()))                             \
+      GTEST_SKIP() << "needs the shared test scenes at " << ::kiln::test::shared_scenes().string() \
+                   << " (../shared/scenes beside the checkout), which is absent here";             \
   } while (0)
 
 // A fresh directory under the system temp dir, removed when the object goes.

@@ -21,7 +21,8 @@ double cross(const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
 
 // Andrew's monotone chain, counter-clockwise, without collinear points.
 std::vector<glm::dvec2> convex_hull(std::vector<glm::dvec2> p) {
-  std::sort(p.begin(), p.end(), [](const glm::dvec2& a, const glm::dvec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  std::sort(p.begin(), p.end(),
+            [](const glm::dvec2& a, const glm::dvec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
   std::vector<glm::dvec2> h(2 * p.size());
@@ -264,8 +265,9 @@ ColumnRuns half_turn(const ColumnRuns& in, int height) {
 
 ColumnRuns claimed(const ColumnRuns& in, int height, int padding) {
   const int w = in.width();
-  const bool box = in.runs.size() == std::size_t(w) &&
-                   std::all_of(in.runs.begin(), in.runs.end(), [&](const RowRun& r) { return r.lo == 0 && r.hi == height; });
+  const bool box =
+      in.runs.size() == std::size_t(w) &&
+      std::all_of(in.runs.begin(), in.runs.end(), [&](const RowRun& r) { return r.lo == 0 && r.hi == height; });
   if (box) return whole_box(w + padding, height + padding);
   // Column i gathers the runs of columns i − padding … i, each extended by `padding` rows.
   thread_local std::vector<RowRun> gather;

@@ -20,14 +20,14 @@ constexpr std::uint32_t kNone = 0xffffffffu;
 // --- weld.cpp ----------------------------------------------------------------------------------------
 // One input mesh with positions welded and triangle adjacency found through an OpenMesh halfedge mesh.
 struct WeldedMesh {
-  std::vector<glm::dvec3> positions;                 // welded vertices
-  std::vector<std::array<std::uint32_t, 3>> tris;    // per input triangle: welded vertex ids
+  std::vector<glm::dvec3> positions;                    // welded vertices
+  std::vector<std::array<std::uint32_t, 3>> tris;       // per input triangle: welded vertex ids
   std::vector<std::array<std::uint32_t, 3>> neighbour;  // per triangle and edge (corner e → e+1): the
                                                         // triangle across it, kNone on borders, at
                                                         // non-manifold edges and at hard edges
-  std::vector<glm::dvec3> normal;                    // unit face normals (zero for degenerate faces)
-  std::vector<double> area;                          // m²
-  std::vector<char> degenerate;                      // zero area or repeated vertex: no chart, no texels
+  std::vector<glm::dvec3> normal;                       // unit face normals (zero for degenerate faces)
+  std::vector<double> area;                             // m²
+  std::vector<char> degenerate;                         // zero area or repeated vertex: no chart, no texels
 };
 
 // `tolerance` is absolute (metres). Edges whose dihedral angle exceeds `hard_angle` (radians) are cut.
@@ -60,17 +60,17 @@ std::uint32_t segment(const WeldedMesh& mesh, const AtlasOptions& options, doubl
 // --- unfold.cpp / lscm.cpp -----------------------------------------------------------------------------
 struct UnfoldedChart {
   int mesh = 0;
-  std::vector<std::uint32_t> faces;     // triangles of the mesh
-  std::vector<std::uint32_t> vertices;  // welded vertex ids; local index = position in this list
+  std::vector<std::uint32_t> faces;         // triangles of the mesh
+  std::vector<std::uint32_t> vertices;      // welded vertex ids; local index = position in this list
   std::vector<std::array<int, 3>> corners;  // per face: its corners' local indices
-  std::vector<glm::dvec2> uv;           // per local vertex, metres of surface (area-preserving scale)
+  std::vector<glm::dvec2> uv;               // per local vertex, metres of surface (area-preserving scale)
   bool projected = false;
-  double area = 0.0;                    // m²
+  double area = 0.0;  // m²
 };
 
 // Unfolds one segmented chart, splitting it (recursively) until every piece passes verification.
-void unfold_chart(const WeldedMesh& mesh, int mesh_index, std::vector<std::uint32_t> faces,
-                  const AtlasOptions& options, std::vector<UnfoldedChart>& out, std::size_t& splits);
+void unfold_chart(const WeldedMesh& mesh, int mesh_index, std::vector<std::uint32_t> faces, const AtlasOptions& options,
+                  std::vector<UnfoldedChart>& out, std::size_t& splits);
 
 // CGAL's LSCM on a triangle soup with consistent winding; false when CGAL refuses it (not a manifold
 // with a border, or the solver fails).
@@ -146,7 +146,7 @@ class TriangleColumns {
   bool rows(int x, int& y0, int& y1) const;
 
  private:
-  glm::dvec2 a_, b_, c_;          // sorted by x
+  glm::dvec2 a_, b_, c_;             // sorted by x
   double ac_ = 0, ab_ = 0, bc_ = 0;  // slopes dy/dx of the edges that are not vertical
   double ymin_, ymax_;
 };
@@ -200,9 +200,9 @@ std::vector<Segmentation> segment_meshes(const std::vector<WeldedMesh>& welded, 
 // unfold.cpp: one segmentation's charts, unfolded and turned for packing.
 struct ChartSet {
   std::vector<UnfoldedChart> charts;
-  std::vector<double> angle;        // per chart: rotation to its minimal-area rectangle, longer side vertical
-  std::vector<glm::dvec2> extent;   // per chart: size in metres after the rotation
-  std::vector<double> scale;        // per chart: its density multiplier (its mesh's texel_scale and fit)
+  std::vector<double> angle;       // per chart: rotation to its minimal-area rectangle, longer side vertical
+  std::vector<glm::dvec2> extent;  // per chart: size in metres after the rotation
+  std::vector<double> scale;       // per chart: its density multiplier (its mesh's texel_scale and fit)
   std::size_t splits = 0;
 };
 ChartSet unfold_charts(const std::vector<WeldedMesh>& welded, const Segmentation& segmentation,
@@ -212,11 +212,11 @@ ChartSet unfold_charts(const std::vector<WeldedMesh>& welded, const Segmentation
 struct PagePacking {
   bool fits = false;
   int width = 0, height = 0, pages = 0;
-  std::vector<Footprint> footprints;  // per chart, at this density, turned as placed once finished
-  std::vector<Placement> placement;   // per chart
+  std::vector<Footprint> footprints;           // per chart, at this density, turned as placed once finished
+  std::vector<Placement> placement;            // per chart
   double placed_area = 0.0, total_area = 0.0;  // padded box areas of the charts placed and of all
-  std::size_t failed_chart = 0;       // when it does not fit: the chart that found no room
-  std::vector<std::size_t> order;     // the order it was packed in
+  std::size_t failed_chart = 0;                // when it does not fit: the chart that found no room
+  std::vector<std::size_t> order;              // the order it was packed in
 };
 // Whether every chart's box fits a w × h page at this density (before rasterizing: a bad density must
 // not allocate gigatexel footprints).
@@ -239,7 +239,7 @@ void finish(PagePacking& packing);
 struct DensityFit {
   double density = 0.0;  // 0: nothing found
   PagePacking packing;
-  std::size_t packs = 0;  // pages packed to find it
+  std::size_t packs = 0;              // pages packed to find it
   bool largest_charts_decide = true;  // every failure of the search came among the largest charts
 };
 // Bracket and bisection. With `above` > 0 only a density higher than it counts; the result is then

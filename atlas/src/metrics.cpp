@@ -25,7 +25,8 @@ void compute_uv_stats(Atlas& atlas, std::span<const MeshInput> meshes, const std
   std::size_t flipped = 0;
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const MeshAtlas& out = atlas.meshes[m];
-    const double density = out.texel_density > 0.0 ? out.texel_density : atlas.texel_density * double(meshes[m].texel_scale);
+    const double density =
+        out.texel_density > 0.0 ? out.texel_density : atlas.texel_density * double(meshes[m].texel_scale);
     for (std::size_t t = 0; t < out.chart.size(); ++t) {
       if (out.chart[t] == kNone) continue;
       glm::dvec2 p[3];
@@ -143,7 +144,7 @@ std::vector<std::uint64_t> spread_rows(const Box& b, const Box& grown, int paddi
       const std::uint64_t* at = &line[std::size_t(k + margin)];
       std::uint64_t v = at[0];
       for (int shift = 1; shift <= padding; ++shift) {
-        const int q = shift >> 6, r = shift & 63;  // whole words, then bits
+        const int q = shift >> 6, r = shift & 63;                    // whole words, then bits
         v |= r ? (at[-q] << r) | (at[-q - 1] >> (64 - r)) : at[-q];  // texel y − shift moved to y
         v |= r ? (at[q] >> r) | (at[q + 1] << (64 - r)) : at[q];     // texel y + shift moved to y
       }
@@ -207,8 +208,7 @@ PageCheck check_page(std::span<const PlacedFootprint> charts, int width, int hei
 
 void measure(Atlas& atlas, std::span<const MeshInput> meshes, const std::vector<WeldedMesh>& welded,
              const std::vector<Footprint>& footprints) {
-  tbb::parallel_invoke([&] { compute_uv_stats(atlas, meshes, welded); },
-                       [&] { count_page_faults(atlas, footprints); });
+  tbb::parallel_invoke([&] { compute_uv_stats(atlas, meshes, welded); }, [&] { count_page_faults(atlas, footprints); });
 }
 
 }  // namespace kiln::atlas::detail

@@ -31,8 +31,13 @@ using Interval = RowRun;  // rows [lo, hi)
 class HorizonPacker final : public PagePacker {
  public:
   HorizonPacker(int width, int height)
-      : width_(width), height_(height), blocks_((width + kBlock - 1) / kBlock), stride_(gap_stride(width)),
-        columns_(std::size_t(width)), top_(std::size_t(width), 0), first_gap_(std::size_t(stride_) * kGapRows, 0),
+      : width_(width),
+        height_(height),
+        blocks_((width + kBlock - 1) / kBlock),
+        stride_(gap_stride(width)),
+        columns_(std::size_t(width)),
+        top_(std::size_t(width), 0),
+        first_gap_(std::size_t(stride_) * kGapRows, 0),
         block_gap_(std::size_t(blocks_) * kGapRows, 0) {}
 
   bool try_place(const Footprint& fp, int padding, Placement& out) override {
@@ -123,6 +128,7 @@ class HorizonPacker final : public PagePacker {
     dirty_.clear();
     last_valid_ = false;
   }
+
  private:
   // A footprint's profile: the texels it claims with its padding (claimed()).
   using Profile = ColumnRuns;
@@ -299,8 +305,8 @@ class HorizonPacker final : public PagePacker {
   // the row from which every column's runs lie above the column's top (above(): the chart rests on the
   // horizon there, which is where most charts come to rest). INT_MAX when it does not fit there, or when
   // its top edge could not come lower than `beat`.
-  int resting_row(const Profile& prof, const Bounds& bounds, int fp_height, int x, int start = 0,
-                  int beat = INT_MAX, int* blocker = nullptr) const {
+  int resting_row(const Profile& prof, const Bounds& bounds, int fp_height, int x, int start = 0, int beat = INT_MAX,
+                  int* blocker = nullptr) const {
     const int span = std::min(prof.width(), width_ - x);
     int y = start;
     if (y + fp_height > height_ || y + fp_height >= beat) return INT_MAX;
@@ -345,14 +351,16 @@ class HorizonPacker final : public PagePacker {
     out.probe = -1;
     out.probe_run = {0, 0};
     out.bottom.resize(std::size_t(prof.width()));
-    for (int i = 0; i < prof.width(); ++i) out.bottom[std::size_t(i)] = prof.column(i).empty() ? kEmpty : prof.column(i)[0].lo;
+    for (int i = 0; i < prof.width(); ++i)
+      out.bottom[std::size_t(i)] = prof.column(i).empty() ? kEmpty : prof.column(i)[0].lo;
     const int step = (fp_width + kBoundColumns - 1) / kBoundColumns;
     for (int i = 0; i < prof.width(); ++i) {
       const Interval* longest = nullptr;
       for (const Interval& r : prof.column(i))
         if (!longest || r.hi - r.lo > longest->hi - longest->lo) longest = &r;
       if (!longest) continue;
-      if (out.probe < 0 || longest->hi - longest->lo > out.probe_run.hi - out.probe_run.lo) out.probe = i, out.probe_run = *longest;
+      if (out.probe < 0 || longest->hi - longest->lo > out.probe_run.hi - out.probe_run.lo)
+        out.probe = i, out.probe_run = *longest;
       const int len = longest->hi - longest->lo;
       if (i < fp_width && i % step == 0 && len >= 1) out.columns.push_back({i, longest->lo, gap_row(len)});
     }
@@ -366,7 +374,8 @@ class HorizonPacker final : public PagePacker {
       // The columns x + i of block k's positions lie in at most two blocks of columns: k + c0 and, but in
       // the last block (which may be short), k + c1.
       const int c0 = b.column / kBlock, c1 = (b.column + kBlock - 1) / kBlock;
-      for (int k = 0; k + 1 < nblocks; ++k) block_lower[k] = std::max(block_lower[k], std::min(gaps[k + c0], gaps[k + c1]) - b.lo);
+      for (int k = 0; k + 1 < nblocks; ++k)
+        block_lower[k] = std::max(block_lower[k], std::min(gaps[k + c0], gaps[k + c1]) - b.lo);
       const int k = nblocks - 1, first = k * kBlock + b.column, last = positions - 1 + b.column;
       block_lower[k] = std::max(block_lower[k], std::min(gaps[first / kBlock], gaps[last / kBlock]) - b.lo);
     }
@@ -395,10 +404,10 @@ class HorizonPacker final : public PagePacker {
   // below twice: per block of kBlock positions (from the blocks' least first gaps) and, in the blocks
   // that may still win, per position; each column of the chart (at most kBoundColumns of them, evenly
   // spaced) has a longest run that must start in a gap at least that long (see Bound), so no position
-  // rests below the first such gap less the run's offset. Blocks are opened lowest bound first, positions in them lowest bound first and then
-  // left to right; a bound that cannot beat the best so far closes them (a tie goes to the leftmost).
-  // With a `rival` (the other orientation's place), only a place strictly better than it counts: the
-  // result is then that place or none.
+  // rests below the first such gap less the run's offset. Blocks are opened lowest bound first, positions in them
+  // lowest bound first and then left to right; a bound that cannot beat the best so far closes them (a tie goes to the
+  // leftmost). With a `rival` (the other orientation's place), only a place strictly better than it counts: the result
+  // is then that place or none.
   Best search(const Profile& prof, int fp_width, int fp_height, int padding, const Best* rival = nullptr) {
     const int w = fp_width + padding;
     const int positions = width_ - fp_width + 1;
@@ -413,7 +422,8 @@ class HorizonPacker final : public PagePacker {
     auto search_blocks = [&](int k0, int k1, std::vector<int>& by_bound) {
       by_bound.resize(std::size_t(k1 - k0));
       std::iota(by_bound.begin(), by_bound.end(), k0);
-      std::stable_sort(by_bound.begin(), by_bound.end(), [&](int a, int b) { return block_lower_[a] < block_lower_[b]; });
+      std::stable_sort(by_bound.begin(), by_bound.end(),
+                       [&](int a, int b) { return block_lower_[a] < block_lower_[b]; });
       Best best = rival ? *rival : Best{};
       int blocker = -1;  // the page column that last raised a position: likely to raise the next one
       auto try_column = [&](int x) {
@@ -455,8 +465,8 @@ class HorizonPacker final : public PagePacker {
   int blocks_;  // blocks of kBlock columns
   int stride_;  // ints per row of first_gap_ (gap_stride())
   std::vector<std::vector<Interval>> columns_, saved_;
-  std::vector<int> top_, saved_top_;  // per column: the end of its last interval (0 when empty)
-  std::vector<int> first_gap_, saved_gaps_;  // kGapRows rows of `stride_`: see first_gap()
+  std::vector<int> top_, saved_top_;               // per column: the end of its last interval (0 when empty)
+  std::vector<int> first_gap_, saved_gaps_;        // kGapRows rows of `stride_`: see first_gap()
   std::vector<int> block_gap_, saved_block_gaps_;  // kGapRows rows of `blocks_`: see update_block_gaps()
   struct Memo {
     bool valid = false;
@@ -483,8 +493,9 @@ class HorizonPacker final : public PagePacker {
   // With a `rival`, it gives up once the least entry could not place it strictly better than that.
   Best memo_best(Memo::Orientation& o, int height, const Best* rival = nullptr) {
     for (;;) {
-      const int b = int(std::find(o.block_min.begin(), o.block_min.end(), least(o.block_min.data(), int(o.block_min.size()))) -
-                        o.block_min.begin());
+      const int b =
+          int(std::find(o.block_min.begin(), o.block_min.end(), least(o.block_min.data(), int(o.block_min.size()))) -
+              o.block_min.begin());
       if (o.block_min[b] == INT_MAX) return {};
       if (rival && rival->x >= 0 && o.block_min[b] + height > rival->top) return {};
       const int x0 = b * kBlock, x1 = std::min(int(o.row.size()), x0 + kBlock);
@@ -497,7 +508,8 @@ class HorizonPacker final : public PagePacker {
         continue;
       }
       const int x = int(std::find(o.row.begin() + x0, o.row.begin() + x1, o.block_min[b]) - o.row.begin());
-      if (rival && rival->x >= 0 && std::make_pair(o.row[x] + height, x) >= std::make_pair(rival->top, rival->x)) return {};
+      if (rival && rival->x >= 0 && std::make_pair(o.row[x] + height, x) >= std::make_pair(rival->top, rival->x))
+        return {};
       if (o.exact[x]) return {o.row[x] + height, x, o.row[x]};
       o.row[x] = resting_row(o.profile, o.bounds, height, x, o.row[x]);
       o.exact[x] = 1;
@@ -506,7 +518,7 @@ class HorizonPacker final : public PagePacker {
   }
 
   std::vector<int> dirty_;  // columns changed since memo_'s rows were brought up to date
-  Profile claims_[2];  // what the footprint being placed claims, as it is [0] and turned [1]
+  Profile claims_[2];       // what the footprint being placed claims, as it is [0] and turned [1]
   // What the last chart searched claims.
   bool last_valid_ = false;
   int last_padding_ = 0, last_height_ = 0;

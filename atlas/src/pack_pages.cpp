@@ -117,7 +117,8 @@ PagePacking pack_several_pages(std::vector<Footprint> fps, const std::vector<std
   }
   std::vector<std::size_t> mesh_order(mesh_count);
   std::iota(mesh_order.begin(), mesh_order.end(), 0);
-  std::stable_sort(mesh_order.begin(), mesh_order.end(), [&](std::size_t a, std::size_t b) { return mesh_area[a] > mesh_area[b]; });
+  std::stable_sort(mesh_order.begin(), mesh_order.end(),
+                   [&](std::size_t a, std::size_t b) { return mesh_area[a] > mesh_area[b]; });
   std::vector<std::unique_ptr<PagePacker>> pages;
   r.placement.assign(fps.size(), Placement{});
   for (std::size_t m : mesh_order) {

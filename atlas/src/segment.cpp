@@ -13,8 +13,8 @@
 // 4. Small charts merge into the neighbour they share most of their border with (merge_charts).
 #include <algorithm>
 #include <array>
-#include <map>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <queue>
 
@@ -26,8 +26,8 @@ namespace kiln::atlas::detail {
 
 namespace {
 
-constexpr double kPlanarCos = 0.99996192306;   // cos(0.5°)
-constexpr double kCreaseCos = 0.70710678118;   // cos(45°): a planar region must end at creases this sharp
+constexpr double kPlanarCos = 0.99996192306;  // cos(0.5°)
+constexpr double kCreaseCos = 0.70710678118;  // cos(45°): a planar region must end at creases this sharp
 
 struct ChartState {
   glm::dvec3 normal_sum{0.0};
@@ -43,19 +43,21 @@ struct Candidate {
   double cost;
   std::uint32_t face;
   std::uint32_t chart;
-  bool operator>(const Candidate& o) const {
-    return std::tie(cost, face, chart) > std::tie(o.cost, o.face, o.chart);
-  }
+  bool operator>(const Candidate& o) const { return std::tie(cost, face, chart) > std::tie(o.cost, o.face, o.chart); }
 };
 
 class Grower {
  public:
   Grower(const WeldedMesh& mesh, const AtlasOptions& options, double shared_edge_bonus,
          std::vector<std::uint32_t>& chart_of)
-      : m_(mesh), chart_of_(chart_of), bonus_(shared_edge_bonus),
+      : m_(mesh),
+        chart_of_(chart_of),
+        bonus_(shared_edge_bonus),
         cos_cone_(std::cos(double(options.max_cone_degrees) * M_PI / 180.0)),
-        max_area_(options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity()),
-        max_size_(options.max_chart_size > 0 ? double(options.max_chart_size) : std::numeric_limits<double>::infinity()) {}
+        max_area_(options.max_chart_area > 0 ? double(options.max_chart_area)
+                                             : std::numeric_limits<double>::infinity()),
+        max_size_(options.max_chart_size > 0 ? double(options.max_chart_size)
+                                             : std::numeric_limits<double>::infinity()) {}
 
   std::uint32_t new_chart() {
     charts_.emplace_back();
@@ -66,7 +68,8 @@ class Grower {
     const ChartState& s = charts_[c];
     if (s.area + m_.area[f] > max_area_) return false;
     glm::dvec3 lo = s.lo, hi = s.hi;
-    for (int k = 0; k < 3; ++k) lo = glm::min(lo, m_.positions[m_.tris[f][k]]), hi = glm::max(hi, m_.positions[m_.tris[f][k]]);
+    for (int k = 0; k < 3; ++k)
+      lo = glm::min(lo, m_.positions[m_.tris[f][k]]), hi = glm::max(hi, m_.positions[m_.tris[f][k]]);
     glm::dvec3 ext = hi - lo;
     return std::max({ext.x, ext.y, ext.z}) <= max_size_;
   }
@@ -137,7 +140,6 @@ class Grower {
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<>> queue_;
   double cos_cone_, max_area_, max_size_;
 };
-
 
 // A cone of normals: every normal of the chart lies within `angle` of `axis`.
 struct Cone {
@@ -210,7 +212,8 @@ constexpr double kMergeBorderShare = 0.4;
 void merge_charts(const WeldedMesh& m, const AtlasOptions& options, std::vector<std::uint32_t>& chart_of,
                   std::uint32_t& charts) {
   const double max_cone = double(options.max_cone_degrees) * M_PI / 180.0;
-  const double max_area = options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity();
+  const double max_area =
+      options.max_chart_area > 0 ? double(options.max_chart_area) : std::numeric_limits<double>::infinity();
   std::vector<std::uint32_t> parent(charts);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t c) {

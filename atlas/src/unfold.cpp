@@ -17,8 +17,8 @@ namespace kiln::atlas::detail {
 namespace {
 
 struct Local {
-  std::vector<std::uint32_t> vertices;      // welded ids
-  std::vector<std::array<int, 3>> tris;     // local vertex indices, per face of the piece
+  std::vector<std::uint32_t> vertices;   // welded ids
+  std::vector<std::array<int, 3>> tris;  // local vertex indices, per face of the piece
   std::vector<glm::dvec3> positions;
 };
 
@@ -61,7 +61,8 @@ double signed_area(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c
 double l2_stretch(const Local& l, const std::vector<glm::dvec2>& uv) {
   double area3 = 0.0, area2 = 0.0;
   for (const auto& t : l.tris) {
-    area3 += 0.5 * glm::length(glm::cross(l.positions[t[1]] - l.positions[t[0]], l.positions[t[2]] - l.positions[t[0]]));
+    area3 +=
+        0.5 * glm::length(glm::cross(l.positions[t[1]] - l.positions[t[0]], l.positions[t[2]] - l.positions[t[0]]));
     area2 += std::abs(signed_area(uv[t[0]], uv[t[1]], uv[t[2]]));
   }
   if (!(area2 > 0.0) || !(area3 > 0.0)) return std::numeric_limits<double>::infinity();
@@ -120,8 +121,10 @@ bool border_is_simple(const Local& l, const std::vector<glm::dvec2>& uv) {
   std::vector<std::vector<int>> grid(std::size_t(cells) * cells);
   auto cell_range = [&](const std::pair<int, int>& e, int& x0, int& x1, int& y0, int& y1) {
     glm::dvec2 a = glm::min(uv[e.first], uv[e.second]), b = glm::max(uv[e.first], uv[e.second]);
-    x0 = std::clamp(int((a.x - lo.x) / size.x), 0, cells - 1), x1 = std::clamp(int((b.x - lo.x) / size.x), 0, cells - 1);
-    y0 = std::clamp(int((a.y - lo.y) / size.y), 0, cells - 1), y1 = std::clamp(int((b.y - lo.y) / size.y), 0, cells - 1);
+    x0 = std::clamp(int((a.x - lo.x) / size.x), 0, cells - 1),
+    x1 = std::clamp(int((b.x - lo.x) / size.x), 0, cells - 1);
+    y0 = std::clamp(int((a.y - lo.y) / size.y), 0, cells - 1),
+    y1 = std::clamp(int((b.y - lo.y) / size.y), 0, cells - 1);
   };
   for (int i = 0; i < int(border.size()); ++i) {
     int x0, x1, y0, y1;
@@ -159,7 +162,8 @@ std::vector<glm::dvec2> project(const Local& l, const glm::dvec3& n) {
   glm::dvec3 t = glm::normalize(glm::cross(axis, n));
   glm::dvec3 b = glm::cross(n, t);
   std::vector<glm::dvec2> uv(l.positions.size());
-  for (std::size_t i = 0; i < uv.size(); ++i) uv[i] = glm::dvec2(glm::dot(l.positions[i], t), glm::dot(l.positions[i], b));
+  for (std::size_t i = 0; i < uv.size(); ++i)
+    uv[i] = glm::dvec2(glm::dot(l.positions[i], t), glm::dot(l.positions[i], b));
   return uv;
 }
 

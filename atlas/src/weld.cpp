@@ -99,7 +99,8 @@ void weld_triangles(const MeshInput& input, const std::vector<std::uint32_t>& we
   for (std::size_t t = 0; t < nt; ++t) {
     auto& tri = out.tris[t];
     for (int c = 0; c < 3; ++c) tri[c] = weld_of[input.indices[3 * t + c]];
-    glm::dvec3 n = glm::cross(out.positions[tri[1]] - out.positions[tri[0]], out.positions[tri[2]] - out.positions[tri[0]]);
+    glm::dvec3 n =
+        glm::cross(out.positions[tri[1]] - out.positions[tri[0]], out.positions[tri[2]] - out.positions[tri[0]]);
     double len = glm::length(n);
     out.area[t] = 0.5 * len;
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || !(out.area[t] > min_area)) {
@@ -188,9 +189,8 @@ std::vector<WeldedMesh> weld_meshes(std::span<const MeshInput> meshes, const Atl
   const double diag = lo.x <= hi.x ? glm::length(hi - lo) : 1.0;
   const double hard = double(options.hard_angle_degrees) * M_PI / 180.0;
   std::vector<WeldedMesh> welded(meshes.size());
-  tbb::parallel_for(std::size_t(0), meshes.size(), [&](std::size_t m) {
-    welded[m] = weld(meshes[m], double(options.weld_tolerance) * diag, hard);
-  });
+  tbb::parallel_for(std::size_t(0), meshes.size(),
+                    [&](std::size_t m) { welded[m] = weld(meshes[m], double(options.weld_tolerance) * diag, hard); });
   return welded;
 }
 

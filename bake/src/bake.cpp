@@ -43,7 +43,8 @@ Result<void> check_options(const BakeOptions& o) {
   if (o.bounces < 0 || o.bounces > 64) return bad("bounces must be between 0 and 64");
   if (o.texel_samples < 1 || o.texel_samples > 64) return bad("texel_samples must be between 1 and 64");
   if (o.validity_rays < 0 || o.validity_rays > 4096) return bad("validity_rays must be between 0 and 4096");
-  if (!(o.backface_fraction >= 0.0f && o.backface_fraction <= 1.0f)) return bad("backface_fraction must be between 0 and 1");
+  if (!(o.backface_fraction >= 0.0f && o.backface_fraction <= 1.0f))
+    return bad("backface_fraction must be between 0 and 1");
   if (!(o.ao_distance >= 0.0f) || !std::isfinite(o.ao_distance)) return bad("ao_distance must be >= 0");
   if (!(o.ao_falloff >= 0.0f) || !std::isfinite(o.ao_falloff)) return bad("ao_falloff must be >= 0");
   if (!(o.sun_angle_degrees >= 0.0f && o.sun_angle_degrees < 90.0f)) return bad("sun_angle_degrees must be in [0, 90)");
@@ -54,13 +55,16 @@ Result<void> check_options(const BakeOptions& o) {
     if (!(o.sky[c] >= 0.0f) || !std::isfinite(o.sky[c])) return bad("sky must be finite and >= 0");
   if (o.seam_iterations < 0 || o.seam_iterations > 1000) return bad("seam_iterations must be between 0 and 1000");
   for (const auto& l : o.punctual_lights) {
-    if (!(l.intensity >= 0.0f) || !std::isfinite(l.intensity)) return bad("light '" + l.name + "': intensity must be >= 0");
-    if (!(std::fabs(glm::length(l.direction) - 1.0f) < 1e-3f)) return bad("light '" + l.name + "': direction must be a unit vector");
+    if (!(l.intensity >= 0.0f) || !std::isfinite(l.intensity))
+      return bad("light '" + l.name + "': intensity must be >= 0");
+    if (!(std::fabs(glm::length(l.direction) - 1.0f) < 1e-3f))
+      return bad("light '" + l.name + "': direction must be a unit vector");
   }
   for (const auto& l : o.area_lights) {
     const std::string name = "area light '" + l.name + "': ";
     for (int c = 0; c < 3; ++c)
-      if (!(l.radiance[c] >= 0.0f) || !std::isfinite(l.radiance[c])) return bad(name + "radiance must be finite and >= 0");
+      if (!(l.radiance[c] >= 0.0f) || !std::isfinite(l.radiance[c]))
+        return bad(name + "radiance must be finite and >= 0");
     const bool needs_radius = l.type != AreaLightType::rectangle;
     if (needs_radius && !(l.radius > 0.0f && std::isfinite(l.radius))) return bad(name + "radius must be > 0");
     if (l.type == AreaLightType::rectangle && !(glm::length(glm::cross(l.edge_u, l.edge_v)) > 0.0f))
@@ -147,9 +151,12 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   stage_done("rasterize", t);
 
   const detail::LightSet lights(surfaces, options);
-  const bool has_light = !scene.lights.empty() || !options.punctual_lights.empty() || lights.has_emissive_triangles() || !options.area_lights.empty() ||
-                         options.environment || glm::any(glm::greaterThan(options.sky, glm::vec3(0.0f)));
-  if (!has_light) out.warnings.push_back("the scene has no light (no punctual, emissive, area light, sky or environment): the lightmaps are black");
+  const bool has_light = !scene.lights.empty() || !options.punctual_lights.empty() || lights.has_emissive_triangles() ||
+                         !options.area_lights.empty() || options.environment ||
+                         glm::any(glm::greaterThan(options.sky, glm::vec3(0.0f)));
+  if (!has_light)
+    out.warnings.push_back(
+        "the scene has no light (no punctual, emissive, area light, sky or environment): the lightmaps are black");
   const detail::Integrator integrator(surfaces, tracer, lights, options);
 
   out.pages.resize(texels.size());
@@ -176,22 +183,23 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   std::vector<std::vector<char>> point_valid(texels.size());
   for (std::size_t p = 0; p < texels.size(); ++p) point_valid[p].assign(texels[p].points.size(), 1);
   t = Clock::now();
-  bool go_on = for_each_texel(texels, options.progress, "bake: validity", closest_rays, shadow_rays,
-                              [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>&) {
-                                const PageTexels& pt = texels[p];
-                                auto& ok = point_valid[p];
-                                const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
-                                for (std::uint32_t j = b; j < e; ++j)
-                                  ok[j] = integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - b) ^ 0x5bd1e995u, r);
-                                // Keep the points on the side of the texel's first valid point (the most central).
-                                std::uint32_t ref = b;
-                                while (ref < e && !ok[ref]) ++ref;
-                                float extent = 0.0f;
-                                for (std::uint32_t j = b; j < e; ++j)
-                                  extent = std::max(extent, glm::length(pt.points[j].position - pt.points[b].position));
-                                for (std::uint32_t j = ref + 1; j < e; ++j)
-                                  if (ok[j] && !integrator.same_side(pt.points[ref], pt.points[j], 0.5f * extent, r)) ok[j] = 2;
-                              });
+  bool go_on =
+      for_each_texel(texels, options.progress, "bake: validity", closest_rays, shadow_rays,
+                     [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>&) {
+                       const PageTexels& pt = texels[p];
+                       auto& ok = point_valid[p];
+                       const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
+                       for (std::uint32_t j = b; j < e; ++j)
+                         ok[j] = integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - b) ^ 0x5bd1e995u, r);
+                       // Keep the points on the side of the texel's first valid point (the most central).
+                       std::uint32_t ref = b;
+                       while (ref < e && !ok[ref]) ++ref;
+                       float extent = 0.0f;
+                       for (std::uint32_t j = b; j < e; ++j)
+                         extent = std::max(extent, glm::length(pt.points[j].position - pt.points[b].position));
+                       for (std::uint32_t j = ref + 1; j < e; ++j)
+                         if (ok[j] && !integrator.same_side(pt.points[ref], pt.points[j], 0.5f * extent, r)) ok[j] = 2;
+                     });
   stage_done("validity", t);
   double trace_seconds = stats.stages.back().second;
   if (!go_on) return Error{ErrorCode::cancelled, "bake: cancelled"};
@@ -201,36 +209,38 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   const int points_per_texel = std::max(1, options.texel_samples);
   const int paths = std::max(1, options.samples / points_per_texel);
   t = Clock::now();
-  go_on = for_each_texel(texels, options.progress, "bake: light", closest_rays, shadow_rays,
-                         [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>& keep_going) {
-                           const PageTexels& pt = texels[p];
-                           Page& page = out.pages[p];
-                           detail::PointEstimate sum;
-                           glm::vec3 position(0.0f), normal(0.0f);
-                           int n = 0;
-                           for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j) {
-                             if (point_valid[p][j] != 1) continue;
-                             const auto e = integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), paths, r, keep_going);
-                             sum.direct += e.direct;
-                             sum.indirect += e.indirect;
-                             sum.ao += e.ao;
-                             position += pt.points[j].position;
-                             normal += pt.points[j].shading_normal;
-                             ++n;
-                           }
-                           const std::uint32_t i = pt.texel[k];
-                           if (n == 0) {
-                             page.state[i] = TexelState::invalid;
-                             return;
-                           }
-                           page.state[i] = TexelState::valid;
-                           page.direct[i] = sum.direct / float(n);
-                           page.indirect[i] = sum.indirect / float(n);
-                           page.irradiance[i] = page.direct[i] + page.indirect[i];
-                           if (!page.ao.empty()) page.ao[i] = sum.ao / float(n);
-                           page.position[i] = position / float(n);
-                           page.normal[i] = glm::length(normal) > 0.0f ? glm::normalize(normal) : pt.points[pt.first[k]].shading_normal;
-                         });
+  go_on = for_each_texel(
+      texels, options.progress, "bake: light", closest_rays, shadow_rays,
+      [&](std::uint32_t p, std::uint32_t k, detail::RayCount& r, const std::function<bool()>& keep_going) {
+        const PageTexels& pt = texels[p];
+        Page& page = out.pages[p];
+        detail::PointEstimate sum;
+        glm::vec3 position(0.0f), normal(0.0f);
+        int n = 0;
+        for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j) {
+          if (point_valid[p][j] != 1) continue;
+          const auto e =
+              integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), paths, r, keep_going);
+          sum.direct += e.direct;
+          sum.indirect += e.indirect;
+          sum.ao += e.ao;
+          position += pt.points[j].position;
+          normal += pt.points[j].shading_normal;
+          ++n;
+        }
+        const std::uint32_t i = pt.texel[k];
+        if (n == 0) {
+          page.state[i] = TexelState::invalid;
+          return;
+        }
+        page.state[i] = TexelState::valid;
+        page.direct[i] = sum.direct / float(n);
+        page.indirect[i] = sum.indirect / float(n);
+        page.irradiance[i] = page.direct[i] + page.indirect[i];
+        if (!page.ao.empty()) page.ao[i] = sum.ao / float(n);
+        page.position[i] = position / float(n);
+        page.normal[i] = glm::length(normal) > 0.0f ? glm::normalize(normal) : pt.points[pt.first[k]].shading_normal;
+      });
   stage_done("light", t);
   trace_seconds += stats.stages.back().second;
   if (!go_on) return Error{ErrorCode::cancelled, "bake: cancelled"};

@@ -64,8 +64,8 @@ bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float l
   return !tracer_.occluded(from, d / len, len);
 }
 
-PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths,
-                                   RayCount& rays, const std::function<bool()>& keep_going) const {
+PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths, RayCount& rays,
+                                   const std::function<bool()>& keep_going) const {
   const std::uint32_t seed = options_.seed;
   const bool want_ao = options_.ao_distance > 0.0f;
   constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -154,12 +154,15 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         const Hit& hit = ps.hit;
         if (bounce == 0 && want_ao) {
           const float d = ps.found ? hit.t : kInf;
-          if (d >= options_.ao_distance) ao += 1.0f;
-          else if (options_.ao_falloff > 0.0f) ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
+          if (d >= options_.ao_distance)
+            ao += 1.0f;
+          else if (options_.ao_falloff > 0.0f)
+            ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
         }
         if (!ps.found) {
           const float pdf_env = lights_.environment_pdf(ps.dir);
-          out += ps.beta * lights_.environment(ps.dir) * (pdf_env > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_env) : 1.0f);
+          out +=
+              ps.beta * lights_.environment(ps.dir) * (pdf_env > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_env) : 1.0f);
           continue;
         }
         if (visibility_only) continue;  // blocked, and what blocks it neither emits nor reflects further
@@ -168,7 +171,8 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         if (surfaces_.emits(hit.instance)) {
           const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
           if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
-            const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(ps.dir, ng)));
+            const float pdf_light =
+                lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(ps.dir, ng)));
             out += ps.beta * le * (pdf_light > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_light) : 1.0f);
           }
         }
@@ -192,8 +196,10 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
         if (bounce + 1 > 3) {
           const float survive = std::clamp(std::max(ps.beta.x, std::max(ps.beta.y, ps.beta.z)) * kInvPi, 0.05f, 0.95f);
           const float r = next.pick_and_roulette(ps.index).y;
-          if (r >= survive) ps.alive = false;
-          else ps.beta /= survive;
+          if (r >= survive)
+            ps.alive = false;
+          else
+            ps.beta /= survive;
         }
       }
       trace_shadow_rays(tracer_, shadow, sums.data(), rays);

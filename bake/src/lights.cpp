@@ -18,7 +18,6 @@ constexpr float kShadowShorten = 1.0f - 1e-4f;
 
 float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
 
-
 }  // namespace
 
 AliasTable::AliasTable(const std::vector<double>& weights) {
@@ -56,8 +55,7 @@ AliasTable::AliasTable(const std::vector<double>& weights) {
   for (std::size_t i = 0; i < n; ++i) cells_[i] = {probability[i] >= 1.0 ? 2.0f : float(probability[i]), alias[i]};
 }
 
-LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options)
-    : surfaces_(surfaces), options_(options) {
+LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options) : surfaces_(surfaces), options_(options) {
   sun_cos_max_ = std::cos(0.5f * options.sun_angle_degrees * kPi / 180.0f);
   sun_sin_max_ = std::sin(0.5f * options.sun_angle_degrees * kPi / 180.0f);
   // The frame of each directional light's cone of directions, once.
@@ -180,8 +178,8 @@ float LightSet::emissive_pdf(std::uint32_t instance, std::uint32_t triangle, flo
   return row[triangle] * distance * distance / cos_light;
 }
 
-void LightSet::sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index, const glm::vec3& weight,
-                      std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual) const {
+void LightSet::sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index,
+                      const glm::vec3& weight, std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual) const {
   const Target target{weight, slot, out};
   const scene::Scene& s = surfaces_.scene();
   if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
@@ -296,7 +294,9 @@ void LightSet::sample_emissive(const SurfacePoint& sp, float pick, float u1, flo
   const float cos_l_signed = -glm::dot(et.normal, wi);
   if (cos_n <= 0.0f || glm::dot(sp.geometric_normal, wi) <= 0.0f) return;
   const bool front = cos_l_signed > 0.0f;
-  const glm::vec3 le = et.textured ? surfaces_.emission(et.instance, et.triangle, b1, b2, front) : front ? et.front : et.back;
+  const glm::vec3 le = et.textured ? surfaces_.emission(et.instance, et.triangle, b1, b2, front)
+                       : front     ? et.front
+                                   : et.back;
   if (le.x <= 0.0f && le.y <= 0.0f && le.z <= 0.0f) return;
   const float cos_l = std::fabs(cos_l_signed);
   if (!(cos_l > 0.0f)) return;

@@ -27,8 +27,8 @@
 
 #include <glm/glm.hpp>
 
-#include "kiln/bake/bake.h"
 #include "directions.h"
+#include "kiln/bake/bake.h"
 #include "kiln/core/sampling.h"
 #include "surface.h"
 #include "tracer.h"
@@ -37,16 +37,26 @@ namespace kiln::bake::detail {
 
 // Sampler dimension pairs of one path vertex (see LightSet::estimate and the integrator).
 inline constexpr std::uint32_t kPairsPerVertex = 64;
-enum Slot : std::uint32_t { kSlotDirection = 0, kSlotPickAndRoulette, kSlotEmissivePoint, kSlotEnvironment,
-                            kSlotSun, kSlotAreaLights };
+enum Slot : std::uint32_t {
+  kSlotDirection = 0,
+  kSlotPickAndRoulette,
+  kSlotEmissivePoint,
+  kSlotEnvironment,
+  kSlotSun,
+  kSlotAreaLights
+};
 
 // The samplers of one path vertex's dimension pairs for one stream: built once per wave of paths and
 // vertex depth, not once per sample.
 struct VertexSamplers {
   VertexSamplers(std::uint32_t sampler_seed, std::uint32_t path_stream, std::uint32_t vertex)
-      : seed(sampler_seed), stream(path_stream), base(vertex * kPairsPerVertex),
-        direction(seed, stream, base + kSlotDirection), pick_and_roulette(seed, stream, base + kSlotPickAndRoulette),
-        emissive_point(seed, stream, base + kSlotEmissivePoint), environment(seed, stream, base + kSlotEnvironment),
+      : seed(sampler_seed),
+        stream(path_stream),
+        base(vertex * kPairsPerVertex),
+        direction(seed, stream, base + kSlotDirection),
+        pick_and_roulette(seed, stream, base + kSlotPickAndRoulette),
+        emissive_point(seed, stream, base + kSlotEmissivePoint),
+        environment(seed, stream, base + kSlotEnvironment),
         sun(seed, stream, base + kSlotSun) {}
   std::uint32_t seed, stream, base;
   sampling::Sampler2D direction, pick_and_roulette, emissive_point, environment, sun;
@@ -103,8 +113,8 @@ class LightSet {
   void sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index, const glm::vec3& weight,
               std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual = true) const;
   // sample() and its shadow rays traced at once: the irradiance estimate. Adds the rays to `rays`.
-  glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers,
-                     std::uint32_t index, RayCount& rays) const;
+  glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index,
+                     RayCount& rays) const;
 
   // True when every punctual light is a delta light (no sun cone): their estimate at a point is the same
   // for every sample, so it is computed once per point instead of once per path.
@@ -156,9 +166,9 @@ class LightSet {
   struct EmissiveTriangle {
     std::uint32_t instance, triangle;
     glm::vec3 p0, e1, e2, normal;
-    float pick_per_area;          // P(pick) / area: the area pdf
-    bool textured;                // emission varies over the triangle (read it at the point)
-    glm::vec3 front, back;        // otherwise the constant emitted radiance on each side
+    float pick_per_area;    // P(pick) / area: the area pdf
+    bool textured;          // emission varies over the triangle (read it at the point)
+    glm::vec3 front, back;  // otherwise the constant emitted radiance on each side
   };
   std::vector<EmissiveTriangle> emissive_;
   AliasTable emissive_table_;

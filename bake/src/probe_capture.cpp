@@ -76,7 +76,8 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
     if (m >= 0) {
       const auto& mesh = atlas.meshes[m];
       const float b0 = 1.0f - hit.b1 - hit.b2;
-      const glm::vec2 uv = b0 * mesh.uv[mesh.indices[3 * hit.triangle]] + hit.b1 * mesh.uv[mesh.indices[3 * hit.triangle + 1]] +
+      const glm::vec2 uv = b0 * mesh.uv[mesh.indices[3 * hit.triangle]] +
+                           hit.b1 * mesh.uv[mesh.indices[3 * hit.triangle + 1]] +
                            hit.b2 * mesh.uv[mesh.indices[3 * hit.triangle + 2]];
       e = detail::sample_page(lightmaps.pages[mesh.page], uv);
     } else {  // not lightmapped: the direct light at the hit
@@ -85,7 +86,7 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
       detail::RayCount rays;
       e = lights.estimate(tracer, sp, detail::VertexSamplers(options.seed, stream, 1), index, rays);
     }
-    return l + rho * (1.0f / std::numbers::pi_v<float>) * e;
+    return l + rho * (1.0f / std::numbers::pi_v<float>)*e;
   };
 
   // Back faces seen from p: the fraction of hits, and the nearest back-face hit (to step out through).

@@ -117,8 +117,8 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
           for (int x = x0; x <= x1; ++x) {
             Polygon piece = clip(clip(row, 0, x, 1.0), 0, x + 1.0, -1.0);
             if (piece.n < 3 || std::fabs(signed_area(piece)) < 1e-9) continue;
-            fragments.push_back({std::uint32_t(y * atlas.width + x), std::uint32_t(m), std::uint32_t(t), piece,
-                                 orientation});
+            fragments.push_back(
+                {std::uint32_t(y * atlas.width + x), std::uint32_t(m), std::uint32_t(t), piece, orientation});
           }
         }
       }
@@ -147,7 +147,8 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
       const glm::dvec2 centre = {tx + 0.5, ty + 0.5};
       int central = 0;
       for (int k = 1; k < K; ++k)
-        if (glm::dot(samples[k] - centre, samples[k] - centre) < glm::dot(samples[central] - centre, samples[central] - centre))
+        if (glm::dot(samples[k] - centre, samples[k] - centre) <
+            glm::dot(samples[central] - centre, samples[central] - centre))
           central = k;
       std::swap(samples[0], samples[central]);
       for (int k = 0; k < K; ++k) {
@@ -169,7 +170,8 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
         const auto& mesh = atlas.meshes[frag.mesh];
         glm::dvec2 a, b, c;
         {
-          const glm::vec2 ua = mesh.uv[mesh.indices[3 * frag.triangle]], ub = mesh.uv[mesh.indices[3 * frag.triangle + 1]],
+          const glm::vec2 ua = mesh.uv[mesh.indices[3 * frag.triangle]],
+                          ub = mesh.uv[mesh.indices[3 * frag.triangle + 1]],
                           uc = mesh.uv[mesh.indices[3 * frag.triangle + 2]];
           a = {ua.x * W, ua.y * H};
           b = {ub.x * W, ub.y * H};
@@ -189,7 +191,8 @@ std::vector<PageTexels> rasterize_pages(const SceneSurfaces& surfaces, const atl
         double b1 = cross2(best_q - a, c - a) / d, b2 = cross2(b - a, best_q - a) / d;
         b1 = std::clamp(b1, 0.0, 1.0);
         b2 = std::clamp(b2, 0.0, 1.0 - b1);
-        page.points.push_back(surfaces.point(std::uint32_t(instance_of_mesh[frag.mesh]), frag.triangle, float(b1), float(b2)));
+        page.points.push_back(
+            surfaces.point(std::uint32_t(instance_of_mesh[frag.mesh]), frag.triangle, float(b1), float(b2)));
       }
       begin = end;
     }

@@ -85,7 +85,8 @@ glm::vec4 SceneSurfaces::sample(const scene::TextureRef& ref, glm::vec2 uv) cons
   auto at = [&](int xi, int yi) {
     return img.texels[std::size_t(wrap(yi, img.height, ref.wrap_t)) * img.width + wrap(xi, img.width, ref.wrap_s)];
   };
-  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }
 
 glm::vec3 SceneSurfaces::textured_albedo(std::uint32_t instance, std::uint32_t t, float b1, float b2) const {

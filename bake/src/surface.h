@@ -84,9 +84,7 @@ class SceneSurfaces {
   glm::vec3 emission(std::uint32_t instance, std::uint32_t triangle, float b1, float b2, bool front) const;
   // Alpha of a MASK material (factor × texture); 1 for other materials.
   float alpha(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
-  bool alpha_tested(std::uint32_t instance) const {
-    return material(instance).alpha_mode == scene::AlphaMode::mask;
-  }
+  bool alpha_tested(std::uint32_t instance) const { return material(instance).alpha_mode == scene::AlphaMode::mask; }
 
  private:
   glm::vec3 textured_albedo(std::uint32_t instance, std::uint32_t triangle, float b1, float b2) const;
@@ -95,8 +93,8 @@ class SceneSurfaces {
 
   // Per triangle, what a hit needs, in one place (one or two cache lines instead of six scattered loads).
   struct PackedTriangle {
-    glm::vec3 p0, e1, e2;        // p1 = p0 + e1, p2 = p0 + e2
-    glm::vec3 n0, n1, n2;        // vertex normals (the face normal when the mesh has none)
+    glm::vec3 p0, e1, e2;  // p1 = p0 + e1, p2 = p0 + e2
+    glm::vec3 n0, n1, n2;  // vertex normals (the face normal when the mesh has none)
     glm::vec3 face_normal;
     float area;
   };

@@ -1,11 +1,11 @@
 // Stage 1: the Embree 3 scene (tracer.h).
 #include "tracer.h"
 
-#include <cmath>
-#include <mutex>
-#include <limits>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
+#include <cmath>
+#include <limits>
+#include <mutex>
 
 #include <embree3/rtcore.h>
 
@@ -70,8 +70,8 @@ Result<std::unique_ptr<Tracer>> Tracer::build(const SceneSurfaces& surfaces, int
   const std::string config = threads > 0 ? "threads=" + std::to_string(threads) : std::string();
   impl.device = rtcNewDevice(config.empty() ? nullptr : config.c_str());
   if (!impl.device) {
-    return Error{ErrorCode::internal, "Embree: cannot create a device (error " +
-                                          std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
+    return Error{ErrorCode::internal,
+                 "Embree: cannot create a device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
   }
   rtcSetDeviceErrorFunction(impl.device, on_embree_error, &impl);
   impl.scene = rtcNewScene(impl.device);
@@ -86,8 +86,8 @@ Result<std::unique_ptr<Tracer>> Tracer::build(const SceneSurfaces& surfaces, int
     RTCGeometry geom = rtcNewGeometry(impl.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                            3 * sizeof(float), inst.positions.size()));
-    auto* ib = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), inst.triangle_count()));
+    auto* ib = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                   3 * sizeof(std::uint32_t), inst.triangle_count()));
     if (!vb || !ib) {
       rtcReleaseGeometry(geom);
       return Error{ErrorCode::internal, "Embree: " + tracer->take_error()};

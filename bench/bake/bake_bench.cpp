@@ -38,9 +38,10 @@ constexpr double kPi = std::numbers::pi;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: bake_bench rays SCENE --rays N [--shadow-fraction F] [--threads T] [--robust 0|1]\n"
-               "       bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE] [--dump DIR]\n");
+  std::fprintf(
+      stderr,
+      "usage: bake_bench rays SCENE --rays N [--shadow-fraction F] [--threads T] [--robust 0|1]\n"
+      "       bake_bench convergence [--max-samples N] [--reference-samples N] [--cornell FILE] [--dump DIR]\n");
   return 2;
 }
 
@@ -66,15 +67,20 @@ int run_rays(const std::string& file, long long n, double shadow_fraction, int t
   double area = 0;
   for (const auto& inst : loaded->instances) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, inst.positions.size()));
-    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, inst.triangle_count()));
+    auto* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, inst.positions.size()));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, inst.triangle_count()));
     std::memcpy(v, inst.positions.data(), 12 * inst.positions.size());
     std::memcpy(idx, inst.indices.data(), 4 * inst.indices.size());
     rtcCommitGeometry(g);
     rtcAttachGeometry(scene, g);
     rtcReleaseGeometry(g);
     for (std::size_t t = 0; t < inst.triangle_count(); ++t) {
-      Tri tri{inst.positions[inst.indices[3 * t]], inst.positions[inst.indices[3 * t + 1]], inst.positions[inst.indices[3 * t + 2]], {}};
+      Tri tri{inst.positions[inst.indices[3 * t]],
+              inst.positions[inst.indices[3 * t + 1]],
+              inst.positions[inst.indices[3 * t + 2]],
+              {}};
       const glm::vec3 c = glm::cross(tri.b - tri.a, tri.c - tri.a);
       const float len = glm::length(c);
       if (!(len > 0.0f)) continue;
@@ -94,7 +100,8 @@ int run_rays(const std::string& file, long long n, double shadow_fraction, int t
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const float extent = float(glm::length(loaded->bounds().size()));
   for (auto& r : rays) {
-    const std::size_t t = std::min<std::size_t>(std::lower_bound(cdf.begin(), cdf.end(), u01(rng) * area) - cdf.begin(), tris.size() - 1);
+    const std::size_t t =
+        std::min<std::size_t>(std::lower_bound(cdf.begin(), cdf.end(), u01(rng) * area) - cdf.begin(), tris.size() - 1);
     const Tri& tri = tris[t];
     double s = std::sqrt(u01(rng)), w = u01(rng);
     const glm::vec3 p = float(1 - s) * tri.a + float(s * (1 - w)) * tri.b + float(s * w) * tri.c;
@@ -116,20 +123,23 @@ int run_rays(const std::string& file, long long n, double shadow_fraction, int t
       const Ray& r = rays[i];
       // Occlusion rays spread evenly among the closest-hit ones, in the proportion asked for.
       if (std::floor(double(i + 1) * shadow_fraction) > std::floor(double(i) * shadow_fraction)) {
-        RTCRay ray{r.o.x, r.o.y, r.o.z, 0.0f, r.d.x, r.d.y, r.d.z, 0.0f, std::numeric_limits<float>::infinity(), 0xFFFFFFFFu, 0, 0};
+        RTCRay ray{r.o.x,       r.o.y, r.o.z, 0.0f, r.d.x, r.d.y, r.d.z, 0.0f, std::numeric_limits<float>::infinity(),
+                   0xFFFFFFFFu, 0,     0};
         rtcOccluded1(scene, &ctx, &ray);
       } else {
         RTCRayHit rh{};
-        rh.ray = {r.o.x, r.o.y, r.o.z, 0.0f, r.d.x, r.d.y, r.d.z, 0.0f, std::numeric_limits<float>::infinity(), 0xFFFFFFFFu, 0, 0};
+        rh.ray = {r.o.x,       r.o.y, r.o.z, 0.0f, r.d.x, r.d.y, r.d.z, 0.0f, std::numeric_limits<float>::infinity(),
+                  0xFFFFFFFFu, 0,     0};
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(scene, &ctx, &rh);
       }
     }
   });
   const double secs = seconds_since(start);
-  std::printf("{\"scene\": \"%s\", \"triangles\": %zu, \"robust\": %s, \"rays\": %lld, \"shadow_fraction\": %.4f, "
-              "\"seconds\": %.6f, \"rays_per_second\": %.1f}\n",
-              file.c_str(), tris.size(), robust ? "true" : "false", n, shadow_fraction, secs, double(n) / secs);
+  std::printf(
+      "{\"scene\": \"%s\", \"triangles\": %zu, \"robust\": %s, \"rays\": %lld, \"shadow_fraction\": %.4f, "
+      "\"seconds\": %.6f, \"rays_per_second\": %.1f}\n",
+      file.c_str(), tris.size(), robust ? "true" : "false", n, shadow_fraction, secs, double(n) / secs);
   rtcReleaseScene(scene);
   rtcReleaseDevice(device);
   return 0;
@@ -166,7 +176,8 @@ void dump_reference(const std::string& dir, const scene::Scene& s, const Baked& 
   std::fprintf(f, "texel,x,y,z,nx,ny,nz,r,g,b\n");
   bake::test::for_valid_texels(ref.maps, [&](const bake::Page& page, std::size_t i) {
     const glm::vec3 p = page.position[i], n = page.normal[i], e = page.irradiance[i];
-    std::fprintf(f, "%zu,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g\n", i, p.x, p.y, p.z, n.x, n.y, n.z, e.r, e.g, e.b);
+    std::fprintf(f, "%zu,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g\n", i, p.x, p.y, p.z, n.x, n.y, n.z, e.r, e.g,
+                 e.b);
   });
   std::fclose(f);
   f = std::fopen((dir + "/scene.json").c_str(), "w");
@@ -176,9 +187,11 @@ void dump_reference(const std::string& dir, const scene::Scene& s, const Baked& 
     const auto& m = s.materials[inst.material];
     const glm::vec3 a = m.albedo();
     std::fprintf(f, "%s{\"albedo\": [%g, %g, %g], \"emission\": [%g, %g, %g], \"double_sided\": %s, \"positions\": [",
-                 k ? ",\n" : "", a.r, a.g, a.b, m.emissive.r, m.emissive.g, m.emissive.b, m.double_sided ? "true" : "false");
+                 k ? ",\n" : "", a.r, a.g, a.b, m.emissive.r, m.emissive.g, m.emissive.b,
+                 m.double_sided ? "true" : "false");
     for (std::size_t v = 0; v < inst.positions.size(); ++v)
-      std::fprintf(f, "%s%.8g, %.8g, %.8g", v ? ", " : "", inst.positions[v].x, inst.positions[v].y, inst.positions[v].z);
+      std::fprintf(f, "%s%.8g, %.8g, %.8g", v ? ", " : "", inst.positions[v].x, inst.positions[v].y,
+                   inst.positions[v].z);
     std::fprintf(f, "], \"indices\": [");
     for (std::size_t v = 0; v < inst.indices.size(); ++v) std::fprintf(f, "%s%u", v ? ", " : "", inst.indices[v]);
     std::fprintf(f, "]}");
@@ -240,7 +253,8 @@ int run_convergence(int max_samples, int reference_samples, const std::string& c
       if (!ref.error.empty()) return std::fprintf(stderr, "bake_bench: %s\n", ref.error.c_str()), 1;
       reference = ref.maps.pages[0].irradiance;
       if (!dump.empty()) dump_reference(dump, c.scene, ref);
-      std::fprintf(stderr, "%s: reference of %d samples in %.1f s\n", c.name.c_str(), reference_samples, ref.maps.stats.seconds);
+      std::fprintf(stderr, "%s: reference of %d samples in %.1f s\n", c.name.c_str(), reference_samples,
+                   ref.maps.stats.seconds);
       expected = [&reference](const bake::Page&, std::size_t i) { return double(reference[i].g); };
     }
     for (int spp = 16; spp <= max_samples; spp *= 2) {

@@ -89,9 +89,8 @@ int main(int argc, char** argv) {
         mc = irradiance_cube_mc(map, 4, n);
         secs = std::min(secs, seconds_since(t));
       }
-      std::printf("%s,mc,samples-%d,%.6f,%.6g\n", name.c_str(), n, secs, error_of([&](std::size_t i) {
-                    return glm::dvec3(mc.faces[i / 16][i % 16]);
-                  }));
+      std::printf("%s,mc,samples-%d,%.6f,%.6g\n", name.c_str(), n, secs,
+                  error_of([&](std::size_t i) { return glm::dvec3(mc.faces[i / 16][i % 16]); }));
     }
     // Specular at roughness 0.5: level 2 of 5 on a 32² source.
     const CubeMap source = equirect_to_cube(map, 32);

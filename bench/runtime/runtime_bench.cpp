@@ -34,10 +34,14 @@ int main(int argc, char** argv) {
   float range = 0.0f;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
-    if (k == "--lights") lights = std::atoi(argv[i + 1]);
-    else if (k == "--frames") frames = std::max(1, std::atoi(argv[i + 1]));
-    else if (k == "--range") range = float(std::atof(argv[i + 1]));
-    else if (k == "--size") std::sscanf(argv[i + 1], "%dx%d", &w, &h);
+    if (k == "--lights")
+      lights = std::atoi(argv[i + 1]);
+    else if (k == "--frames")
+      frames = std::max(1, std::atoi(argv[i + 1]));
+    else if (k == "--range")
+      range = float(std::atof(argv[i + 1]));
+    else if (k == "--size")
+      std::sscanf(argv[i + 1], "%dx%d", &w, &h);
     else {
       std::fprintf(stderr, "runtime_bench: unknown option %s\n", k.c_str());
       return 2;
@@ -88,10 +92,11 @@ int main(int argc, char** argv) {
       brightest = std::max(brightest, double(f_all->hdr[i][c]));
       worst = std::max(worst, std::abs(double(f_all->hdr[i][c]) - double(f_culled->hdr[i][c])));
     }
-  std::printf("{\"lights\": %d, \"width\": %d, \"height\": %d, \"range\": %.4g, \"frames\": %d, "
-              "\"culled_seconds\": %.6f, \"all_seconds\": %.6f, \"max_relative_difference\": %.3g, "
-              "\"gl_errors\": %d, \"renderer\": \"%s\"}\n",
-              lights, w, h, double(range), frames, median(*culled), median(*all), brightest > 0 ? worst / brightest : 0.0,
-              f_all->gl_errors + f_culled->gl_errors, f_all->renderer.c_str());
+  std::printf(
+      "{\"lights\": %d, \"width\": %d, \"height\": %d, \"range\": %.4g, \"frames\": %d, "
+      "\"culled_seconds\": %.6f, \"all_seconds\": %.6f, \"max_relative_difference\": %.3g, "
+      "\"gl_errors\": %d, \"renderer\": \"%s\"}\n",
+      lights, w, h, double(range), frames, median(*culled), median(*all), brightest > 0 ? worst / brightest : 0.0,
+      f_all->gl_errors + f_culled->gl_errors, f_all->renderer.c_str());
   return 0;
 }

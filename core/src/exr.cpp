@@ -146,8 +146,8 @@ Result<void> write_rgb(const fs::path& path, int width, int height, const std::v
                        Compression compression) {
   static const std::string names[3] = {"R", "G", "B"};
   if (width <= 0 || height <= 0 || rgb.size() != std::size_t(width) * std::size_t(height) * 3)
-    return Error{ErrorCode::internal, path.string() + ": RGB pixels do not match " + std::to_string(width) + "x" +
-                                          std::to_string(height)};
+    return Error{ErrorCode::internal,
+                 path.string() + ": RGB pixels do not match " + std::to_string(width) + "x" + std::to_string(height)};
   std::vector<Source> sources;
   for (int c = 0; c < 3; ++c) sources.push_back({&names[c], rgb.data() + c, 3});
   return write_sources(path, width, height, sources, type, compression);

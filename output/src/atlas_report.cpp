@@ -27,8 +27,8 @@ nlohmann::json atlas_report(const atlas::Atlas& a, const std::string& packer, co
   j["padding_violations"] = st.padding_violations;
   j["flipped_triangles"] = st.flipped_triangles;
   j["warnings"] = a.warnings;
-  j["seconds"] = {{"weld", st.seconds_weld},     {"segment", st.seconds_segment}, {"parameterize", st.seconds_unfold},
-                  {"pack", st.seconds_pack},     {"atlas", st.seconds_atlas}, {"total", total_seconds}};
+  j["seconds"] = {{"weld", st.seconds_weld}, {"segment", st.seconds_segment}, {"parameterize", st.seconds_unfold},
+                  {"pack", st.seconds_pack}, {"atlas", st.seconds_atlas},     {"total", total_seconds}};
   std::vector<std::size_t> charts_per_mesh(a.meshes.size(), 0);
   for (const auto& c : a.charts) ++charts_per_mesh[c.mesh];
   j["instances"] = nlohmann::json::array();

@@ -71,7 +71,8 @@ Result<ProbeSpec> parse_probes(const std::string& spec) {
   if (!counts && std::sscanf(spec.c_str(), "%lf%c", &out.spacing, &tail) == 1 && out.spacing > 0.0 &&
       std::isfinite(out.spacing))
     return out;
-  return Error{ErrorCode::usage, "probes takes NX,NY,NZ (each >= 1, at most 100000 probes), a spacing in metres, or 'nodes'"};
+  return Error{ErrorCode::usage,
+               "probes takes NX,NY,NZ (each >= 1, at most 100000 probes), a spacing in metres, or 'nodes'"};
 }
 
 Result<glm::ivec3> probe_counts(const ProbeSpec& spec, const scene::Scene& s, const std::string& text) {
@@ -197,7 +198,8 @@ Result<void> write_probes(Bake& b, const StagedDirectory& staged) {
   bake::ProbeCaptureOptions capture;
   capture.cube_size = set.probe_size;
   const auto& built = *b.built;
-  auto captured = bake::capture_probes(*b.scene, built.atlas, built.instance_of_mesh, *b.lightmaps, b.options, points, capture);
+  auto captured =
+      bake::capture_probes(*b.scene, built.atlas, built.instance_of_mesh, *b.lightmaps, b.options, points, capture);
   if (!captured) return captured.error();
   ProbeFileOptions fo;
   fo.specular_samples = set.probe_samples;
@@ -225,10 +227,12 @@ Result<void> write_probes(Bake& b, const StagedDirectory& staged) {
   pm["probes"] = list;
   if (auto r = write_dfg(staged, "probes/", 128, pm); !r) return r;
   pm["grid"] = json::array({grid->x, grid->y, grid->z});
-  pm["capture"] = {{"cube_size", set.probe_size}, {"samples_per_texel", capture.samples_per_texel},
-                   {"specular_samples", set.probe_samples}, {"irradiance", fo.irradiance_method}};
-  b.probe_stats = {{"probes", list.size()}, {"invalid_probes", invalid}, {"moved_probes", moved},
-                   {"seconds", seconds_since(t)}};
+  pm["capture"] = {{"cube_size", set.probe_size},
+                   {"samples_per_texel", capture.samples_per_texel},
+                   {"specular_samples", set.probe_samples},
+                   {"irradiance", fo.irradiance_method}};
+  b.probe_stats = {
+      {"probes", list.size()}, {"invalid_probes", invalid}, {"moved_probes", moved}, {"seconds", seconds_since(t)}};
   pm["stats"] = b.probe_stats;
   if (auto r = write_text(staged.staged("probes/probes.json"), pm.dump(2) + "\n"); !r) return r;
   b.stages.push_back({"probes", seconds_since(t)});
@@ -266,7 +270,8 @@ json manifest_json(const Bake& b) {
   m["atlas"].erase("seconds");
   m["pages"] = b.pages;
   if (!b.probe_stats.is_null()) m["probes"] = {{"file", "probes/probes.json"}, {"stats", b.probe_stats}};
-  m["layers"] = b.options.ao_distance > 0 ? json{"direct", "indirect", "ao", "state"} : json{"direct", "indirect", "state"};
+  m["layers"] =
+      b.options.ao_distance > 0 ? json{"direct", "indirect", "ao", "state"} : json{"direct", "indirect", "state"};
   m["stats"] = stats_json(b);
   m["warnings"] = b.warnings;
   return m;

@@ -42,16 +42,26 @@ Result<bake::AreaLight> area_light_of(const json& j, const std::string& where) {
       return {};
     };
     Result<void> ok;
-    if (key == "type" || key == "name") continue;
-    else if (key == "radiance") ok = vec(l.radiance);
-    else if (key == "position") ok = vec(l.position);
-    else if (key == "end") ok = vec(l.end);
-    else if (key == "normal") ok = vec(l.normal);
-    else if (key == "edge_u") ok = vec(l.edge_u);
-    else if (key == "edge_v") ok = vec(l.edge_v);
-    else if (key == "radius" && value.is_number()) l.radius = value.get<float>();
-    else if (key == "two_sided" && value.is_boolean()) l.two_sided = value.get<bool>();
-    else return Error{ErrorCode::bad_input, at + ": unknown key or wrong type"};
+    if (key == "type" || key == "name")
+      continue;
+    else if (key == "radiance")
+      ok = vec(l.radiance);
+    else if (key == "position")
+      ok = vec(l.position);
+    else if (key == "end")
+      ok = vec(l.end);
+    else if (key == "normal")
+      ok = vec(l.normal);
+    else if (key == "edge_u")
+      ok = vec(l.edge_u);
+    else if (key == "edge_v")
+      ok = vec(l.edge_v);
+    else if (key == "radius" && value.is_number())
+      l.radius = value.get<float>();
+    else if (key == "two_sided" && value.is_boolean())
+      l.two_sided = value.get<bool>();
+    else
+      return Error{ErrorCode::bad_input, at + ": unknown key or wrong type"};
     if (!ok) return ok.error();
   }
   if (l.type == bake::AreaLightType::disk && glm::length(l.normal) > 0) l.normal = glm::normalize(l.normal);
@@ -60,9 +70,9 @@ Result<bake::AreaLight> area_light_of(const json& j, const std::string& where) {
 
 json area_light_json(const bake::AreaLight& l) {
   auto v = [](const glm::vec3& x) { return json{x.x, x.y, x.z}; };
-  return {{"type", bake::to_string(l.type)}, {"name", l.name},         {"radiance", v(l.radiance)},
-          {"position", v(l.position)},       {"end", v(l.end)},        {"normal", v(l.normal)},
-          {"edge_u", v(l.edge_u)},           {"edge_v", v(l.edge_v)},  {"radius", l.radius},
+  return {{"type", bake::to_string(l.type)}, {"name", l.name},        {"radiance", v(l.radiance)},
+          {"position", v(l.position)},       {"end", v(l.end)},       {"normal", v(l.normal)},
+          {"edge_u", v(l.edge_u)},           {"edge_v", v(l.edge_v)}, {"radius", l.radius},
           {"two_sided", l.two_sided}};
 }
 
@@ -85,7 +95,8 @@ Settings atlas_settings(AtlasSettings& s) {
       option("pack-retries", "pack_retries", &s.pack_retries,
              "With --resolution: repackings per order when refining the density (0: no refinement)")
           .in(0, 64),
-      option("hard-angle", "hard_angle_degrees", &s.hard_angle, "Dihedral angle (degrees) above which an edge cuts charts")
+      option("hard-angle", "hard_angle_degrees", &s.hard_angle,
+             "Dihedral angle (degrees) above which an edge cuts charts")
           .in(1, 180),
       option("max-chart-area", "max_chart_area", &s.max_chart_area, "Largest chart surface in m² (0: unlimited)")
           .in(0, kInf),
@@ -124,8 +135,7 @@ Settings bake_settings(BakeSettings& s) {
       option("env-rotation", "environment_rotation_degrees", &s.env_rotation,
              "Turn of the environment about +Y, in degrees"),
       option("sky", "sky", &s.sky, "Constant sky radiance R,G,B (without --env)").numbers(3, 0),
-      option("sun", "sun", &s.sun, "Add a sun: the direction its light travels X,Y,Z and its illuminance E")
-          .numbers(4),
+      option("sun", "sun", &s.sun, "Add a sun: the direction its light travels X,Y,Z and its illuminance E").numbers(4),
       option("sun-angle", "sun_angle_degrees", &s.sun_angle,
              "Angular diameter of directional lights in degrees (soft shadows; the sun is 0.53)")
           .in(0, 89),

@@ -1,9 +1,9 @@
 // Output files written whole or not at all (output.h).
 #include "kiln/output/files.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <fstream>
-#include <unistd.h>
 
 #include "kiln/core/exr.h"
 #include "kiln/core/image_io.h"
@@ -83,7 +83,8 @@ Result<StagedDirectory> StagedDirectory::open(const fs::path& dir) {
   const fs::path staging = dir / (".kiln-partial-" + std::to_string(::getpid()));
   fs::remove_all(staging, ec);
   if (!fs::create_directories(staging, ec) || ec)
-    return Error{ErrorCode::io, dir.string() + ": cannot create the output directory" + (ec ? ": " + ec.message() : "")};
+    return Error{ErrorCode::io,
+                 dir.string() + ": cannot create the output directory" + (ec ? ": " + ec.message() : "")};
   return StagedDirectory(dir, staging);
 }
 

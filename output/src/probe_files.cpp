@@ -25,9 +25,10 @@ Result<nlohmann::json> write_probe(const StagedDirectory& out, const std::string
   if (options.sh_only) return entry;
 
   const std::string id = std::to_string(index);
-  const probes::CubeMap irr = options.irradiance_method == "sh"
-                                  ? probes::irradiance_cube_sh(sh, options.irradiance_size)
-                                  : probes::irradiance_cube_mc(map, options.irradiance_size, options.irradiance_samples);
+  const probes::CubeMap irr =
+      options.irradiance_method == "sh"
+          ? probes::irradiance_cube_sh(sh, options.irradiance_size)
+          : probes::irradiance_cube_mc(map, options.irradiance_size, options.irradiance_samples);
   const std::string irr_name = "irradiance-" + id + ".exr";
   if (auto r = probes::write_cube_exr(irr, out.staged(prefix + irr_name)); !r) return r.error();
   entry["irradiance"] = irr_name;
@@ -49,7 +50,9 @@ Result<nlohmann::json> write_probe(const StagedDirectory& out, const std::string
 Result<void> write_dfg(const StagedDirectory& out, const std::string& prefix, int size, nlohmann::json& manifest) {
   const probes::DfgLut dfg = probes::compute_dfg(size, size);
   if (auto r = probes::write_dfg_exr(dfg, out.staged(prefix + "dfg.exr")); !r) return r.error();
-  manifest["dfg"] = {{"file", "dfg.exr"}, {"width", dfg.width}, {"height", dfg.height},
+  manifest["dfg"] = {{"file", "dfg.exr"},
+                     {"width", dfg.width},
+                     {"height", dfg.height},
                      {"channels", "R = scale, G = bias: specular = prefiltered x (F0 R + G)"}};
   return {};
 }

@@ -73,53 +73,55 @@ std::string value_text(const Setting::Target& target) {
 
 // Reads `value` into the row's target; the error says what the key must be.
 std::optional<std::string> assign(const Setting& s, const json& value, const std::filesystem::path& file) {
-  return std::visit(
-      Overloaded{
-          [&](bool* p) -> std::optional<std::string> {
-            if (!value.is_boolean()) return std::string("must be true or false");
-            *p = value.get<bool>();
-            return std::nullopt;
-          },
-          [&](std::string* p) -> std::optional<std::string> {
-            if (!value.is_string()) return std::string(s.file ? "must be a file name" : "must be a string");
-            *p = value.get<std::string>();
-            if (s.file && !p->empty() && std::filesystem::path(*p).is_relative())
-              *p = (file.parent_path() / *p).string();
-            return std::nullopt;
-          },
-          [&](std::vector<float>* p) -> std::optional<std::string> {
-            const std::string want = "must be an array of " + std::to_string(s.count) + " numbers";
-            if (!value.is_array() || (s.count > 0 && int(value.size()) != s.count)) return want;
-            std::vector<float> out;
-            for (const auto& v : value) {
-              if (!v.is_number()) return want;
-              out.push_back(v.get<float>());
-            }
-            *p = std::move(out);
-            return std::nullopt;
-          },
-          [&](std::vector<std::string>* p) -> std::optional<std::string> {
-            if (!value.is_array()) return std::string("must be an array of strings");
-            std::vector<std::string> out;
-            for (const auto& v : value) {
-              if (!v.is_string()) return std::string("must be an array of strings");
-              out.push_back(v.get<std::string>());
-            }
-            *p = std::move(out);
-            return std::nullopt;
-          },
-          [&](auto* p) -> std::optional<std::string> {
-            using T = std::remove_reference_t<decltype(*p)>;
-            if (!value.is_number()) return std::string("must be a number");
-            if (std::is_integral_v<T> && !value.is_number_integer()) return std::string("must be a whole number");
-            const double v = value.get<double>();
-            if (std::is_integral_v<T> && (v < double(std::numeric_limits<T>::lowest()) || v > double(std::numeric_limits<T>::max())))
-              return check_number(s, v).value_or("is out of range");
-            *p = value.get<T>();
-            return std::nullopt;
-          },
-      },
-      s.target);
+  return std::visit(Overloaded{
+                        [&](bool* p) -> std::optional<std::string> {
+                          if (!value.is_boolean()) return std::string("must be true or false");
+                          *p = value.get<bool>();
+                          return std::nullopt;
+                        },
+                        [&](std::string* p) -> std::optional<std::string> {
+                          if (!value.is_string())
+                            return std::string(s.file ? "must be a file name" : "must be a string");
+                          *p = value.get<std::string>();
+                          if (s.file && !p->empty() && std::filesystem::path(*p).is_relative())
+                            *p = (file.parent_path() / *p).string();
+                          return std::nullopt;
+                        },
+                        [&](std::vector<float>* p) -> std::optional<std::string> {
+                          const std::string want = "must be an array of " + std::to_string(s.count) + " numbers";
+                          if (!value.is_array() || (s.count > 0 && int(value.size()) != s.count)) return want;
+                          std::vector<float> out;
+                          for (const auto& v : value) {
+                            if (!v.is_number()) return want;
+                            out.push_back(v.get<float>());
+                          }
+                          *p = std::move(out);
+                          return std::nullopt;
+                        },
+                        [&](std::vector<std::string>* p) -> std::optional<std::string> {
+                          if (!value.is_array()) return std::string("must be an array of strings");
+                          std::vector<std::string> out;
+                          for (const auto& v : value) {
+                            if (!v.is_string()) return std::string("must be an array of strings");
+                            out.push_back(v.get<std::string>());
+                          }
+                          *p = std::move(out);
+                          return std::nullopt;
+                        },
+                        [&](auto* p) -> std::optional<std::string> {
+                          using T = std::remove_reference_t<decltype(*p)>;
+                          if (!value.is_number()) return std::string("must be a number");
+                          if (std::is_integral_v<T> && !value.is_number_integer())
+                            return std::string("must be a whole number");
+                          const double v = value.get<double>();
+                          if (std::is_integral_v<T> && (v < double(std::numeric_limits<T>::lowest()) ||
+                                                        v > double(std::numeric_limits<T>::max())))
+                            return check_number(s, v).value_or("is out of range");
+                          *p = value.get<T>();
+                          return std::nullopt;
+                        },
+                    },
+                    s.target);
 }
 
 std::string normalized(std::string key) {

@@ -53,7 +53,8 @@ Result<EquirectMap> load_equirect(const std::filesystem::path& path, std::size_t
   auto image = is_exr(path) ? read_exr_map(path) : image_io::read_file(path);
   if (!image) return image.error();
   if (image->width < 2) {
-    return bad_input(file, "implausible image size " + std::to_string(image->width) + "x" + std::to_string(image->height));
+    return bad_input(file,
+                     "implausible image size " + std::to_string(image->width) + "x" + std::to_string(image->height));
   }
   const int nch = image->channels;
   const std::vector<float>& pixels = image->pixels;
@@ -94,7 +95,8 @@ glm::vec2 direction_to_equirect(const glm::vec3& d) {
 glm::vec3 equirect_to_direction(const glm::vec2& uv) {
   // Inverse of the above: φ = 2π (u − 0.5) with d.x = sin θ sin φ, d.z = −sin θ cos φ.
   const double phi = 2.0 * M_PI * (double(uv.x) - 0.5), theta = M_PI * double(uv.y);
-  return glm::vec3(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)), float(-std::sin(theta) * std::cos(phi)));
+  return glm::vec3(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)),
+                   float(-std::sin(theta) * std::cos(phi)));
 }
 
 glm::vec3 texel_direction(const EquirectMap& map, int x, int y) {

@@ -37,7 +37,8 @@ CubeMap irradiance_cube_sh(const SH9& sh, int size) {
   CubeMap cube = make_cube(size);
   for (int f = 0; f < 6; ++f)
     for (int y = 0; y < size; ++y)
-      for (int x = 0; x < size; ++x) cube.at(f, x, y) = glm::vec3(irradiance(sh, glm::dvec3(texel_direction(cube, f, x, y))));
+      for (int x = 0; x < size; ++x)
+        cube.at(f, x, y) = glm::vec3(irradiance(sh, glm::dvec3(texel_direction(cube, f, x, y))));
   return cube;
 }
 

@@ -11,9 +11,15 @@ namespace kiln::probes {
 
 std::array<double, 9> sh_basis(const glm::dvec3& d) {
   const double x = d.x, y = d.y, z = d.z;
-  return {0.282095,           0.488603 * y,       0.488603 * z,
-          0.488603 * x,       1.092548 * x * y,   1.092548 * y * z,
-          0.315392 * (3.0 * z * z - 1.0), 1.092548 * x * z, 0.546274 * (x * x - y * y)};
+  return {0.282095,
+          0.488603 * y,
+          0.488603 * z,
+          0.488603 * x,
+          1.092548 * x * y,
+          1.092548 * y * z,
+          0.315392 * (3.0 * z * z - 1.0),
+          1.092548 * x * z,
+          0.546274 * (x * x - y * y)};
 }
 
 SH9 project(const EquirectMap& map) {
@@ -40,8 +46,8 @@ SH9 project_delta(const glm::dvec3& d, const glm::dvec3& phi) {
 }
 
 glm::dvec3 irradiance(const SH9& sh, const glm::dvec3& n) {
-  static constexpr double kBand[9] = {M_PI,          2.0 * M_PI / 3.0, 2.0 * M_PI / 3.0, 2.0 * M_PI / 3.0, M_PI / 4.0,
-                                      M_PI / 4.0,    M_PI / 4.0,       M_PI / 4.0,       M_PI / 4.0};
+  static constexpr double kBand[9] = {M_PI,       2.0 * M_PI / 3.0, 2.0 * M_PI / 3.0, 2.0 * M_PI / 3.0, M_PI / 4.0,
+                                      M_PI / 4.0, M_PI / 4.0,       M_PI / 4.0,       M_PI / 4.0};
   const auto b = sh_basis(n);
   glm::dvec3 e(0.0);
   for (int k = 0; k < 9; ++k) e += kBand[k] * sh.c[k] * b[k];

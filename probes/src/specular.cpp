@@ -37,7 +37,8 @@ glm::vec3 bilinear_face(const CubeMap& cube, int face, glm::vec2 st) {
   auto at = [&](int xi, int yi) {
     return cube.at(face, std::clamp(xi, 0, cube.size - 1), std::clamp(yi, 0, cube.size - 1));
   };
-  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }
 
 }  // namespace

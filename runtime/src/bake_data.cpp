@@ -140,7 +140,8 @@ Result<BakeData> load_bake(const fs::path& dir) {
   out.dir = dir;
   std::error_code ec;
   const fs::path manifest_file = dir / "bake.json";
-  if (!fs::is_directory(dir, ec)) return bad_input(dir.string(), "is not a directory (expected the output of kiln bake)");
+  if (!fs::is_directory(dir, ec))
+    return bad_input(dir.string(), "is not a directory (expected the output of kiln bake)");
   if (!fs::is_regular_file(manifest_file, ec))
     return bad_input(dir.string(), "is not a bake directory: it has no bake.json (run kiln bake SCENE -o DIR first)");
   auto manifest = read_json(manifest_file);
@@ -150,7 +151,8 @@ Result<BakeData> load_bake(const fs::path& dir) {
     return bad_input(mf, "has no \"pages\" list");
 
   const fs::path scene_file = dir / manifest->value("scene", std::string("scene.glb"));
-  if (!fs::is_regular_file(scene_file, ec)) return bad_input(scene_file.string(), "missing (the bake directory is incomplete)");
+  if (!fs::is_regular_file(scene_file, ec))
+    return bad_input(scene_file.string(), "missing (the bake directory is incomplete)");
   auto scene = scene::load_scene(scene_file);
   if (!scene) return scene.error();
   out.scene = std::move(*scene);
@@ -173,13 +175,15 @@ Result<BakeData> load_bake(const fs::path& dir) {
     page.height = h;
     page.texels.resize(std::size_t(w) * h);
     for (std::size_t i = 0; i < page.texels.size(); ++i)
-      page.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i], img->channels[3].values[i]};
+      page.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i],
+                        img->channels[3].values[i]};
     out.pages.push_back(std::move(page));
   }
   for (const auto& inst : out.scene.instances) {
     if (inst.lightmap_page >= int(out.pages.size()))
-      return bad_input(scene_file.string(), inst.name + " lives on lightmap page " + std::to_string(inst.lightmap_page) +
-                                                " but bake.json lists " + std::to_string(out.pages.size()) +
+      return bad_input(scene_file.string(), inst.name + " lives on lightmap page " +
+                                                std::to_string(inst.lightmap_page) + " but bake.json lists " +
+                                                std::to_string(out.pages.size()) +
                                                 " page(s): the bake directory is mixed from two bakes");
     if (inst.lightmap_page >= 0 && inst.uv1.size() != inst.positions.size())
       return bad_input(scene_file.string(), inst.name + " has a lightmap page but no TEXCOORD_1");

@@ -64,16 +64,34 @@ Result<std::unique_ptr<HeadlessContext>> HeadlessContext::create() {
   if (!eglInitialize(dpy, &major, &minor)) return gl_error("eglInitialize failed: " + egl_error_name(eglGetError()));
   ctx->display_ = dpy;
   if (!eglBindAPI(EGL_OPENGL_API)) return gl_error("eglBindAPI(OpenGL) failed: " + egl_error_name(eglGetError()));
-  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                                   EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                                   EGL_DEPTH_SIZE, 24, EGL_NONE};
+  const EGLint config_attribs[] = {EGL_SURFACE_TYPE,
+                                   EGL_PBUFFER_BIT,
+                                   EGL_RENDERABLE_TYPE,
+                                   EGL_OPENGL_BIT,
+                                   EGL_RED_SIZE,
+                                   8,
+                                   EGL_GREEN_SIZE,
+                                   8,
+                                   EGL_BLUE_SIZE,
+                                   8,
+                                   EGL_ALPHA_SIZE,
+                                   8,
+                                   EGL_DEPTH_SIZE,
+                                   24,
+                                   EGL_NONE};
   EGLConfig config = nullptr;
   EGLint count = 0;
   if (!eglChooseConfig(dpy, config_attribs, &config, 1, &count) || count < 1)
     return gl_error("no EGL config with RGBA8 and depth 24: " + egl_error_name(eglGetError()));
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                    EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                    EGL_CONTEXT_OPENGL_DEBUG, EGL_TRUE, EGL_NONE};
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                    4,
+                                    EGL_CONTEXT_MINOR_VERSION,
+                                    5,
+                                    EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                    EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                    EGL_CONTEXT_OPENGL_DEBUG,
+                                    EGL_TRUE,
+                                    EGL_NONE};
   EGLContext c = eglCreateContext(dpy, config, EGL_NO_CONTEXT, context_attribs);
   if (c == EGL_NO_CONTEXT) return gl_error("eglCreateContext(4.5 core) failed: " + egl_error_name(eglGetError()));
   ctx->context_ = c;

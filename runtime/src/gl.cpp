@@ -85,8 +85,8 @@ namespace {
 
 std::atomic<int> g_errors{0};
 
-void GLAPIENTRY on_debug(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
-                         const GLchar* message, const void*) {
+void GLAPIENTRY on_debug(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length, const GLchar* message,
+                         const void*) {
   (void)source;
   (void)id;
   (void)length;

@@ -127,12 +127,21 @@ Result<void> Renderer::build_programs() {
     const char* name;
   };
   const std::vector<Build> builds = {
-      {&gbuffer_, {{GL_VERTEX_SHADER, with_header(shaders::gbuffer_vert)}, {GL_FRAGMENT_SHADER, with_header(shaders::gbuffer_frag)}}, "gbuffer"},
+      {&gbuffer_,
+       {{GL_VERTEX_SHADER, with_header(shaders::gbuffer_vert)},
+        {GL_FRAGMENT_SHADER, with_header(shaders::gbuffer_frag)}},
+       "gbuffer"},
       {&lighting_, {{GL_COMPUTE_SHADER, with_header(shaders::lighting_comp)}}, "lighting"},
-      {&luminance_, {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::luminance_frag)}}, "luminance"},
-      {&bright_, {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::bright_frag, true)}}, "bright"},
+      {&luminance_,
+       {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::luminance_frag)}},
+       "luminance"},
+      {&bright_,
+       {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::bright_frag, true)}},
+       "bright"},
       {&blur_, {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::blur_frag)}}, "blur"},
-      {&tonemap_, {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::tonemap_frag, true)}}, "tonemap"},
+      {&tonemap_,
+       {{GL_VERTEX_SHADER, common_vs}, {GL_FRAGMENT_SHADER, with_header(shaders::tonemap_frag, true)}},
+       "tonemap"},
   };
   for (const auto& b : builds) {
     Result<gl::Program> p = Error{};
@@ -221,8 +230,7 @@ void Renderer::upload_scene(const BakeData& bake) {
       const glm::vec3 centre = 0.5f * (lo + hi);
       std::vector<std::pair<float, const Probe*>> by_distance;
       for (const Probe* p : valid) by_distance.push_back({glm::length(p->position - centre), p});
-      std::sort(by_distance.begin(), by_distance.end(),
-                [](const auto& x, const auto& y) { return x.first < y.first; });
+      std::sort(by_distance.begin(), by_distance.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
       by_distance.resize(std::min<std::size_t>(4, by_distance.size()));
       float total = 0.0f;
       for (const auto& [d, p] : by_distance) {
@@ -355,7 +363,8 @@ void Renderer::draw_probe_spheres() {
   set(p, "u_has_normals", true);
   glBindVertexArray(sphere_.vao);
   for (const auto& sp : sphere_probes_) {
-    glm::mat4 model = glm::translate(glm::mat4(1.0f), sp.position) * glm::scale(glm::mat4(1.0f), glm::vec3(sphere_radius_));
+    glm::mat4 model =
+        glm::translate(glm::mat4(1.0f), sp.position) * glm::scale(glm::mat4(1.0f), glm::vec3(sphere_radius_));
     set(p, "u_model", model);
     set(p, "u_base_color", glm::vec4(1.0f));
     // A reflection probe is a mirror ball (it shows its own level 0); an irradiance probe a white
@@ -413,7 +422,8 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     set(g, "u_emissive", mat.emissive);
     set(g, "u_has_emissive_texture", mat.emissive_texture >= 0);
     set(g, "u_emissive_texcoord", mat.emissive_texcoord);
-    glBindTextureUnit(1, mat.emissive_texture >= 0 ? GLuint(images_[std::size_t(mat.emissive_texture)]) : GLuint(black_));
+    glBindTextureUnit(1,
+                      mat.emissive_texture >= 0 ? GLuint(images_[std::size_t(mat.emissive_texture)]) : GLuint(black_));
     set(g, "u_metallic", mat.metallic);
     set(g, "u_roughness", mat.roughness);
     set(g, "u_mask", mat.mask);
@@ -441,7 +451,8 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     packed.push_back(glm::vec4(l.position, std::max(l.range, 1e-4f)));
     packed.push_back(glm::vec4(l.intensity, 0.0f));
   }
-  if (!packed.empty()) glNamedBufferSubData(light_buffer_, 0, GLsizeiptr(packed.size() * sizeof(glm::vec4)), packed.data());
+  if (!packed.empty())
+    glNamedBufferSubData(light_buffer_, 0, GLsizeiptr(packed.size() * sizeof(glm::vec4)), packed.data());
   const GLuint l = lighting_;
   glUseProgram(l);
   set(l, "u_light_count", int(o.lights.size()));
@@ -498,7 +509,8 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     for (int pass = 0; pass < 4; ++pass) {
       const int src = pass % 2, dst = 1 - src;
       glBindFramebuffer(GL_FRAMEBUFFER, bloom_fbo_[dst]);
-      set(blur_.get(), "u_direction", pass % 2 == 0 ? glm::vec2(1.0f / bloom_w_, 0.0f) : glm::vec2(0.0f, 1.0f / bloom_h_));
+      set(blur_.get(), "u_direction",
+          pass % 2 == 0 ? glm::vec2(1.0f / bloom_w_, 0.0f) : glm::vec2(0.0f, 1.0f / bloom_h_));
       glBindTextureUnit(0, bloom_[src]);
       glDrawArrays(GL_TRIANGLES, 0, 3);
     }

@@ -40,9 +40,9 @@ class Renderer {
     gl::Buffer vertices, indices;
     GLsizei count = 0;
     int material = 0;
-    int page = -1;                       // lightmap page; -1: lit by probes' SH
+    int page = -1;  // lightmap page; -1: lit by probes' SH
     bool has_normals = false;
-    std::array<glm::vec3, 9> sh{};       // blended from the nearest probes (page == -1)
+    std::array<glm::vec3, 9> sh{};  // blended from the nearest probes (page == -1)
     bool has_sh = false;
     int instance = 0;
   };
@@ -64,9 +64,9 @@ class Renderer {
   gl::Program gbuffer_, lighting_, luminance_, bright_, blur_, tonemap_;
   std::vector<Mesh> meshes_;
   std::vector<MaterialGpu> materials_;
-  std::vector<gl::Texture> images_;      // by scene image index (0 when unused)
+  std::vector<gl::Texture> images_;  // by scene image index (0 when unused)
   std::vector<gl::Texture> lightmaps_;
-  gl::Texture black_;                    // 1×1 stand-in for a missing texture
+  gl::Texture black_;  // 1×1 stand-in for a missing texture
   gl::Texture specular_, dfg_;
   int specular_levels_ = 0;
   bool has_specular_ = false, has_dfg_ = false;

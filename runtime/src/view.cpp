@@ -34,8 +34,8 @@ Result<Headless> start_headless(const BakeData& bake, const ViewOptions& options
   auto renderer = Renderer::create(bake);
   if (!renderer) return renderer.error();
   h.renderer = std::move(*renderer);
-  h.camera = options.camera ? *options.camera
-                            : default_camera(bake.scene, float(options.width) / float(options.height));
+  h.camera =
+      options.camera ? *options.camera : default_camera(bake.scene, float(options.width) / float(options.height));
   return h;
 }
 
@@ -163,7 +163,8 @@ Result<Frame> run_window(const BakeData& bake, const ViewOptions& options, int f
       c.pitch = std::clamp(c.pitch - 0.003f * dy, -1.55f, 1.55f);
     }
     // Keys: WASD moves the fly camera, Q/E down and up, shift faster.
-    const float speed = state.scene_size * 0.25f * dt * (glfwGetKey(win, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ? 4.0f : 1.0f);
+    const float speed =
+        state.scene_size * 0.25f * dt * (glfwGetKey(win, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ? 4.0f : 1.0f);
     const glm::vec3 f = c.forward(), side = glm::normalize(glm::cross(f, glm::vec3(0.0f, 1.0f, 0.0f)));
     if (glfwGetKey(win, GLFW_KEY_W) == GLFW_PRESS) c.eye += f * speed;
     if (glfwGetKey(win, GLFW_KEY_S) == GLFW_PRESS) c.eye -= f * speed;
@@ -192,7 +193,8 @@ Result<Frame> run_window(const BakeData& bake, const ViewOptions& options, int f
 
     smoothed_ms = frame == 1 ? dt * 1e3 : 0.9 * smoothed_ms + 0.1 * dt * 1e3;
     char title[160];
-    std::snprintf(title, sizeof title, "kiln view — %s — %.1f ms (%.0f fps) — keys 1-7 modes, B bloom, T tone map, L light, G carry it",
+    std::snprintf(title, sizeof title,
+                  "kiln view — %s — %.1f ms (%.0f fps) — keys 1-7 modes, B bloom, T tone map, L light, G carry it",
                   to_string(state.options.mode), smoothed_ms, smoothed_ms > 0.0 ? 1e3 / smoothed_ms : 0.0);
     glfwSetWindowTitle(win, title);
     if (last_frame) break;

@@ -46,23 +46,22 @@ T load(const unsigned char* p) {
 }
 
 // Checks that buffer view `index` lies inside its buffer; returns the view.
-Result<const tinygltf::BufferView*> checked_view(const tinygltf::Model& model, int index,
-                                                 const std::string& file, const std::string& what) {
+Result<const tinygltf::BufferView*> checked_view(const tinygltf::Model& model, int index, const std::string& file,
+                                                 const std::string& what) {
   if (index < 0 || std::size_t(index) >= model.bufferViews.size()) {
     return bad_input(file, what + " refers to buffer view " + std::to_string(index) + ", which does not exist");
   }
   const auto& view = model.bufferViews[index];
   if (view.buffer < 0 || std::size_t(view.buffer) >= model.buffers.size()) {
-    return bad_input(file, "buffer view " + std::to_string(index) + " refers to buffer " +
-                               std::to_string(view.buffer) + ", which does not exist");
+    return bad_input(file, "buffer view " + std::to_string(index) + " refers to buffer " + std::to_string(view.buffer) +
+                               ", which does not exist");
   }
   const auto& buffer = model.buffers[view.buffer];
   std::uint64_t end = std::uint64_t(view.byteOffset) + std::uint64_t(view.byteLength);
   if (end > buffer.data.size() || end < view.byteOffset) {
-    return bad_input(file, "buffer view " + std::to_string(index) + " (bytes " + std::to_string(view.byteOffset) +
-                               "–" + std::to_string(end) + ") runs past the end of buffer " +
-                               std::to_string(view.buffer) + " (" + std::to_string(buffer.data.size()) +
-                               " bytes)");
+    return bad_input(file, "buffer view " + std::to_string(index) + " (bytes " + std::to_string(view.byteOffset) + "–" +
+                               std::to_string(end) + ") runs past the end of buffer " + std::to_string(view.buffer) +
+                               " (" + std::to_string(buffer.data.size()) + " bytes)");
   }
   return &view;
 }
@@ -175,8 +174,8 @@ Result<Accessor> Accessor::open(const tinygltf::Model& model, int index, const s
     }
   } else {
     if (packed_bytes > kMaxMaterializedBytes) {
-      return bad_input(file, what + " has no buffer view and a count of " + std::to_string(out.count_) +
-                                 ", too large to hold");
+      return bad_input(
+          file, what + " has no buffer view and a count of " + std::to_string(out.count_) + ", too large to hold");
     }
     out.data_.assign(packed_bytes, 0);  // glTF: an accessor without a buffer view is all zeros
   }
@@ -201,17 +200,16 @@ Result<Accessor> Accessor::open(const tinygltf::Model& model, int index, const s
     }
     std::uint64_t n = std::uint64_t(sp.count);
     if (std::uint64_t(sp.indices.byteOffset) + n * index_size > (**iview).byteLength) {
-      return bad_input(file, what + ": sparse indices run past the end of buffer view " +
-                                 std::to_string(sp.indices.bufferView));
+      return bad_input(
+          file, what + ": sparse indices run past the end of buffer view " + std::to_string(sp.indices.bufferView));
     }
     if (std::uint64_t(sp.values.byteOffset) + n * out.element_size_ > (**vview).byteLength) {
-      return bad_input(file, what + ": sparse values run past the end of buffer view " +
-                                 std::to_string(sp.values.bufferView));
+      return bad_input(
+          file, what + ": sparse values run past the end of buffer view " + std::to_string(sp.values.bufferView));
     }
     const unsigned char* ip =
         model.buffers[(**iview).buffer].data.data() + (**iview).byteOffset + sp.indices.byteOffset;
-    const unsigned char* vp =
-        model.buffers[(**vview).buffer].data.data() + (**vview).byteOffset + sp.values.byteOffset;
+    const unsigned char* vp = model.buffers[(**vview).buffer].data.data() + (**vview).byteOffset + sp.values.byteOffset;
     for (std::uint64_t k = 0; k < n; ++k) {
       std::uint64_t target = index_size == 1   ? ip[k]
                              : index_size == 2 ? load<std::uint16_t>(ip + 2 * k)
@@ -220,8 +218,7 @@ Result<Accessor> Accessor::open(const tinygltf::Model& model, int index, const s
         return bad_input(file, what + " has sparse index " + std::to_string(target) + " out of range (count " +
                                    std::to_string(out.count_) + ")");
       }
-      std::memcpy(out.data_.data() + target * out.element_size_, vp + k * out.element_size_,
-                  out.element_size_);
+      std::memcpy(out.data_.data() + target * out.element_size_, vp + k * out.element_size_, out.element_size_);
     }
   }
   return out;

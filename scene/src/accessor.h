@@ -16,9 +16,9 @@
 
 namespace kiln::scene::detail {
 
-int component_size(int component_type);    // bytes; 0 for an unknown type
-int component_count(int type);             // 1 (SCALAR) … 16 (MAT4); 0 for an unknown type
-std::string_view type_name(int type);      // "SCALAR", "VEC3", …
+int component_size(int component_type);  // bytes; 0 for an unknown type
+int component_count(int type);           // 1 (SCALAR) … 16 (MAT4); 0 for an unknown type
+std::string_view type_name(int type);    // "SCALAR", "VEC3", …
 std::string_view component_type_name(int component_type);
 
 class Accessor {

@@ -23,10 +23,11 @@ namespace {
 
 // Extensions kiln reads, or that do not change geometry or the diffuse/emissive terms kiln bakes with.
 const std::set<std::string> kSupportedRequired = {
-    "KHR_mesh_quantization", "KHR_lights_punctual", "KHR_materials_emissive_strength",
-    "KHR_materials_unlit", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_clearcoat",
-    "KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume", "KHR_texture_transform",
-    "KHR_materials_variants", "KHR_materials_iridescence", "KHR_materials_anisotropy"};
+    "KHR_mesh_quantization",     "KHR_lights_punctual",     "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",       "KHR_materials_ior",       "KHR_materials_specular",
+    "KHR_materials_clearcoat",   "KHR_materials_sheen",     "KHR_materials_transmission",
+    "KHR_materials_volume",      "KHR_texture_transform",   "KHR_materials_variants",
+    "KHR_materials_iridescence", "KHR_materials_anisotropy"};
 
 constexpr std::uint64_t kMaxExternalFileBytes = std::uint64_t(4) << 30;
 
@@ -135,9 +136,7 @@ class Builder {
   Result<void> build();
 
  private:
-  void warn(std::string code, std::string message) {
-    scene_.warnings.push_back({std::move(code), std::move(message)});
-  }
+  void warn(std::string code, std::string message) { scene_.warnings.push_back({std::move(code), std::move(message)}); }
   Result<TextureRef> texture_ref(int texture, int texcoord, const std::string& where);
   Result<void> build_materials();
   Result<void> visit(int root);
@@ -341,7 +340,8 @@ Result<void> Builder::visit(int root) {
       if (std::isfinite(s) && s > 0.0) {
         settings.scale *= s;
       } else {
-        warn("invalid_value", "node " + std::to_string(item.node) + ": extras.kiln.scale must be a positive number; ignored");
+        warn("invalid_value",
+             "node " + std::to_string(item.node) + ": extras.kiln.scale must be a positive number; ignored");
       }
     }
     if (auto r = add_node(item.node, world, settings); !r) return r;
@@ -430,14 +430,15 @@ Result<void> Builder::add_light(int index, const glm::dmat4& world) {
             light.range >= 0.0f && glm::all(glm::greaterThanEqual(light.color, glm::vec3(0.0f))) &&
             std::isfinite(light.color.x + light.color.y + light.color.z);
   if (!ok) {
-    warn("invalid_light", "light " + std::to_string(int(li)) + " has a negative or non-finite colour, intensity or range; ignored");
+    warn("invalid_light",
+         "light " + std::to_string(int(li)) + " has a negative or non-finite colour, intensity or range; ignored");
     return {};
   }
   if (light.type == LightType::spot &&
       !(light.inner_cone_angle >= 0.0f && light.inner_cone_angle < light.outer_cone_angle &&
         light.outer_cone_angle <= 1.5707964f)) {
-    warn("invalid_light", "light " + std::to_string(int(li)) +
-                              ": spot cone angles must satisfy 0 <= inner < outer <= pi/2; clamped");
+    warn("invalid_light",
+         "light " + std::to_string(int(li)) + ": spot cone angles must satisfy 0 <= inner < outer <= pi/2; clamped");
     light.outer_cone_angle = std::clamp(light.outer_cone_angle, 1e-4f, 1.5707964f);
     light.inner_cone_angle = std::clamp(light.inner_cone_angle, 0.0f, light.outer_cone_angle * 0.999f);
   }
@@ -565,12 +566,12 @@ Result<void> Builder::add_primitive(int node_index, int mesh_index, int p, const
     glm::dvec3 local(positions->get_float(i, 0), positions->get_float(i, 1), positions->get_float(i, 2));
     if (!std::isfinite(local.x) || !std::isfinite(local.y) || !std::isfinite(local.z)) {
       return bad_input(file_, "vertex " + std::to_string(i) + " of accessor " + std::to_string(pos_it->second) +
-                                  " (POSITION" + role_suffix + ") is not finite: " +
-                                  format_vec3(local.x, local.y, local.z));
+                                  " (POSITION" + role_suffix +
+                                  ") is not finite: " + format_vec3(local.x, local.y, local.z));
     }
     glm::dvec3 w = glm::dvec3(world * glm::dvec4(local, 1.0));
-    if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) ||
-        std::abs(w.x) > 3e38 || std::abs(w.y) > 3e38 || std::abs(w.z) > 3e38) {
+    if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) || std::abs(w.x) > 3e38 ||
+        std::abs(w.y) > 3e38 || std::abs(w.z) > 3e38) {
       return bad_input(file_, "vertex " + std::to_string(i) + " of " + where + " is not finite in world space");
     }
     inst.positions[i] = glm::vec3(w);
@@ -618,7 +619,8 @@ Result<void> Builder::add_primitive(int node_index, int mesh_index, int p, const
 
   if (prim.material >= 0) {
     if (std::size_t(prim.material) >= m_.materials.size()) {
-      return bad_input(file_, where + " refers to material " + std::to_string(prim.material) + ", which does not exist");
+      return bad_input(file_,
+                       where + " refers to material " + std::to_string(prim.material) + ", which does not exist");
     }
     inst.material = prim.material;
   } else {
@@ -671,8 +673,8 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
     const auto& view = source->model.bufferViews[v];
     if (view.buffer < 0 || std::size_t(view.buffer) >= source->model.buffers.size() ||
         std::uint64_t(view.byteOffset) + view.byteLength > source->model.buffers[view.buffer].data.size()) {
-      return bad_input(file, "buffer view " + std::to_string(v) + " runs past the end of buffer " +
-                                 std::to_string(view.buffer));
+      return bad_input(
+          file, "buffer view " + std::to_string(v) + " runs past the end of buffer " + std::to_string(view.buffer));
     }
   }
 

@@ -3,13 +3,13 @@
 // views), and tinygltf serializes the rest unchanged. OBJ scenes first become a glTF document here.
 #include "kiln/scene/save.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 #include "accessor.h"
 #include "gltf_source.h"
@@ -48,7 +48,8 @@ int add_view(tinygltf::Model& model, int buffer, std::vector<unsigned char>& sta
 int add_float_accessor(tinygltf::Model& model, int buffer, std::vector<unsigned char>& staging, const float* data,
                        std::size_t count, int components, bool with_bounds) {
   tinygltf::Accessor acc;
-  acc.bufferView = add_view(model, buffer, staging, data, count * components * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
+  acc.bufferView =
+      add_view(model, buffer, staging, data, count * components * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER);
   acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   acc.type = components == 2 ? TINYGLTF_TYPE_VEC2 : components == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4;
   acc.count = count;
@@ -73,26 +74,28 @@ int add_index_accessor(tinygltf::Model& model, int buffer, std::vector<unsigned 
   if (vertex_count <= 65535) {
     std::vector<std::uint16_t> small(indices.begin(), indices.end());
     acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-    acc.bufferView = add_view(model, buffer, staging, small.data(), small.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    acc.bufferView =
+        add_view(model, buffer, staging, small.data(), small.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   } else {
     acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    acc.bufferView = add_view(model, buffer, staging, indices.data(), indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    acc.bufferView =
+        add_view(model, buffer, staging, indices.data(), indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   }
   model.accessors.push_back(acc);
   return int(model.accessors.size() - 1);
 }
 
 // Copies accessor `index` through vertex_ref into a new, tightly packed accessor of the same type.
-Result<int> remap_accessor(tinygltf::Model& model, int index, const std::vector<std::uint32_t>& vertex_ref,
-                           int buffer, std::vector<unsigned char>& staging, const std::string& file,
-                           const std::string& role, bool bounds) {
+Result<int> remap_accessor(tinygltf::Model& model, int index, const std::vector<std::uint32_t>& vertex_ref, int buffer,
+                           std::vector<unsigned char>& staging, const std::string& file, const std::string& role,
+                           bool bounds) {
   auto src = Accessor::open(model, index, file, role);
   if (!src) return src.error();
   std::vector<unsigned char> packed(vertex_ref.size() * src->element_size());
   for (std::size_t i = 0; i < vertex_ref.size(); ++i) {
     if (vertex_ref[i] >= src->count()) {
-      return Error{ErrorCode::internal, file + ": " + role + ": vertex_ref " + std::to_string(vertex_ref[i]) +
-                                            " is out of range"};
+      return Error{ErrorCode::internal,
+                   file + ": " + role + ": vertex_ref " + std::to_string(vertex_ref[i]) + " is out of range"};
     }
     std::memcpy(packed.data() + i * src->element_size(), src->element(vertex_ref[i]), src->element_size());
   }
@@ -192,7 +195,8 @@ tinygltf::Model model_from_scene(const Scene& scene, std::vector<Slot>& slots, c
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.material = inst.material;
-    prim.attributes["POSITION"] = add_float_accessor(model, 0, data, &inst.positions[0].x, inst.positions.size(), 3, true);
+    prim.attributes["POSITION"] =
+        add_float_accessor(model, 0, data, &inst.positions[0].x, inst.positions.size(), 3, true);
     if (!inst.normals.empty()) {
       prim.attributes["NORMAL"] = add_float_accessor(model, 0, data, &inst.normals[0].x, inst.normals.size(), 3, false);
     }
@@ -313,11 +317,13 @@ Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> update
     prim.attributes.clear();
     for (const auto& [name, index] : src.attributes) {
       if (name == "TEXCOORD_1") continue;  // replaced by the lightmap UVs
-      auto acc = remap_accessor(model, index, u.vertex_ref, staging_index, staging, file, name + role, name == "POSITION");
+      auto acc =
+          remap_accessor(model, index, u.vertex_ref, staging_index, staging, file, name + role, name == "POSITION");
       if (!acc) return acc.error();
       prim.attributes[name] = *acc;
     }
-    int uv1 = add_float_accessor(model, staging_index, staging, u.uv1.empty() ? nullptr : &u.uv1[0].x, u.uv1.size(), 2, false);
+    int uv1 = add_float_accessor(model, staging_index, staging, u.uv1.empty() ? nullptr : &u.uv1[0].x, u.uv1.size(), 2,
+                                 false);
     prim.attributes["TEXCOORD_1"] = uv1;
     if (!src.attributes.count("TEXCOORD_0")) prim.attributes["TEXCOORD_0"] = uv1;  // glTF: no TEXCOORD_1 without _0
     prim.targets.clear();

@@ -1,11 +1,11 @@
 // Image decoding from memory with OpenImageIO (through kiln/core/image_io.h), to linear RGBA
 // float. The sRGB → linear conversion is OpenImageIO's own colour processor; alpha is left linear, as
 // glTF 2.0 §3.9.2 says.
+#include <unistd.h>
 #include <cstdio>
 #include <cstring>
 #include <limits>
 #include <mutex>
-#include <unistd.h>
 
 #include "kiln/core/image_io.h"
 
@@ -67,7 +67,8 @@ class QuietStderr {
 Result<Image> decode_image(const unsigned char* data, std::size_t size, bool srgb, const std::string& file,
                            const std::string& what) {
   const char* name = name_for_magic(data, size);
-  if (!name) return bad_input(file, what + ": not an image format kiln can decode (PNG, JPEG, BMP, GIF, HDR, EXR, WebP)");
+  if (!name)
+    return bad_input(file, what + ": not an image format kiln can decode (PNG, JPEG, BMP, GIF, HDR, EXR, WebP)");
   Result<image_io::Image> decoded = Error{};
   {
     QuietStderr quiet;

@@ -33,8 +33,8 @@ Result<Scene> load_scene(const fs::path& path, const LoadOptions& options) {
 
   const std::string ext = lower_extension(path);
   if (ext != ".gltf" && ext != ".glb" && ext != ".obj") {
-    return bad_input(file, "unsupported file extension '" + path.extension().string() +
-                               "' (kiln reads .gltf, .glb and .obj)");
+    return bad_input(
+        file, "unsupported file extension '" + path.extension().string() + "' (kiln reads .gltf, .glb and .obj)");
   }
   auto size = fs::file_size(path, ec);
   if (ec) return bad_input(file, "cannot read: " + ec.message());

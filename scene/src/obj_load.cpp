@@ -34,8 +34,8 @@ Result<void> check_vertex_lines(const fs::path& path) {
       std::string lower;
       for (char c : token) lower += char(std::tolower(static_cast<unsigned char>(c)));
       if (!std::isfinite(v) || lower.find("nan") != std::string::npos || lower.find("inf") != std::string::npos) {
-        return bad_input(path.string(), "line " + std::to_string(number) + ": vertex position '" + token +
-                                            "' is not finite");
+        return bad_input(path.string(),
+                         "line " + std::to_string(number) + ": vertex position '" + token + "' is not finite");
       }
     }
   }
@@ -48,7 +48,8 @@ struct VertexKey {
 };
 struct VertexKeyHash {
   std::size_t operator()(const VertexKey& k) const {
-    return std::hash<long long>()((long long)k.v * 73856093LL ^ (long long)k.n * 19349663LL ^ (long long)k.t * 83492791LL);
+    return std::hash<long long>()((long long)k.v * 73856093LL ^ (long long)k.n * 19349663LL ^
+                                  (long long)k.t * 83492791LL);
   }
 };
 
@@ -100,8 +101,10 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
     mat.metallic = float(om.metallic);
     mat.roughness = om.roughness > 0 ? float(om.roughness) : 1.0f;
     mat.emissive = glm::vec3(float(om.emission[0]), float(om.emission[1]), float(om.emission[2]));
-    for (int c = 0; c < 4; ++c) mat.base_color[c] = std::isfinite(mat.base_color[c]) ? std::clamp(mat.base_color[c], 0.0f, 1.0f) : 0.0f;
-    for (int c = 0; c < 3; ++c) mat.emissive[c] = std::isfinite(mat.emissive[c]) ? std::max(mat.emissive[c], 0.0f) : 0.0f;
+    for (int c = 0; c < 4; ++c)
+      mat.base_color[c] = std::isfinite(mat.base_color[c]) ? std::clamp(mat.base_color[c], 0.0f, 1.0f) : 0.0f;
+    for (int c = 0; c < 3; ++c)
+      mat.emissive[c] = std::isfinite(mat.emissive[c]) ? std::max(mat.emissive[c], 0.0f) : 0.0f;
     mat.metallic = std::isfinite(mat.metallic) ? std::clamp(mat.metallic, 0.0f, 1.0f) : 0.0f;
     mat.roughness = std::isfinite(mat.roughness) ? std::clamp(mat.roughness, 0.0f, 1.0f) : 1.0f;
     if (mat.base_color.a < 1.0f) mat.alpha_mode = AlphaMode::blend;
@@ -161,8 +164,8 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
         if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= nv) {
           return bad_input(file, "face " + std::to_string(face_counter + 1) +
                                      (shape.name.empty() ? std::string() : " of '" + shape.name + "'") +
-                                     " refers to vertex " + std::to_string(idx.vertex_index + 1) + ", but the file has " +
-                                     std::to_string(nv));
+                                     " refers to vertex " + std::to_string(idx.vertex_index + 1) +
+                                     ", but the file has " + std::to_string(nv));
         }
         if (idx.normal_index >= 0 && std::size_t(idx.normal_index) >= nn) {
           return bad_input(file, "face " + std::to_string(face_counter + 1) + " refers to normal " +
@@ -170,7 +173,8 @@ Result<Scene> load_obj(const fs::path& path, const LoadOptions& options) {
         }
         if (idx.texcoord_index >= 0 && std::size_t(idx.texcoord_index) >= nt) {
           return bad_input(file, "face " + std::to_string(face_counter + 1) + " refers to texture coordinate " +
-                                     std::to_string(idx.texcoord_index + 1) + ", but the file has " + std::to_string(nt));
+                                     std::to_string(idx.texcoord_index + 1) + ", but the file has " +
+                                     std::to_string(nt));
         }
       }
       int material = mat_id;

@@ -69,8 +69,8 @@ SceneStats compute_stats(const Scene& scene) {
     }
     for (const auto& [edge, uses] : edge_use) is.non_manifold_edges += uses > 2 ? 1 : 0;
     for (const auto& p : inst.positions) {
-      s.max_abs_coordinate = std::max({s.max_abs_coordinate, double(std::abs(p.x)), double(std::abs(p.y)),
-                                       double(std::abs(p.z))});
+      s.max_abs_coordinate =
+          std::max({s.max_abs_coordinate, double(std::abs(p.x)), double(std::abs(p.y)), double(std::abs(p.z))});
     }
 
     s.triangles += is.triangles;

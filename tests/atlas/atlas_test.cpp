@@ -90,7 +90,8 @@ TEST(Atlas, CylinderSplitsIntoCapsAndSide) {
   Atlas a = build(meshes);
   expect_valid(a, meshes);
   const MeshAtlas& m = a.meshes[0];
-  auto bottom = charts_of(m, 0, caps / 2), top = charts_of(m, caps / 2, caps), side = charts_of(m, caps, m.chart.size());
+  auto bottom = charts_of(m, 0, caps / 2), top = charts_of(m, caps / 2, caps),
+       side = charts_of(m, caps, m.chart.size());
   EXPECT_EQ(bottom.size(), 1u);
   EXPECT_EQ(top.size(), 1u);
   for (auto c : side) {
@@ -229,7 +230,7 @@ TEST(Atlas, AMeshTooLargeForAPageGetsTheDensityThatFits) {
 
 TEST(AtlasBroken, ZeroAreaTrianglesGetValidUvsAndNoTexels) {
   Mesh m = test::plane(2, 1.0f);
-  m.tri({0, 0, 0}, {0.5f, 0, 0}, {1, 0, 0});          // collinear
+  m.tri({0, 0, 0}, {0.5f, 0, 0}, {1, 0, 0});                 // collinear
   m.tri({0.3f, 0, 0.3f}, {0.3f, 0, 0.3f}, {0.3f, 0, 0.3f});  // a point
   std::vector<Mesh> meshes{m};
   Atlas a = build(meshes);

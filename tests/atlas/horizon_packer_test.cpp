@@ -98,8 +98,7 @@ TEST(HorizonPacker, PlacesEveryChartWhereAnExhaustiveSearchDoes) {
       const bool one_way = fp.width <= 2 && fp.height <= 2;
       const TexelPage::Place as_is = reference.best(fp, padding);
       const TexelPage::Place other = one_way ? TexelPage::Place{} : reference.best(turned(fp), padding);
-      const bool use_turned =
-          other.found && (!as_is.found || std::tie(other.y, other.x) < std::tie(as_is.y, as_is.x));
+      const bool use_turned = other.found && (!as_is.found || std::tie(other.y, other.x) < std::tie(as_is.y, as_is.x));
       const TexelPage::Place want = use_turned ? other : as_is;
       const Footprint want_fp = use_turned ? turned(fp) : fp;
 

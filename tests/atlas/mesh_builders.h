@@ -59,7 +59,7 @@ inline Mesh cylinder(int segments, float radius, float height, std::size_t& cap_
     float a = float(2.0 * M_PI * i / segments);
     return glm::vec3(radius * std::cos(a), y, -radius * std::sin(a));
   };
-  for (int i = 0; i < segments; ++i) m.tri(glm::vec3(0, 0, 0), ring(i + 1, 0), ring(i, 0));           // bottom, -y
+  for (int i = 0; i < segments; ++i) m.tri(glm::vec3(0, 0, 0), ring(i + 1, 0), ring(i, 0));  // bottom, -y
   for (int i = 0; i < segments; ++i) m.tri(glm::vec3(0, height, 0), ring(i, height), ring(i + 1, height));  // top, +y
   cap_triangles = m.triangles();
   for (int i = 0; i < segments; ++i) m.quad(ring(i, 0), ring(i + 1, 0), ring(i + 1, height), ring(i, height));

@@ -23,10 +23,16 @@ inline double clipped_area(std::vector<glm::dvec2> poly, double x0, double y0, d
     poly = std::move(out);
   };
   auto lerp_x = [](double x) {
-    return [x](glm::dvec2 a, glm::dvec2 b) { double t = (x - a.x) / (b.x - a.x); return glm::dvec2(x, a.y + t * (b.y - a.y)); };
+    return [x](glm::dvec2 a, glm::dvec2 b) {
+      double t = (x - a.x) / (b.x - a.x);
+      return glm::dvec2(x, a.y + t * (b.y - a.y));
+    };
   };
   auto lerp_y = [](double y) {
-    return [y](glm::dvec2 a, glm::dvec2 b) { double t = (y - a.y) / (b.y - a.y); return glm::dvec2(a.x + t * (b.x - a.x), y); };
+    return [y](glm::dvec2 a, glm::dvec2 b) {
+      double t = (y - a.y) / (b.y - a.y);
+      return glm::dvec2(a.x + t * (b.x - a.x), y);
+    };
   };
   clip([&](glm::dvec2 p) { return p.x >= x0; }, lerp_x(x0));
   if (poly.empty()) return 0.0;
@@ -60,7 +66,8 @@ inline CheckResult check_atlas(const Atlas& atlas) {
         if (mesh.chart[t] == 0xffffffffu) continue;
         std::vector<glm::dvec2> tri(3);
         for (int k = 0; k < 3; ++k) tri[k] = glm::dvec2(mesh.uv[mesh.indices[3 * t + k]]) * glm::dvec2(w, h);
-        double a = 0.5 * std::abs((tri[1].x - tri[0].x) * (tri[2].y - tri[0].y) - (tri[2].x - tri[0].x) * (tri[1].y - tri[0].y));
+        double a = 0.5 * std::abs((tri[1].x - tri[0].x) * (tri[2].y - tri[0].y) -
+                                  (tri[2].x - tri[0].x) * (tri[1].y - tri[0].y));
         if (a < 1e-9) continue;  // a sliver below float precision covers nothing
         int x0 = std::max(0, int(std::floor(std::min({tri[0].x, tri[1].x, tri[2].x}))));
         int x1 = std::min(w - 1, int(std::floor(std::max({tri[0].x, tri[1].x, tri[2].x}))));

@@ -122,7 +122,9 @@ TEST(SharedScenesAtlasRefinement, SameAtlasWithOneThreadOrMany) {
     for (std::size_t m = 0; m < one->meshes.size(); ++m) {
       EXPECT_EQ(one->meshes[m].indices, many->meshes[m].indices) << scene;
       ASSERT_EQ(one->meshes[m].uv.size(), many->meshes[m].uv.size()) << scene;
-      EXPECT_EQ(std::memcmp(one->meshes[m].uv.data(), many->meshes[m].uv.data(), one->meshes[m].uv.size() * sizeof(glm::vec2)), 0)
+      EXPECT_EQ(std::memcmp(one->meshes[m].uv.data(), many->meshes[m].uv.data(),
+                            one->meshes[m].uv.size() * sizeof(glm::vec2)),
+                0)
           << scene << " mesh " << m;
     }
   }
@@ -135,7 +137,8 @@ std::vector<std::string> files_or_placeholder() {
   return f;
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()), [](const auto& param_info) { return kiln::test::param_name(param_info.param); });
+INSTANTIATE_TEST_SUITE_P(Scenes, SharedScenesAtlas, ::testing::ValuesIn(files_or_placeholder()),
+                         [](const auto& param_info) { return kiln::test::param_name(param_info.param); });
 
 }  // namespace
 }  // namespace kiln::atlas

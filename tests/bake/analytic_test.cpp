@@ -187,8 +187,8 @@ TEST(BakeAnalytic, AmbientOcclusionOfAPlaneUnderAWideCeiling) {
   // within the cone where d = h/cosθ < d_max: with μ binary, AO = 1 − (1 − (h/d_max)²) = (h/d_max)².
   scene::Scene s;
   add_material(s, glm::vec3(0.5f));
-  add_quad(s, 0, {-0.1f, 0, -0.1f}, {0, 0, 0.2f}, {0.2f, 0, 0});           // a small floor, facing up
-  add_quad(s, 0, {-500, 1, -500}, {1000, 0, 0}, {0, 0, 1000}, 1, false);   // a huge ceiling, facing down
+  add_quad(s, 0, {-0.1f, 0, -0.1f}, {0, 0, 0.2f}, {0.2f, 0, 0});          // a small floor, facing up
+  add_quad(s, 0, {-500, 1, -500}, {1000, 0, 0}, {0, 0, 1000}, 1, false);  // a huge ceiling, facing down
   BakeOptions o;
   o.samples = 1024;
   o.texel_samples = 1;

@@ -59,8 +59,10 @@ inline void add_box(scene::Scene& s, int material, glm::vec3 lo, glm::vec3 hi, b
   // Outward faces: cross(u, v) points out of the box.
   const Face faces[6] = {{lo, Z, Y}, {lo + X, Y, Z}, {lo, X, Z}, {lo + Y, Z, X}, {lo, Y, X}, {lo + Z, X, Y}};
   for (const Face& f : faces) {
-    if (inward) add_quad(s, material, f.corner, f.v, f.u, n, lightmapped);
-    else add_quad(s, material, f.corner, f.u, f.v, n, lightmapped);
+    if (inward)
+      add_quad(s, material, f.corner, f.v, f.u, n, lightmapped);
+    else
+      add_quad(s, material, f.corner, f.u, f.v, n, lightmapped);
   }
 }
 

@@ -16,12 +16,12 @@ namespace {
 scene::Scene room_beside_sunlight(float t) {
   scene::Scene s;
   add_material(s, glm::vec3(0.8f));
-  add_quad(s, 0, {-4, 0, -2}, {0, 0, 4}, {8, 0, 0}, 8);                 // the floor, both sides, facing up
-  add_box(s, 0, {-t / 2, 0, -2.2f}, {t / 2, 2.5f, 2.2f}, false);         // the wall the floor runs under
-  add_box(s, 0, {-4.2f, 0, -2.2f}, {-4.0f, 2.5f, 2.2f}, false);          // far wall
-  add_box(s, 0, {-4.2f, 0, -2.2f}, {t / 2, 2.5f, -2.0f}, false);         // side walls
+  add_quad(s, 0, {-4, 0, -2}, {0, 0, 4}, {8, 0, 0}, 8);           // the floor, both sides, facing up
+  add_box(s, 0, {-t / 2, 0, -2.2f}, {t / 2, 2.5f, 2.2f}, false);  // the wall the floor runs under
+  add_box(s, 0, {-4.2f, 0, -2.2f}, {-4.0f, 2.5f, 2.2f}, false);   // far wall
+  add_box(s, 0, {-4.2f, 0, -2.2f}, {t / 2, 2.5f, -2.0f}, false);  // side walls
   add_box(s, 0, {-4.2f, 0, 2.0f}, {t / 2, 2.5f, 2.2f}, false);
-  add_box(s, 0, {-4.2f, 2.5f, -2.2f}, {t / 2, 2.7f, 2.2f}, false);       // ceiling
+  add_box(s, 0, {-4.2f, 2.5f, -2.2f}, {t / 2, 2.7f, 2.2f}, false);             // ceiling
   add_box(s, 0, {-4.2f, -0.2f, -2.2f}, {t / 2, 0.0f, 2.2f}, false, 1, false);  // ground under the room
   scene::Light sun;
   sun.type = scene::LightType::directional;
@@ -50,8 +50,8 @@ void check_no_leak(float thickness, float texels_per_metre) {
       ++lit_exterior;
     }
   });
-  EXPECT_GT(interior, 1000u);     // the test looks at the room…
-  EXPECT_GT(lit_exterior, 500u);  // …and the sun does shine outside
+  EXPECT_GT(interior, 1000u);                  // the test looks at the room…
+  EXPECT_GT(lit_exterior, 500u);               // …and the sun does shine outside
   EXPECT_GT(b.maps.stats.invalid_texels, 0u);  // the floor texels under the wall
 }
 
@@ -97,7 +97,8 @@ SeamStats seam_differences(const Baked& b) {
   double sum2 = 0;
   const Page& page = b.maps.pages[0];
   for (const auto& [key, sides] : edges) {
-    if (sides.size() != 2 || glm::length(sides[0].first - sides[1].first) + glm::length(sides[0].second - sides[1].second) < 1e-6f)
+    if (sides.size() != 2 ||
+        glm::length(sides[0].first - sides[1].first) + glm::length(sides[0].second - sides[1].second) < 1e-6f)
       continue;
     for (float t : {0.25f, 0.5f, 0.75f}) {
       const glm::vec3 a = bilinear(page, glm::mix(sides[0].first, sides[0].second, t));

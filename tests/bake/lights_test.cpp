@@ -47,10 +47,11 @@ TEST_P(BakeScale, PointLightOverPlaneAtAnyScale) {
   EXPECT_EQ(b.maps.stats.invalid_texels, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scales, BakeScale, ::testing::Values(0.001f, 1.0f, 1000.0f),
-                         [](const auto& test_info) { return test_info.param < 0.01f ? std::string("millimetres")
-                                                       : test_info.param > 10.0f ? std::string("kilometres")
-                                                                            : std::string("metres"); });
+INSTANTIATE_TEST_SUITE_P(Scales, BakeScale, ::testing::Values(0.001f, 1.0f, 1000.0f), [](const auto& test_info) {
+  return test_info.param < 0.01f   ? std::string("millimetres")
+         : test_info.param > 10.0f ? std::string("kilometres")
+                                   : std::string("metres");
+});
 
 TEST(BakeLights, AlphaMaskedOccluderCastsAShadowOnlyWhereOpaque) {
   scene::Scene s;
@@ -168,7 +169,9 @@ double quadrature(const AreaLight& l, const glm::dvec3& p, const glm::dvec3& n) 
     const double area = glm::length(glm::cross(glm::dvec3(l.edge_u), glm::dvec3(l.edge_v))) / (N * N);
     for (int j = 0; j < N; ++j)
       for (int i = 0; i < N; ++i)
-        add(glm::dvec3(l.position) + ((i + 0.5) / N - 0.5) * glm::dvec3(l.edge_u) + ((j + 0.5) / N - 0.5) * glm::dvec3(l.edge_v), nl, area);
+        add(glm::dvec3(l.position) + ((i + 0.5) / N - 0.5) * glm::dvec3(l.edge_u) +
+                ((j + 0.5) / N - 0.5) * glm::dvec3(l.edge_v),
+            nl, area);
   } else if (l.type == AreaLightType::disk) {
     glm::dvec3 nl = l.normal, t = glm::normalize(glm::cross(nl, glm::dvec3(0.3, 0.5, 0.8))), b = glm::cross(nl, t);
     for (int j = 0; j < N; ++j)
@@ -229,7 +232,8 @@ TEST_P(BakeAreaLight, MatchesAQuadratureOfItsSurface) {
   double total_error = 0, total = 0;
   for_valid_texels(a.maps, [&](const Page& page, std::size_t i) {
     const double expected = quadrature(l, page.position[i], glm::dvec3(0, 1, 0));
-    EXPECT_NEAR(page.irradiance[i].g, expected, 6.0 * sigma + 0.01 * expected) << "at " << page.position[i].x << ", " << page.position[i].z;
+    EXPECT_NEAR(page.irradiance[i].g, expected, 6.0 * sigma + 0.01 * expected)
+        << "at " << page.position[i].x << ", " << page.position[i].z;
     total_error += page.irradiance[i].g - expected;
     total += expected;
   });

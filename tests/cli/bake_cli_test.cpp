@@ -20,7 +20,8 @@ const std::string kBox = "'" + (test::source_dir() / "examples/cornell-box/corne
 
 bool no_staging_left(const std::filesystem::path& dir) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().filename().string().rfind(".kiln-partial", 0) == 0 || e.path().filename().string().rfind(".tmp-", 0) == 0)
+    if (e.path().filename().string().rfind(".kiln-partial", 0) == 0 ||
+        e.path().filename().string().rfind(".tmp-", 0) == 0)
       return false;
   return true;
 }
@@ -46,7 +47,8 @@ TEST(CliBake, WritesSceneLightmapsAndManifest) {
   const auto exr = out / j["pages"][0]["file"].get<std::string>();
   EXPECT_EQ(exr.filename(), "lightmap-0.exr");
   auto names = test::exr_channels(exr);
-  for (const char* c : {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G", "indirect.B", "ao.Y"})
+  for (const char* c :
+       {"R", "G", "B", "direct.R", "direct.G", "direct.B", "indirect.R", "indirect.G", "indirect.B", "ao.Y"})
     EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
   test::expect_exr_layout(exr, exr::PixelType::half, exr::Compression::zip);
   int w = 0, h = 0;
@@ -106,8 +108,8 @@ TEST(CliBake, BadInputIsExitCode3WithOneLineAndNoOutput) {
   EXPECT_NE(env.err.find("nope.hdr"), std::string::npos) << env.err;
   EXPECT_TRUE(one_line(env)) << env.err;
   const auto config = dir.path() / "bad.json";
-  for (const char* text : {"{not json", R"({"samples": "many"})", R"({"sampels": 4})",
-                           R"({"area_lights": [{"type": "spot"}]})"}) {
+  for (const char* text :
+       {"{not json", R"({"samples": "many"})", R"({"sampels": 4})", R"({"area_lights": [{"type": "spot"}]})"}) {
     { std::ofstream(config) << text; }
     auto r = run_kiln("bake " + kBox + " -o " + q(out) + " --config " + q(config));
     EXPECT_EQ(r.exit_code, 3) << text;
@@ -149,7 +151,8 @@ TEST(CliBake, ProbesBesideTheLightmapsFromAGridAndTheSceneNodes) {
   test::TempDir dir;
   const auto out = dir.path() / "baked";
   const std::string room = q(test::source_dir() / "examples/pipeline/lit-room.gltf");
-  auto r = run_kiln("bake -q " + room + " -o " + q(out) + " --samples 16 --probes 2,1,2 --probe-size 16 --probe-samples 64");
+  auto r =
+      run_kiln("bake -q " + room + " -o " + q(out) + " --samples 16 --probes 2,1,2 --probe-size 16 --probe-samples 64");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(test::read_text(out / "probes/probes.json"));
   ASSERT_EQ(j["probes"].size(), 6u);  // 4 on the grid, then the two probe nodes

@@ -80,7 +80,8 @@ TEST_P(CliCorpus, ExitCode3AndOneLine) {
   EXPECT_TRUE(r.out.empty()) << "printed a report: " << r.out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()), [](const auto& test_info) { return test::param_name(test_info.param); });
+INSTANTIATE_TEST_SUITE_P(Files, CliCorpus, ::testing::ValuesIn(broken_corpus()),
+                         [](const auto& test_info) { return test::param_name(test_info.param); });
 
 TEST(Cli, CorpusIsComplete) { EXPECT_GE(broken_corpus().size(), 20u); }
 
@@ -163,7 +164,8 @@ TEST(CliAtlas, SameInputGivesByteIdenticalOutput) {
   // --threads 1 gives the atlas of all cores, byte for byte (with --resolution: the density search).
   const std::string room = q(test::source_dir() / "examples/cornell-box/cornell-box.gltf");
   auto many = run_kiln("atlas -q " + room + " -o " + q(dir.path() / "many.glb") + " --packer horizon --resolution 128");
-  auto one = run_kiln("atlas -q " + room + " -o " + q(dir.path() / "one.glb") + " --packer horizon --resolution 128 --threads 1");
+  auto one = run_kiln("atlas -q " + room + " -o " + q(dir.path() / "one.glb") +
+                      " --packer horizon --resolution 128 --threads 1");
   ASSERT_EQ(many.exit_code, 0) << many.err;
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_EQ(test::read_text(dir.path() / "many.glb"), test::read_text(dir.path() / "one.glb"));

@@ -36,17 +36,38 @@ void write_sky_exr(const std::filesystem::path& path) {
 
 // A value other than the default for every setting of kiln bake, cheap to bake with.
 json every_setting() {
-  return {{"texel_density", 10.0},     {"resolution", 64},         {"padding", 1},
-          {"packer", "horizon"},       {"max_size", 512},          {"pack_retries", 1},
-          {"hard_angle", 50.0},        {"max_chart_area", 100.0},  {"max_chart_size", 100.0},
-          {"samples", 4},              {"bounces", 1},             {"texel_samples", 2},
-          {"env", "sky.exr"},          {"env_intensity", 0.5},     {"env_rotation", 10.0},
-          {"sky", {0.1, 0.2, 0.3}},    {"sun", {-0.3, -0.9, -0.3, 2.0}}, {"sun_angle", 1.0},
-          {"ao_distance", 0.2},        {"ao_falloff", 1.0},        {"validity_rays", 8},
-          {"backface_fraction", 0.4},  {"denoise", true},          {"no_seams", true},
-          {"no_dilate", true},         {"preview", true},          {"probes", "1,1,1"},
-          {"probe_size", 8},           {"probe_samples", 8},       {"depfile", "deps.d"},
-          {"seed", 7},                 {"threads", 1}};
+  return {{"texel_density", 10.0},
+          {"resolution", 64},
+          {"padding", 1},
+          {"packer", "horizon"},
+          {"max_size", 512},
+          {"pack_retries", 1},
+          {"hard_angle", 50.0},
+          {"max_chart_area", 100.0},
+          {"max_chart_size", 100.0},
+          {"samples", 4},
+          {"bounces", 1},
+          {"texel_samples", 2},
+          {"env", "sky.exr"},
+          {"env_intensity", 0.5},
+          {"env_rotation", 10.0},
+          {"sky", {0.1, 0.2, 0.3}},
+          {"sun", {-0.3, -0.9, -0.3, 2.0}},
+          {"sun_angle", 1.0},
+          {"ao_distance", 0.2},
+          {"ao_falloff", 1.0},
+          {"validity_rays", 8},
+          {"backface_fraction", 0.4},
+          {"denoise", true},
+          {"no_seams", true},
+          {"no_dilate", true},
+          {"preview", true},
+          {"probes", "1,1,1"},
+          {"probe_size", 8},
+          {"probe_samples", 8},
+          {"depfile", "deps.d"},
+          {"seed", 7},
+          {"threads", 1}};
 }
 
 TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
@@ -60,8 +81,12 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
     EXPECT_NE(config[row.key()], default_json[row.key()]) << row.key() << " is given its default";
   }
   EXPECT_EQ(config.size(), default_json.size());
-  config["area_lights"] = {{{"type", "tube"}, {"name", "neon"}, {"radiance", {1, 2, 3}}, {"position", {0, 1, 0}},
-                            {"end", {0.5, 1, 0}}, {"radius", 0.02}}};
+  config["area_lights"] = {{{"type", "tube"},
+                            {"name", "neon"},
+                            {"radiance", {1, 2, 3}},
+                            {"position", {0, 1, 0}},
+                            {"end", {0.5, 1, 0}},
+                            {"radius", 0.02}}};
   { std::ofstream(dir.path() / "bake.json") << config.dump(2); }
 
   const auto out = dir.path() / "out";
@@ -76,7 +101,8 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
       EXPECT_NEAR(settings[key].get<double>(), value.get<double>(), 1e-6) << key;
     } else if (value.is_array()) {
       ASSERT_EQ(settings[key].size(), value.size()) << key;
-      for (std::size_t i = 0; i < value.size(); ++i) EXPECT_NEAR(settings[key][i].get<double>(), value[i].get<double>(), 1e-6) << key;
+      for (std::size_t i = 0; i < value.size(); ++i)
+        EXPECT_NEAR(settings[key][i].get<double>(), value[i].get<double>(), 1e-6) << key;
     } else {
       EXPECT_EQ(settings[key], value) << key;
     }
@@ -105,7 +131,8 @@ TEST(CliOptions, RangeErrorsReadAlikeOnTheCommandLineAndInAConfig) {
   { std::ofstream(dir.path() / "bad.json") << R"({"padding": 70})"; }
   auto config = run_kiln("bake " + kBox + " -o " + q(dir.path() / "b") + " --config " + q(dir.path() / "bad.json"));
   EXPECT_EQ(config.exit_code, 3);
-  EXPECT_NE(config.err.find("bad.json: \"padding\" must be between 0 and 64 (got 70)"), std::string::npos) << config.err;
+  EXPECT_NE(config.err.find("bad.json: \"padding\" must be between 0 and 64 (got 70)"), std::string::npos)
+      << config.err;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "b/bake.json"));
 }
 

@@ -19,8 +19,8 @@ void write_constant_exr(const std::filesystem::path& path, int w, int h, float r
   exr::Image image;
   image.width = w;
   image.height = h;
-  image.channels = {{"R", std::vector<float>(w * h, r)}, {"G", std::vector<float>(w * h, g)},
-                    {"B", std::vector<float>(w * h, b)}};
+  image.channels = {
+      {"R", std::vector<float>(w * h, r)}, {"G", std::vector<float>(w * h, g)}, {"B", std::vector<float>(w * h, b)}};
   auto written = exr::write(path, image, exr::PixelType::float32, exr::Compression::none);
   ASSERT_TRUE(written) << written.error().message;
 }
@@ -33,7 +33,8 @@ TEST(CliProbes, ConstantEnvironmentGivesTheAnalyticFiles) {
   test::TempDir dir;
   const auto env = dir.path() / "white.exr", out = dir.path() / "probes";
   write_constant_exr(env, 64, 32, 0.5f, 1.0f, 2.0f);
-  auto r = run_kiln("probes --env " + q(env) + " -o " + q(out) + " --size 32 --samples 64 --irradiance-size 8 --dfg-size 32");
+  auto r = run_kiln("probes --env " + q(env) + " -o " + q(out) +
+                    " --size 32 --samples 64 --irradiance-size 8 --dfg-size 32");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(test::read_text(out / "probes.json"));
   ASSERT_EQ(j["probes"].size(), 1u);
@@ -76,7 +77,9 @@ TEST(CliProbes, BadInputAndOptions) {
   EXPECT_EQ(run_kiln("probes -o " + q(dir.path() / "out")).exit_code, 2);  // no --env
   const auto env = dir.path() / "white.exr";
   write_constant_exr(env, 16, 8, 1, 1, 1);
-  EXPECT_EQ(run_kiln("probes --env " + q(env) + " -o " + q(dir.path() / "out") + " --irradiance-method wavelets").exit_code, 2);
+  EXPECT_EQ(
+      run_kiln("probes --env " + q(env) + " -o " + q(dir.path() / "out") + " --irradiance-method wavelets").exit_code,
+      2);
 }
 
 }  // namespace

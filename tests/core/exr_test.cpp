@@ -19,7 +19,8 @@ std::vector<float> gradient(int w, int h, int channels) {
   std::vector<float> v(std::size_t(w) * h * channels);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      for (int c = 0; c < channels; ++c) v[(std::size_t(y) * w + x) * channels + c] = float(x + 7 * y + 31 * c) / 128.0f;
+      for (int c = 0; c < channels; ++c)
+        v[(std::size_t(y) * w + x) * channels + c] = float(x + 7 * y + 31 * c) / 128.0f;
   return v;
 }
 

@@ -71,9 +71,7 @@ TEST(ImageIo, SrgbToLinearIsTheSrgbCurve) {
 
 TEST(ImageIo, BadFilesAreBadInputWithAReason) {
   test::TempDir dir;
-  {
-    std::ofstream(dir.path() / "text.png") << "not an image at all";
-  }
+  { std::ofstream(dir.path() / "text.png") << "not an image at all"; }
   auto bad = image_io::read_file(dir.path() / "text.png");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, ErrorCode::bad_input);

@@ -1,5 +1,5 @@
-#include "kiln/core/log.h"
 #include "kiln/core/progress.h"
+#include "kiln/core/log.h"
 
 #include <sstream>
 

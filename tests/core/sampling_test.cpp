@@ -65,7 +65,8 @@ bool is_net(const Sampler2D& s, int log2n) {
 TEST(Sampling, EveryPrefixOfScrambledSobolPointsIsANet) {
   for (std::uint32_t stream : {0u, 1u, 77u, 123456u})
     for (std::uint32_t pair : {0u, 3u, 64u})
-      for (int k : {2, 4, 6, 8}) EXPECT_TRUE(is_net(Sampler2D(5, stream, pair), k)) << stream << " " << pair << " " << k;
+      for (int k : {2, 4, 6, 8})
+        EXPECT_TRUE(is_net(Sampler2D(5, stream, pair), k)) << stream << " " << pair << " " << k;
 }
 
 TEST(Sampling, StreamsAndPairsAreDecorrelated) {

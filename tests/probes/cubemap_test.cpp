@@ -69,7 +69,8 @@ TEST(Cube, EquirectCubeEquirectRoundTrip) {
   CubeMap cube = equirect_to_cube(src, 64);
   EquirectMap back = cube_to_equirect(cube, 256, 128);
   double worst = 0.0;
-  for (std::size_t i = 0; i < src.radiance.size(); ++i) worst = std::max(worst, double(glm::length(src.radiance[i] - back.radiance[i])));
+  for (std::size_t i = 0; i < src.radiance.size(); ++i)
+    worst = std::max(worst, double(glm::length(src.radiance[i] - back.radiance[i])));
   EXPECT_LT(worst, 0.03);
   // A constant map stays exactly constant.
   CubeMap flat = equirect_to_cube(constant_equirect(64, 32, glm::vec3(3.0f)), 16);

@@ -50,7 +50,7 @@ TEST(Specular, LevelsMatchABruteForceConvolution) {
   o.samples = 1024;
   const auto levels = prefilter_specular(cube, o);
   const int K = int(levels.size());
-  const glm::vec3 dirs[] = {{0, 1, 0}, {0.4f, 0.6f, -0.5f}, {1, 0, 0}, {-0.3f, 0.2f, 0.9f}, {0.1f, -1, 0.2f},
+  const glm::vec3 dirs[] = {{0, 1, 0},           {0.4f, 0.6f, -0.5f},  {1, 0, 0}, {-0.3f, 0.2f, 0.9f}, {0.1f, -1, 0.2f},
                             {0.5f, 0.7f, -0.3f}, {-0.7f, -0.1f, -0.7f}};
   for (int k = 1; k < K; ++k) {
     const double roughness = double(k) / (K - 1);
@@ -75,7 +75,8 @@ TEST(Specular, FilteredImportanceSamplingNeedsFewerSamples) {
   plain.filtered = false;
   SpecularOptions many;
   many.samples = 4096;
-  const auto a = prefilter_specular(cube, few), b = prefilter_specular(cube, plain), ref = prefilter_specular(cube, many);
+  const auto a = prefilter_specular(cube, few), b = prefilter_specular(cube, plain),
+             ref = prefilter_specular(cube, many);
   const int k = 2;
   double err_fis = 0, err_plain = 0;
   for (int f = 0; f < 6; ++f)

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <set>
 
-#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "cli/exr_util.h"
 #include "kiln/core/image_io.h"
@@ -256,7 +256,8 @@ TEST_P(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
       // Keep pixels well inside their triangle, so the GPU's pixel centre hits the same one.
       if (std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
       glm::vec2 uv(0.0f);
-      for (int k = 0; k < 3; ++k) uv += h.bary[k] * inst.uv1[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      for (int k = 0; k < 3; ++k)
+        uv += h.bary[k] * inst.uv1[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
       // Bilinear, as GL samples a texture: texel centres at (i + 0.5) / W, clamped to the edge.
       const float fx = uv.x * lw - 0.5f, fy = uv.y * lh - 0.5f;
       const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
@@ -280,10 +281,11 @@ TEST_P(RuntimePixel, LitWallIsAlbedoOverPiTimesLightmapIrradiance) {
       for (int c = 0; c < 3; ++c) {
         const float lo = srgb8_code_step(albedo[c], -1), hi = srgb8_code_step(albedo[c], +1);
         const double expected = albedo[c] / 3.14159265 * e[c];
-        const double min = lo / 3.14159265 * e[c] * (1.0 - 0.005) - 1e-6, max = hi / 3.14159265 * e[c] * (1.0 + 0.005) + 1e-6;
+        const double min = lo / 3.14159265 * e[c] * (1.0 - 0.005) - 1e-6,
+                     max = hi / 3.14159265 * e[c] * (1.0 + 0.005) + 1e-6;
         EXPECT_TRUE(got[c] >= min && got[c] <= max)
-            << "pixel (" << x << ", " << y << ") on " << inst.name << " channel " << c << ": " << got[c]
-            << " not in [" << min << ", " << max << "] (albedo/pi x E = " << expected << ")";
+            << "pixel (" << x << ", " << y << ") on " << inst.name << " channel " << c << ": " << got[c] << " not in ["
+            << min << ", " << max << "] (albedo/pi x E = " << expected << ")";
         worst = std::max(worst, std::abs(double(got[c]) - expected) / std::max(1e-6, expected));
       }
       ++checked;
@@ -334,7 +336,8 @@ TEST(RuntimeLights, TiledPointLightsAddTheirAnalyticIrradiance) {
       if (mat.emits()) continue;
       const glm::vec3 P = o.camera->eye + h.t * dir;
       glm::vec3 n(0.0f);
-      for (int k = 0; k < 3; ++k) n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      for (int k = 0; k < 3; ++k)
+        n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
       n = glm::normalize(n);
       if (glm::dot(n, dir) > 0.0f) n = -n;  // the side the camera sees
       glm::vec3 E(0.0f);
@@ -413,15 +416,16 @@ TEST(RuntimeProbes, ExcludedNodeIsLitByTheNearestProbesSh) {
       const Hit h = trace(s, o.camera->eye, pixel_ray(o, x, y));
       if (h.instance != block || std::min({h.bary.x, h.bary.y, h.bary.z}) < 0.05f) continue;
       glm::vec3 n(0.0f);
-      for (int k = 0; k < 3; ++k) n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      for (int k = 0; k < 3; ++k)
+        n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
       n = glm::normalize(n);
       const glm::vec3 E = glm::max(runtime::sh_irradiance(sh, n), glm::vec3(0.0f));
       const glm::vec3 got = f->hdr[std::size_t(y) * o.width + std::size_t(x)];
       for (int c = 0; c < 3; ++c) {
         const double min = srgb8_code_step(albedo[c], -1) / 3.14159265 * E[c] * 0.99 - 1e-6;
         const double max = srgb8_code_step(albedo[c], +1) / 3.14159265 * E[c] * 1.01 + 1e-6;
-        EXPECT_TRUE(got[c] >= min && got[c] <= max) << "pixel (" << x << ", " << y << ") channel " << c << ": " << got[c]
-                                                    << " not in [" << min << ", " << max << "]";
+        EXPECT_TRUE(got[c] >= min && got[c] <= max) << "pixel (" << x << ", " << y << ") channel " << c << ": "
+                                                    << got[c] << " not in [" << min << ", " << max << "]";
       }
       ++checked;
     }
@@ -581,7 +585,8 @@ TEST(RuntimeLoad, BadBakeDirectoriesFailWithOneLineNamingTheFile) {
   EXPECT_NE(gone.error().message.find("lightmap-0.exr"), std::string::npos) << gone.error().message;
 
   // The command line: exit code 3 and one line.
-  const auto r = test::run_kiln("view '" + mixed.string() + "' --headless -o '" + (dir.path() / "x.png").string() + "'");
+  const auto r =
+      test::run_kiln("view '" + mixed.string() + "' --headless -o '" + (dir.path() / "x.png").string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(dir.path() / "x.png"));
@@ -590,8 +595,9 @@ TEST(RuntimeLoad, BadBakeDirectoriesFailWithOneLineNamingTheFile) {
 TEST(RuntimeCli, HeadlessWritesThePngAndHelpWorks) {
   test::TempDir dir;
   const fs::path png = dir.path() / "shot.png", hdr = dir.path() / "shot.exr";
-  const auto r = test::run_kiln("view '" + (bakes_dir() / "cornell-box").string() + "' --headless --size 200x150 --mode albedo -o '" +
-                                png.string() + "' --hdr-output '" + hdr.string() + "' --camera 0.278,0.273,-0.8,0.278,0.273,0,40");
+  const auto r = test::run_kiln("view '" + (bakes_dir() / "cornell-box").string() +
+                                "' --headless --size 200x150 --mode albedo -o '" + png.string() + "' --hdr-output '" +
+                                hdr.string() + "' --camera 0.278,0.273,-0.8,0.278,0.273,0,40");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   Rgb8 img;
   ASSERT_TRUE(read_png(png, img));

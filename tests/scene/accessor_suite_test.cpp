@@ -16,9 +16,7 @@ using Tri = std::array<glm::vec3, 3>;
 
 // The same triangle with the same winding, starting at its lexicographically smallest vertex.
 Tri canonical(Tri t) {
-  auto less = [](const glm::vec3& a, const glm::vec3& b) {
-    return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
-  };
+  auto less = [](const glm::vec3& a, const glm::vec3& b) { return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z); };
   int first = 0;
   for (int i = 1; i < 3; ++i)
     if (less(t[i], t[first])) first = i;
@@ -64,7 +62,8 @@ TEST_P(AccessorSuite, LoadsToTheUnitSquare) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t t = 0; t < want.size(); ++t)
     for (int v = 0; v < 3; ++v)
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[t][v][c], want[t][v][c], 1e-5f) << "triangle " << t << " vertex " << v;
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(got[t][v][c], want[t][v][c], 1e-5f) << "triangle " << t << " vertex " << v;
 }
 
 std::vector<std::string> suite_files() {
@@ -80,11 +79,11 @@ INSTANTIATE_TEST_SUITE_P(Files, AccessorSuite, ::testing::ValuesIn(suite_files()
 TEST(AccessorSuiteFiles, CoverEveryAccessorFeature) {
   // A guard against the suite silently shrinking: these encodings must all be in it.
   auto files = suite_files();
-  for (const char* f : {"indices_ubyte.gltf", "indices_ushort.gltf", "float_uint32.gltf", "texcoord_ubyte_norm.gltf",
-                        "texcoord_ushort_norm.gltf", "quantized_position_short.gltf", "normal_byte_norm.gltf",
-                        "sparse_positions.gltf", "sparse_no_bufferview.gltf", "strip.gltf", "fan.gltf",
-                        "hierarchy_trs.gltf", "hierarchy_matrix.gltf", "mirrored.gltf", "external_buffer.gltf",
-                        "binary.glb", "interleaved_stride.gltf"}) {
+  for (const char* f :
+       {"indices_ubyte.gltf", "indices_ushort.gltf", "float_uint32.gltf", "texcoord_ubyte_norm.gltf",
+        "texcoord_ushort_norm.gltf", "quantized_position_short.gltf", "normal_byte_norm.gltf", "sparse_positions.gltf",
+        "sparse_no_bufferview.gltf", "strip.gltf", "fan.gltf", "hierarchy_trs.gltf", "hierarchy_matrix.gltf",
+        "mirrored.gltf", "external_buffer.gltf", "binary.glb", "interleaved_stride.gltf"}) {
     EXPECT_NE(std::find(files.begin(), files.end(), f), files.end()) << f;
   }
 }

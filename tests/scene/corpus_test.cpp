@@ -50,7 +50,8 @@ TEST_P(Corpus, RefusedWithOneLineNamingFileAndProblem) {
   EXPECT_NE(e.message.find(GetParam().problem), std::string::npos) << e.message;
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(kBroken), [](const auto& test_info) { return test::param_name(test_info.param.file); });
+INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(kBroken),
+                         [](const auto& test_info) { return test::param_name(test_info.param.file); });
 
 TEST(Corpus, DirectoryInsteadOfAFile) {
   test::TempDir dir;

@@ -54,7 +54,7 @@ TEST(Features, PunctualLightsInWorldSpace) {
   expect_vec(spot.position, {1, 3, 0});
   expect_vec(spot.direction, {0, -1, 0});  // node rotated -90° about X: local -Z points down
   EXPECT_FLOAT_EQ(spot.intensity, 20.0f);
-  EXPECT_FLOAT_EQ(spot.range, 0.0f);       // absent: infinite
+  EXPECT_FLOAT_EQ(spot.range, 0.0f);  // absent: infinite
   EXPECT_FLOAT_EQ(spot.inner_cone_angle, 0.3f);
   EXPECT_FLOAT_EQ(spot.outer_cone_angle, 0.6f);
 
@@ -96,7 +96,9 @@ TEST(Features, BaseColourTextureIsDecodedToLinear) {
   ASSERT_EQ(img.width, 2);
   ASSERT_EQ(img.height, 2);
   ASSERT_EQ(img.texels.size(), 4u);
-  const glm::vec4 want[4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1},
+  const glm::vec4 want[4] = {{1, 0, 0, 1},
+                             {0, 1, 0, 1},
+                             {0, 0, 1, 1},
                              {srgb_to_linear(188), srgb_to_linear(188), srgb_to_linear(188), 128 / 255.0f}};
   for (int i = 0; i < 4; ++i)
     for (int c = 0; c < 4; ++c) EXPECT_NEAR(img.texels[i][c], want[i][c], 2e-3f) << "texel " << i << " channel " << c;

@@ -8,9 +8,9 @@
 
 #include <tiny_gltf.h>
 
+#include <map>
 #include "kiln/scene/load.h"
 #include "kiln/scene/save.h"
-#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -85,7 +85,8 @@ inline void check_round_trip(const std::filesystem::path& input) {
     u.indices[0] = n;
     for (std::size_t k = 0; k < u.vertex_ref.size(); ++k) {
       glm::vec3 p = inst.positions[u.vertex_ref[k]];
-      u.uv1.emplace_back(std::fmod(std::abs(p.x) * 0.37f + 0.001f * float(k % 7), 1.0f), std::fmod(std::abs(p.z) * 0.53f, 1.0f));
+      u.uv1.emplace_back(std::fmod(std::abs(p.x) * 0.37f + 0.001f * float(k % 7), 1.0f),
+                         std::fmod(std::abs(p.z) * 0.53f, 1.0f));
     }
     updates.push_back(std::move(u));
   }

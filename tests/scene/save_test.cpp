@@ -7,7 +7,9 @@ namespace {
 using test_roundtrip::check_round_trip;
 
 TEST(Save, FeaturesRoundTrip) { check_round_trip(test::source_dir() / "tests/data/accessors/features.gltf"); }
-TEST(Save, ExternalBufferIsEmbedded) { check_round_trip(test::source_dir() / "tests/data/accessors/external_buffer.gltf"); }
+TEST(Save, ExternalBufferIsEmbedded) {
+  check_round_trip(test::source_dir() / "tests/data/accessors/external_buffer.gltf");
+}
 TEST(Save, SparseAndQuantizedAttributesAreCopied) {
   check_round_trip(test::source_dir() / "tests/data/accessors/sparse_positions.gltf");
   check_round_trip(test::source_dir() / "tests/data/accessors/quantized_position_short.gltf");
@@ -37,7 +39,8 @@ TEST(Save, ObjSceneBecomesAGltfDocument) {
   test::TempDir dir;
   auto obj = dir.path() / "quad.obj";
   std::ofstream(dir.path() / "quad.mtl") << "newmtl lamp\nKd 0.5 0.5 0.5\nKe 4 2 1\n";
-  std::ofstream(obj) << "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nusemtl lamp\nf 1//1 2//1 3//1 4//1\n";
+  std::ofstream(obj)
+      << "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nusemtl lamp\nf 1//1 2//1 3//1 4//1\n";
   check_round_trip(obj);
   auto scene = load_scene(obj);
   ASSERT_TRUE(scene.ok());

@@ -101,7 +101,8 @@ TEST(SharedScenes, McGuireObjAndGlbAgree) {
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(tris[t][v][c], b[name][t][v][c], 1e-6f) << name << " triangle " << t;
   }
   for (const auto& ma : obj->materials) {
-    auto it = std::find_if(glb->materials.begin(), glb->materials.end(), [&](const Material& m) { return m.name == ma.name; });
+    auto it = std::find_if(glb->materials.begin(), glb->materials.end(),
+                           [&](const Material& m) { return m.name == ma.name; });
     ASSERT_NE(it, glb->materials.end()) << ma.name;
     for (int c = 0; c < 3; ++c) {
       EXPECT_NEAR(ma.albedo()[c], it->albedo()[c], 1e-6f) << ma.name;

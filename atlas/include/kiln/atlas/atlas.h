@@ -33,28 +33,28 @@ std::string_view to_string(Packer packer);
 
 // One mesh that gets its own lightmap space (a lightmapped scene instance). The spans must outlive the call.
 struct MeshInput {
-  std::span<const glm::vec3> positions;     // world space, metres
-  std::span<const std::uint32_t> indices;   // triangle list
-  float texel_scale = 1.0f;                 // multiplies the texel density (extras.kiln.scale)
+  std::span<const glm::vec3> positions;    // world space, metres
+  std::span<const std::uint32_t> indices;  // triangle list
+  float texel_scale = 1.0f;                // multiplies the texel density (extras.kiln.scale)
 };
 
 struct AtlasOptions {
-  float texel_density = 40.0f;   // texels per metre; ignored when resolution > 0 (Unity's default is 40)
-  int resolution = 0;            // 0: off; 16 … 16384: the largest density at which every chart fits one
-                                 // N × N page
-  int padding = 2;               // 0 … 64 empty texels between the footprints of any two charts
-  int max_size = 4096;           // 16 … 16384: largest page side in texels; a new page opens when one is full
-  int pack_retries = 8;          // 0 … 64, with resolution: repackings per order in the refinement (0: none)
+  float texel_density = 40.0f;  // texels per metre; ignored when resolution > 0 (Unity's default is 40)
+  int resolution = 0;           // 0: off; 16 … 16384: the largest density at which every chart fits one
+                                // N × N page
+  int padding = 2;              // 0 … 64 empty texels between the footprints of any two charts
+  int max_size = 4096;          // 16 … 16384: largest page side in texels; a new page opens when one is full
+  int pack_retries = 8;         // 0 … 64, with resolution: repackings per order in the refinement (0: none)
   Packer packer = Packer::kdtree;
-  float hard_angle_degrees = 60.0f;   // an edge whose dihedral angle exceeds this is a chart border
-  float max_cone_degrees = 70.0f;     // a face joins a chart only within this angle of the chart's normal
-  float max_chart_area = 0.0f;        // m² of surface per chart; 0 = unlimited
-  float max_chart_size = 0.0f;        // m, longest side of a chart's 3-D bounding box; 0 = unlimited
-  int relocation_iterations = 2;      // seed relocations after the first growth
+  float hard_angle_degrees = 60.0f;      // an edge whose dihedral angle exceeds this is a chart border
+  float max_cone_degrees = 70.0f;        // a face joins a chart only within this angle of the chart's normal
+  float max_chart_area = 0.0f;           // m² of surface per chart; 0 = unlimited
+  float max_chart_size = 0.0f;           // m, longest side of a chart's 3-D bounding box; 0 = unlimited
+  int relocation_iterations = 2;         // seed relocations after the first growth
   float max_projection_stretch = 1.02f;  // area-weighted L2 stretch up to which a projection is kept
   float max_chart_stretch = 1.25f;       // area-weighted L2 stretch above which an unfolding is split
-  float weld_tolerance = 1e-6f;       // relative to the diagonal of all meshes' bounds
-  ProgressFn progress;                // stages "atlas: segment", "atlas: unfold", "atlas: pack"
+  float weld_tolerance = 1e-6f;          // relative to the diagonal of all meshes' bounds
+  ProgressFn progress;                   // stages "atlas: segment", "atlas: unfold", "atlas: pack"
 };
 
 // The atlas of one input mesh: new vertices (seams split vertices) over the same triangles.
@@ -71,16 +71,16 @@ struct MeshAtlas {
 struct Chart {
   int mesh = 0;
   int page = 0;
-  int x = 0, y = 0;              // texel rectangle of the footprint on its page
+  int x = 0, y = 0;  // texel rectangle of the footprint on its page
   int width = 0, height = 0;
   std::size_t triangles = 0;
-  double area = 0.0;             // m²
-  bool projected = false;        // true: orthographic projection; false: LSCM
+  double area = 0.0;       // m²
+  bool projected = false;  // true: orthographic projection; false: LSCM
 };
 
 struct AtlasStats {
   std::size_t charts = 0;
-  std::size_t planar_charts = 0;       // unfolded by projection
+  std::size_t planar_charts = 0;  // unfolded by projection
   std::size_t lscm_charts = 0;
   std::size_t splits = 0;              // charts split because an unfolding failed verification
   std::size_t packs = 0;               // page packings tried (the density search and the refinement)
@@ -91,15 +91,15 @@ struct AtlasStats {
   std::size_t padding_violations = 0;  // footprint texels within `padding` of another chart (0)
   std::size_t flipped_triangles = 0;   // triangles whose UV winding disagrees with their chart (0)
   double seconds_weld = 0, seconds_segment = 0, seconds_unfold = 0, seconds_pack = 0;
-  double seconds_atlas = 0;            // all of build_atlas(), outputs and these figures included
+  double seconds_atlas = 0;  // all of build_atlas(), outputs and these figures included
 };
 
 struct Atlas {
-  std::vector<MeshAtlas> meshes;   // parallel to the input
+  std::vector<MeshAtlas> meshes;  // parallel to the input
   std::vector<Chart> charts;
-  int width = 0, height = 0;       // every page has this size
+  int width = 0, height = 0;  // every page has this size
   int pages = 0;
-  double texel_density = 0.0;      // texels per metre delivered (before each mesh's texel_scale)
+  double texel_density = 0.0;  // texels per metre delivered (before each mesh's texel_scale)
   int padding = 0;
   AtlasStats stats;
   std::vector<std::string> warnings;  // e.g. a mesh whose density was lowered to fit one page

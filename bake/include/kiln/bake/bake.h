@@ -52,27 +52,27 @@ std::string_view to_string(AreaLightType type);
 struct AreaLight {
   AreaLightType type = AreaLightType::sphere;
   std::string name;
-  glm::vec3 radiance{1.0f};     // linear RGB radiance of the emitting surface
-  glm::vec3 position{0.0f};     // sphere, disk and rectangle: centre; tube: one end of its axis
-  glm::vec3 end{0.0f, 1.0f, 0.0f};  // tube: the other end of its axis
+  glm::vec3 radiance{1.0f};             // linear RGB radiance of the emitting surface
+  glm::vec3 position{0.0f};             // sphere, disk and rectangle: centre; tube: one end of its axis
+  glm::vec3 end{0.0f, 1.0f, 0.0f};      // tube: the other end of its axis
   glm::vec3 normal{0.0f, -1.0f, 0.0f};  // disk: the emitting side (unit)
   glm::vec3 edge_u{1.0f, 0.0f, 0.0f};   // rectangle: the two full edge vectors from one corner to the next;
   glm::vec3 edge_v{0.0f, 0.0f, 1.0f};   //   it emits towards cross(edge_u, edge_v) (and back when two_sided)
-  float radius = 0.1f;          // sphere, disk, tube; metres
-  bool two_sided = false;       // disk and rectangle
+  float radius = 0.1f;                  // sphere, disk, tube; metres
+  bool two_sided = false;               // disk and rectangle
 };
 
 struct BakeOptions {
-  int samples = 256;            // hemisphere paths per texel, spread over its texel_samples points
-  int bounces = 2;              // diffuse inter-reflections after the direct light (0 = direct only)
-  int texel_samples = 4;        // surface points per texel
-  std::uint32_t seed = 0;       // the same seed gives the same lightmaps, whatever the thread count
-  int validity_rays = 32;       // per surface point; 0 turns the validity test off
+  int samples = 256;               // hemisphere paths per texel, spread over its texel_samples points
+  int bounces = 2;                 // diffuse inter-reflections after the direct light (0 = direct only)
+  int texel_samples = 4;           // surface points per texel
+  std::uint32_t seed = 0;          // the same seed gives the same lightmaps, whatever the thread count
+  int validity_rays = 32;          // per surface point; 0 turns the validity test off
   float backface_fraction = 0.5f;  // a point is inside geometry when more of its rays' hits are back faces
-  float ao_distance = 0.0f;     // metres; > 0 bakes the ao layer
-  float ao_falloff = 0.0f;      // 0: μ = 0 for any hit within ao_distance; k > 0: μ = (d / ao_distance)^k
+  float ao_distance = 0.0f;        // metres; > 0 bakes the ao layer
+  float ao_falloff = 0.0f;         // 0: μ = 0 for any hit within ao_distance; k > 0: μ = (d / ao_distance)^k
   float sun_angle_degrees = 0.0f;  // angular diameter of every directional light (0.53 is the real sun)
-  glm::vec3 sky{0.0f};          // constant sky radiance, used when there is no environment map
+  glm::vec3 sky{0.0f};             // constant sky radiance, used when there is no environment map
   std::shared_ptr<const probes::EquirectMap> environment;  // equirectangular radiance map, or null
   float environment_intensity = 1.0f;
   float environment_rotation_degrees = 0.0f;  // about +Y
@@ -83,16 +83,16 @@ struct BakeOptions {
   int seam_iterations = 32;
   bool denoise = false;
   float hard_angle_degrees = 60.0f;  // seams between faces further apart than this are creases: not stitched
-  int threads = 0;              // 0: all cores
-  ProgressFn progress;          // stages "bake: validity", "bake: light", "bake: post"
+  int threads = 0;                   // 0: all cores
+  ProgressFn progress;               // stages "bake: validity", "bake: light", "bake: post"
 };
 
 // One lightmap page. Texel (x, y) is index y * width + x, row 0 at v = 0 (glTF).
 enum class TexelState : std::uint8_t {
-  empty = 0,     // outside every chart (0 unless dilation reached it)
-  valid = 1,     // covered and baked
-  invalid = 2,   // covered, but inside geometry: its value comes from dilation
-  dilated = 3,   // padding filled from its chart by dilation
+  empty = 0,    // outside every chart (0 unless dilation reached it)
+  valid = 1,    // covered and baked
+  invalid = 2,  // covered, but inside geometry: its value comes from dilation
+  dilated = 3,  // padding filled from its chart by dilation
 };
 
 struct Page {
@@ -100,25 +100,25 @@ struct Page {
   std::vector<glm::vec3> irradiance;  // E = direct + indirect
   std::vector<glm::vec3> direct;
   std::vector<glm::vec3> indirect;
-  std::vector<float> ao;              // empty unless ao_distance > 0
+  std::vector<float> ao;  // empty unless ao_distance > 0
   std::vector<TexelState> state;
-  std::vector<std::int32_t> chart;    // the chart of each texel (-1: none), for debugging and the runtime
-  std::vector<glm::vec3> position;    // mean world position of the surface points baked (valid texels)
-  std::vector<glm::vec3> normal;      // their mean shading normal, unit (valid texels; 0 elsewhere)
+  std::vector<std::int32_t> chart;  // the chart of each texel (-1: none), for debugging and the runtime
+  std::vector<glm::vec3> position;  // mean world position of the surface points baked (valid texels)
+  std::vector<glm::vec3> normal;    // their mean shading normal, unit (valid texels; 0 elsewhere)
 };
 
 struct BakeStats {
-  std::size_t texels = 0;          // covered by a chart
+  std::size_t texels = 0;  // covered by a chart
   std::size_t valid_texels = 0;
   std::size_t invalid_texels = 0;  // covered but inside geometry
   std::size_t sample_points = 0;
-  std::size_t invalid_points = 0;  // inside geometry
-  std::size_t far_side_points = 0; // cut off from their texel's centre by geometry (a wall the texel spans)
-  std::uint64_t rays = 0;          // every ray traced (validity, paths, shadows)
-  std::uint64_t closest_rays = 0;  // of which closest-hit (validity, path segments)
-  std::uint64_t shadow_rays = 0;   // and occlusion (shadow rays, texel side tests)
-  double seconds = 0.0;            // wall time of bake_lightmaps
-  double trace_seconds = 0.0;      // time of the stages that trace (validity, light)
+  std::size_t invalid_points = 0;   // inside geometry
+  std::size_t far_side_points = 0;  // cut off from their texel's centre by geometry (a wall the texel spans)
+  std::uint64_t rays = 0;           // every ray traced (validity, paths, shadows)
+  std::uint64_t closest_rays = 0;   // of which closest-hit (validity, path segments)
+  std::uint64_t shadow_rays = 0;    // and occlusion (shadow rays, texel side tests)
+  double seconds = 0.0;             // wall time of bake_lightmaps
+  double trace_seconds = 0.0;       // time of the stages that trace (validity, light)
   std::vector<std::pair<std::string, double>> stages;  // seconds per stage, in order
   double rays_per_second() const { return trace_seconds > 0 ? double(rays) / trace_seconds : 0.0; }
 };

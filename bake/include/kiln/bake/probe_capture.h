@@ -24,8 +24,8 @@ namespace kiln::bake {
 
 struct ProbePoint {
   glm::vec3 position{0.0f};
-  std::string name;          // the node's name for user probes; "grid x,y,z" for grid probes
-  bool reflection = false;   // a reflection probe (extras.kiln.reflection_probe)
+  std::string name;         // the node's name for user probes; "grid x,y,z" for grid probes
+  bool reflection = false;  // a reflection probe (extras.kiln.reflection_probe)
 };
 
 // NX × NY × NZ probes at the cell centres of the scene's bounds, x fastest.
@@ -34,18 +34,18 @@ std::vector<ProbePoint> probe_grid(const scene::Scene& scene, glm::ivec3 counts)
 std::vector<ProbePoint> probe_nodes(const scene::Scene& scene);
 
 struct ProbeCaptureOptions {
-  int cube_size = 32;          // face size of each captured radiance cube
-  int samples_per_texel = 4;   // jittered rays per cube texel
-  int validity_rays = 128;     // uniform over the sphere
+  int cube_size = 32;         // face size of each captured radiance cube
+  int samples_per_texel = 4;  // jittered rays per cube texel
+  int validity_rays = 128;    // uniform over the sphere
   float backface_fraction = 0.5f;
 };
 
 struct CapturedProbe {
   ProbePoint point;
-  glm::vec3 position{0.0f};    // where it was captured (moved out of geometry when `moved`)
+  glm::vec3 position{0.0f};  // where it was captured (moved out of geometry when `moved`)
   bool valid = true;
   bool moved = false;
-  probes::CubeMap radiance;    // empty for an invalid probe
+  probes::CubeMap radiance;  // empty for an invalid probe
 };
 
 // `lightmaps` must be the bake of `atlas` (mesh m = scene instance instance_of_mesh[m]); `options` the

@@ -6,6 +6,7 @@
 // with an ETA when stderr is a terminal, a plain line per 10% otherwise (logs, CI), nothing with --quiet.
 #pragma once
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -16,7 +17,6 @@
 #include <ostream>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 
 namespace kiln {
 
@@ -113,8 +113,8 @@ class ProgressReporter {
     bar.resize(kWidth, '.');
     char pct[16];
     std::snprintf(pct, sizeof pct, "%5.1f%%", fraction * 100.0);
-    out_ << "\r" << stage_ << " [" << bar << "] " << pct << " ETA " << format_eta(eta(fraction, now))
-         << "\x1b[K" << std::flush;
+    out_ << "\r" << stage_ << " [" << bar << "] " << pct << " ETA " << format_eta(eta(fraction, now)) << "\x1b[K"
+         << std::flush;
     open_line_ = true;
   }
 

@@ -18,11 +18,11 @@
 namespace kiln::output {
 
 struct BakeRequest {
-  std::filesystem::path scene;    // .gltf, .glb or .obj
-  std::filesystem::path output;   // the bake directory (created if needed)
+  std::filesystem::path scene;   // .gltf, .glb or .obj
+  std::filesystem::path output;  // the bake directory (created if needed)
   BakeSettings settings;
-  std::filesystem::path config;   // the bake config the settings came from, if any: an input of the depfile
-  ProgressFn progress;            // stages "load", "atlas: ...", "bake: ...", "probes"; false cancels
+  std::filesystem::path config;  // the bake config the settings came from, if any: an input of the depfile
+  ProgressFn progress;           // stages "load", "atlas: ...", "bake: ...", "probes"; false cancels
 };
 
 struct BakeSummary {

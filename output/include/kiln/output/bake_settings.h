@@ -40,11 +40,11 @@ struct BakeSettings {
   int texel_samples = bake::BakeOptions{}.texel_samples;
   std::uint32_t seed = bake::BakeOptions{}.seed;
   int threads = bake::BakeOptions{}.threads;
-  std::string env;                 // equirectangular map; empty: the sky
+  std::string env;  // equirectangular map; empty: the sky
   float env_intensity = bake::BakeOptions{}.environment_intensity;
   float env_rotation = bake::BakeOptions{}.environment_rotation_degrees;
-  std::vector<float> sky;          // R,G,B; empty: black
-  std::vector<float> sun;          // travel direction X,Y,Z and illuminance E; empty: no sun
+  std::vector<float> sky;  // R,G,B; empty: black
+  std::vector<float> sun;  // travel direction X,Y,Z and illuminance E; empty: no sun
   float sun_angle = bake::BakeOptions{}.sun_angle_degrees;
   float ao_distance = bake::BakeOptions{}.ao_distance;
   float ao_falloff = bake::BakeOptions{}.ao_falloff;
@@ -53,11 +53,11 @@ struct BakeSettings {
   bool denoise = bake::BakeOptions{}.denoise;
   bool no_seams = !bake::BakeOptions{}.stitch_seams;
   bool no_dilate = !bake::BakeOptions{}.dilate;
-  bool preview = false;            // preview-<page>.png beside each lightmap
-  std::string probes;              // "NX,NY,NZ", a spacing in metres, or "nodes"; empty: the probe nodes only
-  int probe_size = 32;             // face size of each captured cube
-  int probe_samples = 256;         // GGX samples per specular texel of the captured probes
-  std::string depfile;             // a Makefile-syntax depfile of bake.json's inputs; empty: none
+  bool preview = false;                      // preview-<page>.png beside each lightmap
+  std::string probes;                        // "NX,NY,NZ", a spacing in metres, or "nodes"; empty: the probe nodes only
+  int probe_size = 32;                       // face size of each captured cube
+  int probe_samples = 256;                   // GGX samples per specular texel of the captured probes
+  std::string depfile;                       // a Makefile-syntax depfile of bake.json's inputs; empty: none
   std::vector<bake::AreaLight> area_lights;  // from a config's "area_lights"
 };
 

@@ -6,21 +6,21 @@
 #include <nlohmann/json.hpp>
 
 #include "kiln/core/result.h"
+#include "kiln/output/files.h"
 #include "kiln/probes/cubemap.h"
 #include "kiln/probes/environment.h"
-#include "kiln/output/files.h"
 
 namespace kiln::output {
 
 struct ProbeFileOptions {
   int specular_samples = 1024;
-  bool filtered = true;               // filtered importance sampling
-  std::string irradiance_method = "sh";        // cmgen's choice: robust under suns (bench/probes)
+  bool filtered = true;                  // filtered importance sampling
+  std::string irradiance_method = "sh";  // cmgen's choice: robust under suns (bench/probes)
   int irradiance_size = 32;
   int irradiance_samples = 1024;
-  std::string sh_window = "none";     // none | auto
+  std::string sh_window = "none";  // none | auto
   bool sh_only = false;
-  bool specular = true;               // false: no specular levels for this probe
+  bool specular = true;  // false: no specular levels for this probe
 };
 
 // SH9 (and its ringing), irradiance-<i>.exr and specular-<i>-<k>.exr under `prefix` in the staged

@@ -22,8 +22,8 @@
 namespace kiln::output {
 
 struct Setting {
-  using Target = std::variant<bool*, int*, std::uint32_t*, float*, std::string*, std::vector<float>*,
-                              std::vector<std::string>*>;
+  using Target =
+      std::variant<bool*, int*, std::uint32_t*, float*, std::string*, std::vector<float>*, std::vector<std::string>*>;
   std::string name;   // the long option without dashes ("texel-density"); key() is its config/manifest key
   std::string field;  // the library field it fills ("texel_density"), as library errors name it
   std::string help;
@@ -37,7 +37,7 @@ struct Setting {
   bool file = false;                 // a file name: relative to the config that gives it
   bool in_config = true;             // false: the command line only (never read from or written to JSON)
 
-  std::string key() const;           // name with '-' as '_'
+  std::string key() const;  // name with '-' as '_'
 
   // Copies with one more property, for writing tables: option(...).in(0, 64).
   Setting in(double lo, double hi) const;

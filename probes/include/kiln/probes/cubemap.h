@@ -15,8 +15,8 @@
 namespace kiln::probes {
 
 struct CubeMap {
-  int size = 0;                                  // texels per face side
-  std::array<std::vector<glm::vec3>, 6> faces;   // size × size each, row-major, row 0 = t near 0
+  int size = 0;                                 // texels per face side
+  std::array<std::vector<glm::vec3>, 6> faces;  // size × size each, row-major, row 0 = t near 0
   glm::vec3& at(int face, int x, int y) { return faces[face][std::size_t(y) * size + x]; }
   const glm::vec3& at(int face, int x, int y) const { return faces[face][std::size_t(y) * size + x]; }
 };

@@ -28,9 +28,9 @@ Result<EquirectMap> load_equirect(const std::filesystem::path& path, std::size_t
 // A map of constant radiance (tests, the furnace).
 EquirectMap constant_equirect(int width, int height, glm::vec3 radiance);
 
-glm::vec2 direction_to_equirect(const glm::vec3& d);          // (u, v) in [0, 1]²
-glm::vec3 equirect_to_direction(const glm::vec2& uv);         // unit
+glm::vec2 direction_to_equirect(const glm::vec3& d);              // (u, v) in [0, 1]²
+glm::vec3 equirect_to_direction(const glm::vec2& uv);             // unit
 glm::vec3 texel_direction(const EquirectMap& map, int x, int y);  // the texel centre's direction
-double texel_solid_angle(const EquirectMap& map, int y);      // steradians; all texels of a row alike
+double texel_solid_angle(const EquirectMap& map, int y);          // steradians; all texels of a row alike
 
 }  // namespace kiln::probes

@@ -1,9 +1,9 @@
 // kiln/probes/sh.h — order-2 (nine-coefficient) real spherical harmonics of incident radiance.
 //
-// Basis and order as docs/formats.md "Units and conventions": Y00 = 0.282095; Y1-1 = 0.488603 y; Y10 = 0.488603 z; Y11 = 0.488603 x;
-// Y2-2 = 1.092548 xy; Y2-1 = 1.092548 yz; Y20 = 0.315392 (3z² − 1); Y21 = 1.092548 xz;
-// Y22 = 0.546274 (x² − y²). Irradiance is the convolution with the clamped cosine (Ramamoorthi &
-// Hanrahan 2001): E(n) = Σ Â_l c_lm Y_lm(n), Â₀ = π, Â₁ = 2π/3, Â₂ = π/4.
+// Basis and order as docs/formats.md "Units and conventions": Y00 = 0.282095; Y1-1 = 0.488603 y; Y10 = 0.488603 z; Y11
+// = 0.488603 x; Y2-2 = 1.092548 xy; Y2-1 = 1.092548 yz; Y20 = 0.315392 (3z² − 1); Y21 = 1.092548 xz; Y22 = 0.546274 (x²
+// − y²). Irradiance is the convolution with the clamped cosine (Ramamoorthi & Hanrahan 2001): E(n) = Σ Â_l c_lm
+// Y_lm(n), Â₀ = π, Â₁ = 2π/3, Â₂ = π/4.
 #pragma once
 
 #include <array>

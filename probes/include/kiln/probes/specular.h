@@ -17,9 +17,9 @@
 namespace kiln::probes {
 
 struct SpecularOptions {
-  int levels = 0;          // roughness levels K (≥ 2); 0: from the base size, down to 8 texels a face, at most 8
-  int samples = 1024;      // GGX samples per texel (Filament cmgen's default is 1024)
-  bool filtered = true;    // filtered importance sampling (source mip by the sample's pdf); false: mip 0 only
+  int levels = 0;        // roughness levels K (≥ 2); 0: from the base size, down to 8 texels a face, at most 8
+  int samples = 1024;    // GGX samples per texel (Filament cmgen's default is 1024)
+  bool filtered = true;  // filtered importance sampling (source mip by the sample's pdf); false: mip 0 only
 };
 
 // The mip chain of a cube: level m has size max(1, size >> m), each texel the mean of the four below it.

@@ -39,24 +39,24 @@ struct Probe {
   std::string name;
   glm::vec3 position{0.0f};
   bool valid = false;
-  bool reflection = false;             // placed by a node with extras.kiln.reflection_probe
-  std::array<glm::vec3, 9> sh{};       // SH9 of incident radiance (as windowed by the bake)
-  std::vector<CubeLevel> specular;     // level k: GGX perceptual roughness k / (levels − 1); may be empty
+  bool reflection = false;          // placed by a node with extras.kiln.reflection_probe
+  std::array<glm::vec3, 9> sh{};    // SH9 of incident radiance (as windowed by the bake)
+  std::vector<CubeLevel> specular;  // level k: GGX perceptual roughness k / (levels − 1); may be empty
 };
 
 struct DfgTable {
-  int width = 0, height = 0;           // column ↦ N·V, row from the top ↦ perceptual roughness
-  std::vector<glm::vec2> texels;       // (scale, bias)
+  int width = 0, height = 0;      // column ↦ N·V, row from the top ↦ perceptual roughness
+  std::vector<glm::vec2> texels;  // (scale, bias)
 };
 
 struct BakeData {
   std::filesystem::path dir;
   scene::Scene scene;
   std::vector<LightmapPage> pages;
-  std::vector<Probe> probes;           // empty when the bake has none
-  DfgTable dfg;                        // empty when the bake has no probes
-  glm::vec3 sky{0.0f};                 // the bake's --sky radiance, for the background
-  double texel_density = 0.0;          // texels per metre, from the manifest
+  std::vector<Probe> probes;   // empty when the bake has none
+  DfgTable dfg;                // empty when the bake has no probes
+  glm::vec3 sky{0.0f};         // the bake's --sky radiance, for the background
+  double texel_density = 0.0;  // texels per metre, from the manifest
 };
 
 // Reads a bake directory. Errors: bad_input for a missing, malformed or mismatched file.

@@ -51,22 +51,22 @@ struct ViewOptions {
   float key = 0.18f;                 // middle grey the log-average luminance maps to
   float white = 4.0f;                // Reinhard's white point, in units of the scaled luminance
   bool bloom = false;
-  float bloom_threshold = 1.0f;      // scaled luminance above which light blooms
+  float bloom_threshold = 1.0f;  // scaled luminance above which light blooms
   float bloom_strength = 0.15f;
   std::vector<PointLight> lights;
-  bool specular = true;              // false: diffuse only (albedo/π × E, the lightmap's own answer)
-  bool cull_lights = true;           // false: every tile shades every light (for comparison: bench/runtime)
+  bool specular = true;     // false: diffuse only (albedo/π × E, the lightmap's own answer)
+  bool cull_lights = true;  // false: every tile shades every light (for comparison: bench/runtime)
 };
 
 // A rendered frame read back: sRGB 8-bit RGBA rows from the top, and the linear HDR colour (RGB floats,
 // rows from the top, before exposure and tone mapping).
 struct Frame {
   int width = 0, height = 0;
-  std::vector<unsigned char> srgb;   // 4 × width × height
-  std::vector<glm::vec3> hdr;        // width × height
+  std::vector<unsigned char> srgb;  // 4 × width × height
+  std::vector<glm::vec3> hdr;       // width × height
   float log_average_luminance = 0.0f;
-  int gl_errors = 0;                 // KHR_debug errors and glGetError() codes seen while rendering
-  std::string renderer;              // GL_RENDERER
+  int gl_errors = 0;     // KHR_debug errors and glGetError() codes seen while rendering
+  std::string renderer;  // GL_RENDERER
 };
 
 // One frame with no display (EGL surfaceless; Mesa's llvmpipe when there is no GPU).

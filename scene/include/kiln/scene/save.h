@@ -45,7 +45,7 @@ struct SaveOptions {
   std::string generator = "kiln";  // asset.generator of a document kiln creates (OBJ input)
 };
 
-Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> updates,
-                      const std::filesystem::path& output, const SaveOptions& options = {});
+Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> updates, const std::filesystem::path& output,
+                      const SaveOptions& options = {});
 
 }  // namespace kiln::scene

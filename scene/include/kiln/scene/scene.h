@@ -28,15 +28,15 @@ enum class SourceFormat { gltf, glb, obj };
 // Colour channels of base colour and emissive images are converted from sRGB to linear; alpha is linear.
 struct Image {
   std::string name;
-  std::string source;            // the URI or "bufferView N": for messages
+  std::string source;  // the URI or "bufferView N": for messages
   int width = 0;
   int height = 0;
-  std::vector<glm::vec4> texels; // empty when the image was missing (a warning says so) or not decoded
+  std::vector<glm::vec4> texels;  // empty when the image was missing (a warning says so) or not decoded
 };
 
 struct TextureRef {
-  int image = -1;                // index into Scene::images; -1: no texture
-  int texcoord = 0;              // which TEXCOORD_n set the texture reads
+  int image = -1;    // index into Scene::images; -1: no texture
+  int texcoord = 0;  // which TEXCOORD_n set the texture reads
   WrapMode wrap_s = WrapMode::repeat;
   WrapMode wrap_t = WrapMode::repeat;
   bool valid() const { return image >= 0; }
@@ -44,16 +44,16 @@ struct TextureRef {
 
 struct Material {
   std::string name;
-  int gltf_index = -1;           // the glTF material it came from; -1 for kiln's default or an OBJ material
-  glm::vec4 base_color{1.0f};    // linear RGBA factor, multiplied by base_color_texture
+  int gltf_index = -1;         // the glTF material it came from; -1 for kiln's default or an OBJ material
+  glm::vec4 base_color{1.0f};  // linear RGBA factor, multiplied by base_color_texture
   TextureRef base_color_texture;
-  float metallic = 1.0f;         // glTF's defaults
+  float metallic = 1.0f;  // glTF's defaults
   float roughness = 1.0f;
-  glm::vec3 emissive{0.0f};      // linear radiance: emissiveFactor × KHR_materials_emissive_strength
-  TextureRef emissive_texture;   // multiplies `emissive`
+  glm::vec3 emissive{0.0f};     // linear radiance: emissiveFactor × KHR_materials_emissive_strength
+  TextureRef emissive_texture;  // multiplies `emissive`
   AlphaMode alpha_mode = AlphaMode::opaque;
-  float alpha_cutoff = 0.5f;     // MASK only: texels with alpha below it are holes
-  bool double_sided = false;     // emissive triangles emit from both faces when set
+  float alpha_cutoff = 0.5f;  // MASK only: texels with alpha below it are holes
+  bool double_sided = false;  // emissive triangles emit from both faces when set
 
   // Diffuse albedo factor (textures aside): baseColor × (1 − metallic).
   glm::vec3 albedo() const { return glm::vec3(base_color) * (1.0f - metallic); }
@@ -64,32 +64,32 @@ struct Material {
 struct Light {
   std::string name;
   LightType type = LightType::point;
-  glm::vec3 color{1.0f};         // linear RGB
-  float intensity = 1.0f;        // point/spot: candela-like I; directional: lux-like E
-  float range = 0.0f;            // metres; 0 = infinite
-  float inner_cone_angle = 0.0f; // radians, spot only
+  glm::vec3 color{1.0f};          // linear RGB
+  float intensity = 1.0f;         // point/spot: candela-like I; directional: lux-like E
+  float range = 0.0f;             // metres; 0 = infinite
+  float inner_cone_angle = 0.0f;  // radians, spot only
   float outer_cone_angle = 0.78539816f;
-  glm::vec3 position{0.0f};      // point and spot
+  glm::vec3 position{0.0f};                // point and spot
   glm::vec3 direction{0.0f, 0.0f, -1.0f};  // unit, the way the light travels (the node's −Z)
   int node = -1;
 };
 
 struct Instance {
-  std::string name;              // "<node name>/<primitive>" or "<OBJ group>/<material>"
-  int node = -1;                 // glTF node; -1 for OBJ
-  int mesh = -1;                 // glTF mesh; -1 for OBJ
-  int primitive = -1;            // index of the primitive in the glTF mesh
-  int material = 0;              // index into Scene::materials, always valid
+  std::string name;    // "<node name>/<primitive>" or "<OBJ group>/<material>"
+  int node = -1;       // glTF node; -1 for OBJ
+  int mesh = -1;       // glTF mesh; -1 for OBJ
+  int primitive = -1;  // index of the primitive in the glTF mesh
+  int material = 0;    // index into Scene::materials, always valid
   glm::dmat4 local_to_world{1.0};
-  std::vector<glm::vec3> positions;     // world space, metres; one per vertex of the source primitive
-  std::vector<glm::vec3> normals;       // world space, unit; empty when the source has none
-  std::vector<glm::vec2> uv0;           // TEXCOORD_0; empty when the source has none
-  std::vector<glm::vec2> uv1;           // TEXCOORD_1 (lightmap UVs in a baked scene.glb); often empty
-  std::vector<std::uint32_t> indices;   // triangle list (strips and fans expanded), CCW front faces
-  bool lightmapped = true;       // false when extras.kiln.lightmap is false on the node or an ancestor
-  float lightmap_scale = 1.0f;   // extras.kiln.scale: texel density multiplier (product over ancestors)
-  bool mirrored = false;         // det(local_to_world) < 0: the winding was reversed when loading
-  int lightmap_page = -1;        // the primitive's extras.kiln.page (set by the bake); -1 when absent
+  std::vector<glm::vec3> positions;    // world space, metres; one per vertex of the source primitive
+  std::vector<glm::vec3> normals;      // world space, unit; empty when the source has none
+  std::vector<glm::vec2> uv0;          // TEXCOORD_0; empty when the source has none
+  std::vector<glm::vec2> uv1;          // TEXCOORD_1 (lightmap UVs in a baked scene.glb); often empty
+  std::vector<std::uint32_t> indices;  // triangle list (strips and fans expanded), CCW front faces
+  bool lightmapped = true;             // false when extras.kiln.lightmap is false on the node or an ancestor
+  float lightmap_scale = 1.0f;         // extras.kiln.scale: texel density multiplier (product over ancestors)
+  bool mirrored = false;               // det(local_to_world) < 0: the winding was reversed when loading
+  int lightmap_page = -1;              // the primitive's extras.kiln.page (set by the bake); -1 when absent
 
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
@@ -136,7 +136,7 @@ struct Diagnostic {
 struct GltfSource;  // the parsed glTF document (private to kiln::scene), kept for saving
 
 struct Scene {
-  std::filesystem::path path;    // the file it was loaded from
+  std::filesystem::path path;                // the file it was loaded from
   std::vector<std::filesystem::path> files;  // it and every file it references that was read (buffers,
                                              // images, material libraries): what a re-bake depends on
   SourceFormat format = SourceFormat::gltf;
@@ -145,7 +145,7 @@ struct Scene {
   std::vector<Image> images;
   std::vector<Light> lights;
   std::vector<ProbeNode> probe_nodes;
-  std::vector<Camera> cameras;   // perspective cameras in node order (orthographic ones are skipped)
+  std::vector<Camera> cameras;  // perspective cameras in node order (orthographic ones are skipped)
   std::vector<Diagnostic> warnings;
   std::shared_ptr<const GltfSource> gltf;  // null for OBJ
 

@@ -16,8 +16,8 @@ struct InstanceStats {
   std::size_t degenerate_triangles = 0;  // repeated vertices or area below (1e-7 × scene size)²
   std::size_t non_manifold_edges = 0;    // edges (vertices welded by position) shared by 3+ triangles
   std::size_t emissive_triangles = 0;
-  glm::dvec3 emitted_power{0.0};         // Σ π L A (× 2 when double-sided), linear RGB "watts"
-  double area = 0.0;                     // m²
+  glm::dvec3 emitted_power{0.0};  // Σ π L A (× 2 when double-sided), linear RGB "watts"
+  double area = 0.0;              // m²
 };
 
 struct SceneStats {
@@ -33,7 +33,7 @@ struct SceneStats {
   std::size_t instances_without_uv0 = 0;
   Bounds bounds;
   double max_abs_coordinate = 0.0;
-  std::vector<Diagnostic> warnings;      // degenerate triangles, non-manifold edges, huge coordinates
+  std::vector<Diagnostic> warnings;  // degenerate triangles, non-manifold edges, huge coordinates
 };
 
 // Coordinates beyond this many metres lose centimetre precision in float: `kiln info` warns.
