@@ -255,12 +255,18 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
       stats.far_side_points += v == 2;
     }
 
+  auto stage_pages = [&](std::string_view stage) {
+    if (options.on_stage) options.on_stage(stage, out.pages);
+  };
+  stage_pages("4-light");
+
   // 5–7 post
   t = Clock::now();
   if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
   if (options.denoise) {
     const float texel_size = atlas.texel_density > 0 ? float(1.0 / atlas.texel_density) : 0.0f;
     for (std::size_t p = 0; p < texels.size(); ++p) detail::denoise_indirect(out.pages[p], texel_size);
+    stage_pages("5-denoise");
   }
   for (auto& page : out.pages) {
     for (auto s : page.state) {
@@ -268,11 +274,14 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
       stats.invalid_texels += s == TexelState::invalid;
     }
   }
-  if (options.dilate)
+  if (options.dilate) {
     for (auto& page : out.pages) detail::dilate(page, atlas.padding);
+    stage_pages("6-dilate");
+  }
   if (options.stitch_seams && options.seam_iterations > 0) {
     const auto seams = detail::find_seams(surfaces, atlas, instance_of_mesh, options.hard_angle_degrees);
     detail::stitch_seams(out.pages, seams, options.seam_iterations);
+    stage_pages("7-seams");
   }
   report(options.progress, "bake: post", 1.0);
   stage_done("post", t);

@@ -54,4 +54,30 @@ Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& p
   return {};
 }
 
+Result<void> write_debug_exr(const Page& page, const std::filesystem::path& path) {
+  const std::size_t n = std::size_t(page.width) * page.height;
+  exr::Image image;
+  image.width = page.width;
+  image.height = page.height;
+  auto add = [&](const std::string& name, std::size_t size, auto get) {
+    if (size != n) return;
+    exr::Channel l{name, std::vector<float>(n)};
+    for (std::size_t i = 0; i < n; ++i) l.values[i] = get(i);
+    image.channels.push_back(std::move(l));
+  };
+  const char* rgb[3] = {"R", "G", "B"};
+  const char* xyz[3] = {"X", "Y", "Z"};
+  for (int c = 0; c < 3; ++c) {
+    add(rgb[c], page.irradiance.size(), [&](std::size_t i) { return page.irradiance[i][c]; });
+    add(std::string("direct.") + rgb[c], page.direct.size(), [&](std::size_t i) { return page.direct[i][c]; });
+    add(std::string("indirect.") + rgb[c], page.indirect.size(), [&](std::size_t i) { return page.indirect[i][c]; });
+    add(std::string("position.") + xyz[c], page.position.size(), [&](std::size_t i) { return page.position[i][c]; });
+    add(std::string("normal.") + xyz[c], page.normal.size(), [&](std::size_t i) { return page.normal[i][c]; });
+  }
+  add("ao.Y", page.ao.size(), [&](std::size_t i) { return page.ao[i]; });
+  add("state.Y", page.state.size(), [&](std::size_t i) { return float(page.state[i]); });
+  add("chart.Y", page.chart.size(), [&](std::size_t i) { return float(page.chart[i]); });
+  return exr::write(path, image, exr::PixelType::float32, exr::Compression::zip);
+}
+
 }  // namespace kiln::bake

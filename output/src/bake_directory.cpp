@@ -85,6 +85,19 @@ Result<glm::ivec3> probe_counts(const ProbeSpec& spec, const scene::Scene& s, co
   return grid;
 }
 
+// --debug-dir: every page after each stage, as <stage>-<page>.exr; a file that cannot be written is a
+// warning, as the bake itself goes on.
+std::function<void(std::string_view, const std::vector<bake::Page>&)> debug_writer(const fs::path& dir) {
+  return [dir](std::string_view stage, const std::vector<bake::Page>& pages) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    for (std::size_t p = 0; p < pages.size(); ++p) {
+      const fs::path file = dir / (std::string(stage) + "-" + std::to_string(p) + ".exr");
+      if (auto r = bake::write_debug_exr(pages[p], file); !r) log::warn(r.error().message);
+    }
+  };
+}
+
 // The settings are checked before anything is read, so a bad one fails at once.
 Result<void> load(Bake& b) {
   const auto t = Clock::now();
@@ -94,6 +107,7 @@ Result<void> load(Bake& b) {
   auto options = bake_options(b.request.settings, b.request.progress);
   if (!options) return options.error();
   b.options = std::move(*options);
+  if (!b.request.settings.debug_dir.empty()) b.options.on_stage = debug_writer(b.request.settings.debug_dir);
   auto probes = parse_probes(b.request.settings.probes);
   if (!probes) return probes.error();
   b.probes = *probes;

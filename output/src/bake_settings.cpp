@@ -164,6 +164,10 @@ Settings bake_settings(BakeSettings& s) {
       option("depfile", "depfile", &s.depfile,
              "Write a depfile (Make syntax) naming the scene and every file it references, for build systems")
           .path(),
+      option("debug-dir", "debug_dir", &s.debug_dir,
+             "Also write every page after each stage (4-light, 5-denoise, 6-dilate, 7-seams) as float EXR with "
+             "all its layers (E, direct, indirect, position, normal, state, chart) into this folder")
+          .path(),
       option("seed", "seed", &s.seed, "Sampler seed: the same seed gives the same lightmaps"),
       option("threads", "threads", &s.threads, "Worker threads (0: all cores)").in(0, 1024),
   };

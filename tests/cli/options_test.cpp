@@ -66,6 +66,7 @@ json every_setting() {
           {"probe_size", 8},
           {"probe_samples", 8},
           {"depfile", "deps.d"},
+          {"debug_dir", "debug"},
           {"seed", 7},
           {"threads", 1}};
 }
@@ -95,7 +96,7 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
   const json settings = json::parse(test::read_text(out / "bake.json"))["settings"];
   const json expected = every_setting();
   for (const auto& [key, value] : expected.items()) {
-    if (key == "env" || key == "depfile") {
+    if (key == "env" || key == "depfile" || key == "debug_dir") {
       EXPECT_EQ(settings[key], (dir.path() / value.get<std::string>()).string()) << key;
     } else if (value.is_number_float()) {
       EXPECT_NEAR(settings[key].get<double>(), value.get<double>(), 1e-6) << key;
@@ -113,6 +114,9 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
   EXPECT_NEAR(tube["end"][0].get<double>(), 0.5, 1e-6);
   for (const char* key : {"normal", "edge_u", "edge_v", "two_sided"}) EXPECT_TRUE(tube.contains(key)) << key;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "deps.d"));
+  for (const char* stage : {"4-light", "5-denoise"})  // the config turns dilation and seams off
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "debug" / (std::string(stage) + "-0.exr"))) << stage;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "debug/6-dilate-0.exr"));
   EXPECT_TRUE(std::filesystem::exists(out / "probes/probes.json"));
 
   // bake.json's settings are a config that gives the same settings back.

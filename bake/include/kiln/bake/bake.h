@@ -19,14 +19,15 @@
 //   6 dilate    post.cpp: valid texels into invalid texels of their chart and `padding` rings around each
 //               chart
 //   7 seams     post.cpp: texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
-// write_lightmap_exr() (exr.cpp) writes a page; surface.cpp answers what lies at a hit (triangle, material).
-// Irradiance E is incident (emitters do not include their own emission); exitant diffuse radiance is
+// write_lightmap_exr() and write_debug_exr() (exr.cpp) write a page; surface.cpp answers what lies at a hit (triangle,
+// material). Irradiance E is incident (emitters do not include their own emission); exitant diffuse radiance is
 // albedo/π × E. Units: docs/formats.md "Units and conventions".
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -62,6 +63,8 @@ struct AreaLight {
   bool two_sided = false;               // disk and rectangle
 };
 
+struct Page;
+
 struct BakeOptions {
   int samples = 256;               // hemisphere paths per texel, spread over its texel_samples points
   int bounces = 2;                 // diffuse inter-reflections after the direct light (0 = direct only)
@@ -85,6 +88,9 @@ struct BakeOptions {
   float hard_angle_degrees = 60.0f;  // seams between faces further apart than this are creases: not stitched
   int threads = 0;                   // 0: all cores
   ProgressFn progress;               // stages "bake: validity", "bake: light", "bake: post"
+  // Called with every page after the light stage and after each post pass that runs, with the stage's
+  // number and name ("4-light", "5-denoise", "6-dilate", "7-seams"): what --debug-dir writes.
+  std::function<void(std::string_view stage, const std::vector<Page>& pages)> on_stage;
 };
 
 // One lightmap page. Texel (x, y) is index y * width + x, row 0 at v = 0 (glTF).
@@ -138,5 +144,9 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
 // Writes a page as OpenEXR, half float, ZIP: R, G, B = E and the layers direct.R/G/B, indirect.R/G/B and,
 // when baked, ao.Y. Non-finite values (there should be none) are written as 0 and counted in the error.
 Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path);
+
+// Writes every layer of a page as 32-bit float OpenEXR, unclamped, for looking at a bake's stages: R, G, B
+// = E, direct, indirect, ao (when baked), position.X/Y/Z, normal.X/Y/Z, state.Y and chart.Y (-1: none).
+Result<void> write_debug_exr(const Page& page, const std::filesystem::path& path);
 
 }  // namespace kiln::bake

@@ -58,6 +58,7 @@ struct BakeSettings {
   int probe_size = 32;                       // face size of each captured cube
   int probe_samples = 256;                   // GGX samples per specular texel of the captured probes
   std::string depfile;                       // a Makefile-syntax depfile of bake.json's inputs; empty: none
+  std::string debug_dir;                     // each stage's pages as EXR (<stage>-<page>.exr); empty: none
   std::vector<bake::AreaLight> area_lights;  // from a config's "area_lights"
 };
 
