@@ -47,6 +47,11 @@ function(kiln_target_defaults target)
   if(KILN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  # The sanitizers' instrumentation makes GCC's -Wmaybe-uninitialized misfire inside library headers
+  # (OpenMesh's property vectors); the plain build keeps the warning.
+  if(KILN_SANITIZE)
+    target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  endif()
 endfunction()
 
 # kiln_add_module(<name> SOURCES ... [PUBLIC libs...] [PRIVATE libs...]): the static library kiln_<name>,
