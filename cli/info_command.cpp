@@ -25,6 +25,25 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0) {
   return buf;
 }
 
+json lights_json(const scene::Scene& s) {
+  json lights = json::array();
+  for (const auto& l : s.lights) {
+    json lj = {{"name", l.name},
+               {"type", std::string(scene::to_string(l.type))},
+               {"color", vec(l.color)},
+               {"intensity", l.intensity},
+               {"range", l.range}};
+    if (l.type != scene::LightType::directional) lj["position"] = vec(l.position);
+    if (l.type != scene::LightType::point) lj["direction"] = vec(l.direction);
+    if (l.type == scene::LightType::spot) {
+      lj["inner_cone_angle"] = l.inner_cone_angle;
+      lj["outer_cone_angle"] = l.outer_cone_angle;
+    }
+    lights.push_back(lj);
+  }
+  return lights;
+}
+
 json to_json(const scene::Scene& s, const scene::SceneStats& st, const std::vector<scene::Diagnostic>& warnings) {
   json j;
   j["file"] = s.path.string();
@@ -62,21 +81,7 @@ json to_json(const scene::Scene& s, const scene::SceneStats& st, const std::vect
                               {"alpha_cutoff", m.alpha_cutoff},
                               {"double_sided", m.double_sided}});
   }
-  j["lights"] = json::array();
-  for (const auto& l : s.lights) {
-    json lj = {{"name", l.name},
-               {"type", std::string(scene::to_string(l.type))},
-               {"color", vec(l.color)},
-               {"intensity", l.intensity},
-               {"range", l.range}};
-    if (l.type != scene::LightType::directional) lj["position"] = vec(l.position);
-    if (l.type != scene::LightType::point) lj["direction"] = vec(l.direction);
-    if (l.type == scene::LightType::spot) {
-      lj["inner_cone_angle"] = l.inner_cone_angle;
-      lj["outer_cone_angle"] = l.outer_cone_angle;
-    }
-    j["lights"].push_back(lj);
-  }
+  j["lights"] = lights_json(s);
   j["probes"] = json::array();
   for (const auto& p : s.probe_nodes)
     j["probes"].push_back(

@@ -203,6 +203,18 @@ void smooth_borders(const WeldedMesh& m, const AtlasOptions& options, std::uint3
   }
 }
 
+// Numbers the charts that faces name 0, 1, … in order of their first face.
+void number_by_first_face(std::vector<std::uint32_t>& chart_of, std::uint32_t& charts) {
+  std::vector<std::uint32_t> number(charts, kNone);
+  std::uint32_t n = 0;
+  for (std::uint32_t& c : chart_of) {
+    if (c == kNone) continue;
+    if (number[c] == kNone) number[c] = n++;
+    c = number[c];
+  }
+  charts = n;
+}
+
 // Stage 2c: merge charts into the neighbour they share most of their border with, when at least
 // kMergeBorderShare of their perimeter touches it and the merged normals stay within the cone: bevels
 // and slivers between large charts stop being charts of their own (xatlas's merge step), which saves the
@@ -280,16 +292,9 @@ void merge_charts(const WeldedMesh& m, const AtlasOptions& options, std::vector<
     }
     if (!merged_any) break;
   }
-  // Renumber in order of first face.
-  std::vector<std::uint32_t> number(charts, kNone);
-  std::uint32_t n = 0;
-  for (std::uint32_t t = 0; t < m.tris.size(); ++t) {
-    if (chart_of[t] == kNone) continue;
-    std::uint32_t r = find(chart_of[t]);
-    if (number[r] == kNone) number[r] = n++;
-    chart_of[t] = number[r];
-  }
-  charts = n;
+  for (std::uint32_t t = 0; t < m.tris.size(); ++t)
+    if (chart_of[t] != kNone) chart_of[t] = find(chart_of[t]);
+  number_by_first_face(chart_of, charts);
 }
 
 // Step 1: planar regions that end at creases become charts (final_chart, numbered from `charts` on);
