@@ -21,8 +21,7 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   }
   auto baked = output::bake_directory(request);
   progress.finish();
-  BakeArgs names;  // the table's names and fields only
-  if (!baked) return fail(baked.error(), output::bake_settings(names.settings));
+  if (!baked) return fail(baked.error(), output::bake_settings(args.settings));
   char line[256];
   std::snprintf(line, sizeof line, "bake: %zu texels (%zu invalid) on %d page(s), %.3g Mrays at %.3g Mrays/s, %.2f s",
                 baked->texels, baked->invalid_texels, baked->pages, double(baked->rays) * 1e-6,
