@@ -27,6 +27,9 @@ constexpr double kFirstTrial = 0.8;  // of the bound: padding and the charts' sh
 constexpr int kRefineSteps = 10;
 constexpr double kRefineStep = 1.005;
 constexpr double kLargestShare = 0.95;  // of the padded box area: "the largest charts"
+// Repackings per order where failures came anywhere in the order: each is a whole, costly packing, and
+// with charts of many similar sizes one chart moved to the front rarely changes what fits.
+constexpr int kWholeRetries = 1;
 
 // The density at which the charts' own area fills the page: an upper bound.
 double density_bound(const ChartSet& charts, int resolution) {
@@ -59,9 +62,10 @@ bool passes(const PagePacking& p, Test test) {
 }
 
 // The footprints in this order on one page; a chart that finds no room moves to the front and the page
-// is packed again, up to pack_retries times (a chart that no longer fits late in the order often fits
-// early, the small charts after it filling what it leaves), each attempt starting from the footprints
-// as the one before left them (turned where it turned them). Whether one of the packings passed.
+// is packed again, up to pack_retries times (kWholeRetries for Test::whole; a chart that no longer
+// fits late in the order often fits early, the small charts after it filling what it leaves), each
+// attempt starting from the footprints as the one before left them (turned where it turned them).
+// Whether one of the packings passed.
 bool passes_with_retries(std::vector<Footprint> fps, std::vector<std::size_t> order, const AtlasOptions& options,
                          Test test, PagePacking& out, std::size_t& packs) {
   // What an attempt starts from; packing is deterministic, so once a start comes round again every
@@ -69,7 +73,8 @@ bool passes_with_retries(std::vector<Footprint> fps, std::vector<std::size_t> or
   using Start = std::pair<std::vector<std::size_t>, std::vector<bool>>;
   std::vector<Start> seen;
   std::vector<bool> turned(fps.size(), false);
-  for (int attempt = 0; attempt <= options.pack_retries; ++attempt) {
+  const int retries = test == Test::whole ? std::min(options.pack_retries, kWholeRetries) : options.pack_retries;
+  for (int attempt = 0; attempt <= retries; ++attempt) {
     if (std::find(seen.begin(), seen.end(), Start{order, turned}) != seen.end()) return false;
     seen.push_back({order, turned});
     PagePacking p = pack_in_order(fps, order, options.resolution, options, test == Test::largest ? kLargestShare : 1.0);
