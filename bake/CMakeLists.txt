@@ -2,9 +2,13 @@
 kiln_add_module(bake
   SOURCES
     src/bake.cpp
+    src/cache_stage.cpp
     src/exr.cpp
+    src/gather.cpp
     src/integrator.cpp
+    src/lightmap_cache.cpp
     src/lights.cpp
+    src/path_stage.cpp
     src/post.cpp
     src/probe_capture.cpp
     src/raster.cpp

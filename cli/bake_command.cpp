@@ -1,5 +1,6 @@
 // `kiln bake SCENE -o OUTDIR`: the settings from the command line and a bake config (the command line wins),
 // then output::bake_directory() writes the atlas, lightmaps, probes and bake.json (docs/formats.md).
+#include <algorithm>
 #include <cstdio>
 
 #include "commands.h"
@@ -15,10 +16,13 @@ int run_bake(const CommonArgs&, BakeArgs& args, ProgressReporter& progress) {
   request.settings = args.settings;
   request.config = args.config;
   request.progress = progress.callback();
-  if (!args.config.empty()) {
-    auto given = [&](const std::string& key) { return args.given.count(key) > 0; };
-    if (auto r = output::read_bake_config(args.config, request.settings, given); !r) return fail(r.error());
-  }
+  std::vector<std::string> in_config;
+  auto given = [&](const std::string& key) { return args.given.count(key) > 0; };
+  if (!args.config.empty())
+    if (auto r = output::read_bake_config(args.config, request.settings, given, &in_config); !r) return fail(r.error());
+  output::apply_quality(request.settings, [&](const std::string& key) {
+    return given(key) || std::find(in_config.begin(), in_config.end(), key) != in_config.end();
+  });
   auto baked = output::bake_directory(request);
   progress.finish();
   if (!baked) return fail(baked.error(), output::bake_settings(args.settings));

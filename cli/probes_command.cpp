@@ -55,7 +55,7 @@ int run_scene_probes(const ProbesArgs& args, ProgressReporter& progress) {
   bake.settings.probes = args.grid.empty() ? "nodes" : args.grid;
   bake.settings.atlas.texel_density = 10.0f;
   bake.settings.samples = 64;
-  bake.settings.bounces = 2;
+  bake.settings.bounces = "2";
   bake.settings.probe_size = std::min(args.size, 512);
   bake.settings.probe_samples = args.samples;
   bake.progress = progress.callback();

@@ -77,6 +77,8 @@ Result<void> write_debug_exr(const Page& page, const std::filesystem::path& path
   add("ao.Y", page.ao.size(), [&](std::size_t i) { return page.ao[i]; });
   add("state.Y", page.state.size(), [&](std::size_t i) { return float(page.state[i]); });
   add("chart.Y", page.chart.size(), [&](std::size_t i) { return float(page.chart[i]); });
+  add("noise.Y", page.noise.size(), [&](std::size_t i) { return page.noise[i]; });
+  add("samples.Y", page.samples.size(), [&](std::size_t i) { return page.samples[i]; });
   return exr::write(path, image, exr::PixelType::float32, exr::Compression::zip);
 }
 

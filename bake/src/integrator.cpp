@@ -22,6 +22,7 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>, kInvPi = std::numbers::inv_pi_v<float>;
 constexpr std::uint32_t kValidityPair = 0xFFFFu;  // a dimension pair that no path vertex uses
+constexpr int kMaxAutoBounces = 64;               // --bounces auto: paths end by Russian roulette
 
 }  // namespace
 
@@ -55,19 +56,11 @@ bool Integrator::valid(const SurfacePoint& sp, std::uint32_t stream, RayCount& r
   return !(hits > 0 && float(back) > options_.backface_fraction * float(hits));
 }
 
-bool Integrator::same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, RayCount& rays) const {
-  const glm::vec3 from = a.position + lift * a.geometric_normal, to = b.position + lift * b.geometric_normal;
-  const glm::vec3 d = to - from;
-  const float len = glm::length(d);
-  if (!(len > 0.0f)) return true;
-  ++rays.shadow;
-  return !tracer_.occluded(from, d / len, len);
-}
-
 PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stream, int paths, RayCount& rays,
                                    const std::function<bool()>& keep_going) const {
   const std::uint32_t seed = options_.seed;
   const bool want_ao = options_.ao_distance > 0.0f;
+  const int bounces = options_.bounces < 0 ? kMaxAutoBounces : options_.bounces;
   constexpr float kInf = std::numeric_limits<float>::infinity();
   enum : std::uint32_t { kDirect = 0, kIndirect = 1 };
   std::array<glm::vec3, 2> sums{glm::vec3(0.0f), glm::vec3(0.0f)};  // direct, indirect
@@ -133,7 +126,7 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
       }
       // Their rays. A last segment in a scene where nothing emits only asks whether it escapes to the
       // sky: an occlusion ray, which Embree ends at the first hit instead of the closest.
-      const bool visibility_only = bounce >= options_.bounces && !surfaces_.any_emits() && !(bounce == 0 && want_ao);
+      const bool visibility_only = bounce >= bounces && !surfaces_.any_emits() && !(bounce == 0 && want_ao);
       for (int k = 0; k < m; ++k) {
         PathState& ps = wave[k];
         if (!ps.alive) continue;
@@ -176,7 +169,7 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
             out += ps.beta * le * (pdf_light > 0.0f ? power_heuristic(ps.pdf_bsdf, pdf_light) : 1.0f);
           }
         }
-        if (bounce >= options_.bounces) continue;
+        if (bounce >= bounces) continue;
         const glm::vec3 rho = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2);
         if (rho.x <= 0.0f && rho.y <= 0.0f && rho.z <= 0.0f) continue;
         // Reflect at the hit, on the side the ray arrived from.

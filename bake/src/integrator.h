@@ -28,10 +28,6 @@ class Integrator {
   // over the geometric normal are back faces of single-sided surfaces: the point lies inside geometry.
   bool valid(const SurfacePoint& sp, std::uint32_t stream, RayCount& rays) const;
 
-  // False when geometry lies between the two points lifted off their surfaces by `lift` metres: they are
-  // on two sides of a wall (or of anything else) that one texel spans.
-  bool same_side(const SurfacePoint& a, const SurfacePoint& b, float lift, RayCount& rays) const;
-
   // The mean over `paths` paths of E at the point (each path: next-event estimation at every vertex,
   // cosine-weighted continuation, MIS on emitter hits, Russian roulette after the third bounce).
   // `keep_going` is asked every 256 paths; when it says no, the estimate stops early (and is discarded).

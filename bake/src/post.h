@@ -13,10 +13,16 @@
 
 namespace kiln::bake::detail {
 
-// Stage 5. Invalid texels take the mean of their valid (or already filled) 8-neighbours of the same
-// chart, ring after ring, until none is left that can be reached; then `padding` rings (at least 1) of
-// empty texels around each chart are filled the same way from their nearest chart. Texels beyond stay 0.
-void dilate(Page& page, int padding);
+// Fills page.region from the states, charts and `split` (per texel: 1 where geometry holds or cuts off
+// some of its points).
+void find_regions(Page& page, const std::vector<char>& split);
+
+// Stage 6. Invalid texels take the mean of their valid (or already filled) 8-neighbours of the same
+// chart, ring after ring, until none is left that can be reached; those left (a chart narrower than a
+// texel, or wholly inside geometry) take the value of the nearest valid texel in 3-D on any chart or page
+// (within 32 texel sizes); then `padding` rings (at least 1) of empty texels around each chart are filled
+// the same way from their nearest chart. Texels beyond stay 0.
+void dilate(std::span<Page> pages, int padding, float texel_size_metres);
 
 // One seam: an edge that is one edge in 3-D but two in the atlas (or lies on two pages), with the faces
 // on both sides within the hard angle. Endpoints in texel space, a0 ↔ b0 and a1 ↔ b1 the same 3-D points.
@@ -39,5 +45,8 @@ glm::vec3 sample_page(const Page& page, glm::vec2 uv);
 // Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
 // each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
 void denoise_indirect(Page& page, float texel_size_metres);
+// The same filter over `values` (per texel of the page, valid texels read and written), guided by the page,
+// with `levels` steps (1, 2, 4, …: a footprint of 4 × 2^levels − 3 texels).
+void filter_indirect(const Page& page, float texel_size_metres, std::vector<glm::vec3>& values, int levels);
 
 }  // namespace kiln::bake::detail

@@ -71,6 +71,17 @@ inline glm::vec3 offset_ray_origin(const glm::vec3& p, const glm::vec3& n) {
   return out;
 }
 
+// False when geometry lies between the two points lifted off their surfaces by `lift` metres: they are
+// on two sides of a wall (or of anything else) that one texel spans.
+inline bool same_side(const Tracer& tracer, const SurfacePoint& a, const SurfacePoint& b, float lift, RayCount& rays) {
+  const glm::vec3 from = a.position + lift * a.geometric_normal, to = b.position + lift * b.geometric_normal;
+  const glm::vec3 d = to - from;
+  const float len = glm::length(d);
+  if (!(len > 0.0f)) return true;
+  ++rays.shadow;
+  return !tracer.occluded(from, d / len, len);
+}
+
 // Flush-to-zero and denormals-are-zero for the calling thread, as Embree asks of every tracing thread.
 void set_flush_denormals();
 

@@ -257,20 +257,28 @@ json stats_json(const Bake& b) {
   const bake::BakeStats& st = b.lightmaps->stats;
   json stages = json::object();
   for (const auto& [name, secs] : b.stages) stages[name] = secs;
-  const int samples = std::max(1, b.options.samples / b.options.texel_samples) * b.options.texel_samples;
-  return {{"seconds", seconds_since(b.start)},
-          {"rays", st.rays},
-          {"rays_per_second", st.rays_per_second()},
-          {"closest_rays", st.closest_rays},
-          {"shadow_rays", st.shadow_rays},
-          {"stages", stages},
-          {"texels", st.texels},
-          {"valid_texels", st.valid_texels},
-          {"invalid_texels", st.invalid_texels},
-          {"sample_points", st.sample_points},
-          {"invalid_points", st.invalid_points},
-          {"far_side_points", st.far_side_points},
-          {"samples_per_texel", samples}};
+  const double valid = double(std::max<std::size_t>(1, st.valid_texels));
+  json j = {{"seconds", seconds_since(b.start)},
+            {"rays", st.rays},
+            {"rays_per_second", st.rays_per_second()},
+            {"closest_rays", st.closest_rays},
+            {"shadow_rays", st.shadow_rays},
+            {"stages", stages},
+            {"texels", st.texels},
+            {"valid_texels", st.valid_texels},
+            {"invalid_texels", st.invalid_texels},
+            {"sample_points", st.sample_points},
+            {"invalid_points", st.invalid_points},
+            {"far_side_points", st.far_side_points},
+            {"samples", st.samples},
+            {"samples_per_valid_texel", double(st.samples) / valid}};
+  if (b.options.indirect == bake::Indirect::cache) {
+    j["passes"] = st.passes;
+    j["pass_energy"] = st.pass_energy;
+    j["noise"] = {
+        {"target", b.options.noise}, {"median", st.noise.median}, {"p90", st.noise.p90}, {"p99", st.noise.p99}};
+  }
+  return j;
 }
 
 json manifest_json(const Bake& b) {

@@ -1,6 +1,7 @@
 // The options tables of `kiln atlas` and `kiln bake`, bake configs, and the library options they give.
 #include "kiln/output/bake_settings.h"
 
+#include <charconv>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -123,9 +124,26 @@ atlas::AtlasOptions atlas_options(const AtlasSettings& s, ProgressFn progress) {
 Settings bake_settings(BakeSettings& s) {
   Settings t = atlas_settings(s.atlas);
   const Settings bake = {
-      option("samples", "samples", &s.samples, "Hemisphere paths per texel").in(1, 1 << 20),
-      option("bounces", "bounces", &s.bounces, "Diffuse inter-reflections after the direct light (0: direct only)")
-          .in(0, 64),
+      option("quality", "", &s.quality,
+             "Preset of --samples, --min-samples and --noise (preview: 16, 8, 0.05; default: 32, 16, 0.02; "
+             "production: 512, 32, 0.01); options given beside it win")
+          .one_of({"preview", "default", "production"}),
+      option("indirect", "indirect", &s.indirect,
+             "cache: bounce passes that end their rays at the previous pass's lightmap; path: every sample traced "
+             "to its end (the reference)")
+          .one_of({"cache", "path"}),
+      option("samples", "samples", &s.samples,
+             "Most hemisphere samples per texel and pass (path: exactly this many paths per texel)")
+          .in(1, 1 << 20),
+      option("min-samples", "min_samples", &s.min_samples, "Fewest hemisphere samples per texel and pass (cache)")
+          .in(1, 1 << 20),
+      option("noise", "noise", &s.noise,
+             "A texel stops sampling once the relative standard error of its E is under this (cache)")
+          .in(0.001, 0.5),
+      option("bounces", "bounces", &s.bounces,
+             "Diffuse inter-reflections after the direct light (0: direct only; auto: until a pass adds under 2% of "
+             "the light, the rest extrapolated)")
+          .word_or_whole("auto", 0, 64),
       option("texel-samples", "texel_samples", &s.texel_samples,
              "Surface points per texel (the paths are spread over them)")
           .in(1, 64),
@@ -145,12 +163,14 @@ Settings bake_settings(BakeSettings& s) {
              "AO weight (d / distance)^k for hits within the distance (0: binary)")
           .in(0, kInf),
       option("validity-rays", "validity_rays", &s.validity_rays,
-             "Rays per surface point for the inside-geometry test (0: off)")
+             "Rays per surface point for the inside-geometry test (cache: the direct pass's first rays; 0: off)")
           .in(0, 4096),
       option("backface-fraction", "backface_fraction", &s.backface_fraction,
              "A point is inside geometry when more of its hits are back faces")
           .in(0, 1),
-      option("denoise", "denoise", &s.denoise, "Edge-aware filter of the indirect light (normal, position, chart)"),
+      option("no-denoise", "denoise", &s.no_denoise,
+             "Do not filter the indirect light (an edge-aware filter guided by normal and position that never "
+             "crosses a chart border or a texel that touches geometry)"),
       option("no-seams", "stitch_seams", &s.no_seams, "Do not stitch chart seams"),
       option("no-dilate", "dilate", &s.no_dilate, "Do not dilate into invalid and padding texels"),
       option("preview", "preview", &s.preview, "Also write preview-<page>.png, a tone-mapped picture of each page"),
@@ -175,8 +195,23 @@ Settings bake_settings(BakeSettings& s) {
   return t;
 }
 
+std::span<const QualityPreset> quality_presets() {
+  static constexpr QualityPreset kPresets[] = {
+      {"preview", 16, 8, 0.05f}, {"default", 32, 16, 0.02f}, {"production", 512, 32, 0.01f}};
+  return kPresets;
+}
+
+void apply_quality(BakeSettings& s, const std::function<bool(const std::string&)>& given) {
+  for (const QualityPreset& q : quality_presets()) {
+    if (q.name != s.quality) continue;
+    if (!given("samples")) s.samples = q.samples;
+    if (!given("min_samples")) s.min_samples = std::min(q.min_samples, s.samples);
+    if (!given("noise")) s.noise = q.noise;
+  }
+}
+
 Result<void> read_bake_config(const std::filesystem::path& path, BakeSettings& s,
-                              const std::function<bool(const std::string&)>& skip) {
+                              const std::function<bool(const std::string&)>& skip, std::vector<std::string>* keys) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return bad_input(path.string(), "cannot read the bake config");
   const json j = json::parse(in, nullptr, false);
@@ -192,7 +227,11 @@ Result<void> read_bake_config(const std::filesystem::path& path, BakeSettings& s
     }
     return {};
   };
-  if (auto r = from_json(bake_settings(s), j, path, skip, unknown); !r) return r;
+  auto record = [&](const std::string& key) {
+    if (keys) keys->push_back(key);
+    return skip(key);
+  };
+  if (auto r = from_json(bake_settings(s), j, path, record, unknown); !r) return r;
   s.area_lights.insert(s.area_lights.end(), lights.begin(), lights.end());
   return {};
 }
@@ -218,8 +257,17 @@ Result<bake::BakeOptions> bake_options(const BakeSettings& s, ProgressFn progres
     sun.intensity = s.sun[3];
     o.punctual_lights.push_back(sun);
   }
+  if (s.min_samples > s.samples) return Error{ErrorCode::usage, "min_samples must be at most samples"};
+  o.indirect = s.indirect == "path" ? bake::Indirect::path : bake::Indirect::cache;
   o.samples = s.samples;
-  o.bounces = s.bounces;
+  o.min_samples = s.min_samples;
+  o.noise = s.noise;
+  o.bounces = bake::kAutoBounces;
+  if (s.bounces != "auto") {
+    const char* end = s.bounces.data() + s.bounces.size();
+    const auto [at, ec] = std::from_chars(s.bounces.data(), end, o.bounces);
+    if (ec != std::errc() || at != end) return Error{ErrorCode::usage, "bounces must be auto or a whole number"};
+  }
   o.texel_samples = s.texel_samples;
   o.seed = s.seed;
   o.threads = s.threads;
@@ -231,7 +279,7 @@ Result<bake::BakeOptions> bake_options(const BakeSettings& s, ProgressFn progres
   if (s.sky.size() == 3) o.sky = {s.sky[0], s.sky[1], s.sky[2]};
   o.environment_intensity = s.env_intensity;
   o.environment_rotation_degrees = s.env_rotation;
-  o.denoise = s.denoise;
+  o.denoise = !s.no_denoise;
   o.dilate = !s.no_dilate;
   o.stitch_seams = !s.no_seams;
   o.hard_angle_degrees = s.atlas.hard_angle;

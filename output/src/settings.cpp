@@ -80,6 +80,10 @@ std::optional<std::string> assign(const Setting& s, const json& value, const std
                           return std::nullopt;
                         },
                         [&](std::string* p) -> std::optional<std::string> {
+                          if (!s.word.empty() && value.is_number_integer()) {
+                            *p = std::to_string(value.get<long long>());
+                            return std::nullopt;
+                          }
                           if (!value.is_string())
                             return std::string(s.file ? "must be a file name" : "must be a string");
                           *p = value.get<std::string>();
@@ -124,6 +128,19 @@ std::optional<std::string> assign(const Setting& s, const json& value, const std
                     s.target);
 }
 
+std::optional<std::string> check_word_or_whole(const Setting& s, const std::string& text) {
+  if (text == s.word) return std::nullopt;
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == text.size() && used > 0 && v >= s.min && v <= s.max) return std::nullopt;
+  return "must be " + range_text(s) + " (got \"" + text + "\")";
+}
+
 std::string normalized(std::string key) {
   for (char& c : key)
     if (c == '-') c = '_';
@@ -159,6 +176,12 @@ Setting Setting::one_of(std::vector<std::string> values) const {
   return s;
 }
 
+Setting Setting::word_or_whole(std::string w, double lo, double hi) const {
+  Setting s = in(lo, hi);
+  s.word = std::move(w);
+  return s;
+}
+
 Setting Setting::numbers(int n, double lo) const {
   Setting s = *this;
   s.count = n;
@@ -183,6 +206,7 @@ Setting option(std::string name, std::string field, Setting::Target target, std:
 
 std::string range_text(const Setting& s) {
   const std::string bounds = bounds_text(s);
+  if (!s.word.empty()) return s.word + ", or a whole number " + bounds;
   if (!s.zero_is_off || bounds.empty()) return bounds;
   return "0 (off) or " + bounds;
 }
@@ -199,6 +223,7 @@ std::optional<std::string> check(const Setting& s) {
                         [&](bool*) -> std::optional<std::string> { return std::nullopt; },
                         [&](std::vector<std::string>*) -> std::optional<std::string> { return std::nullopt; },
                         [&](std::string* p) -> std::optional<std::string> {
+                          if (!s.word.empty()) return check_word_or_whole(s, *p);
                           if (s.choices.empty() || std::find(s.choices.begin(), s.choices.end(), *p) != s.choices.end())
                             return std::nullopt;
                           return "must be " + choices_text(s) + " (got \"" + *p + "\")";
@@ -217,7 +242,11 @@ json to_json(const Settings& settings) {
   json j = json::object();
   for (const Setting& s : settings) {
     if (!s.in_config) continue;
-    std::visit([&](auto* p) { j[s.key()] = *p; }, s.target);
+    const auto* text = std::get_if<std::string*>(&s.target);
+    if (text && !s.word.empty() && **text != s.word && !check(s))
+      j[s.key()] = std::stoll(**text);  // a number that was given as one
+    else
+      std::visit([&](auto* p) { j[s.key()] = *p; }, s.target);
   }
   return j;
 }

@@ -118,6 +118,15 @@ TEST(CliBake, BadInputIsExitCode3WithOneLineAndNoOutput) {
   }
   EXPECT_EQ(run_kiln("bake " + kBox + " -o " + q(out) + " --samples 0").exit_code, 2);
   EXPECT_EQ(run_kiln("bake " + kBox + " -o " + q(out) + " --sky 1,2").exit_code, 2);
+  // The sampling options: a noise target in (0, 1), a minimum not above the maximum, a known preset.
+  for (const char* bad : {"--noise 0", "--noise 1", "--noise -0.1", "--min-samples 100 --samples 10", "--quality best",
+                          "--bounces many", "--bounces 65", "--indirect photons"}) {
+    auto r = run_kiln("bake " + kBox + " -o " + q(out) + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    const std::string option = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_NE(r.err.find(option), std::string::npos) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+  }
   EXPECT_FALSE(std::filesystem::exists(out)) << "a failed run left files behind";
 }
 

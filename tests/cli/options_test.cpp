@@ -45,7 +45,11 @@ json every_setting() {
           {"hard_angle", 50.0},
           {"max_chart_area", 100.0},
           {"max_chart_size", 100.0},
+          {"quality", "preview"},
+          {"indirect", "path"},
           {"samples", 4},
+          {"min_samples", 2},
+          {"noise", 0.1},
           {"bounces", 1},
           {"texel_samples", 2},
           {"env", "sky.exr"},
@@ -56,9 +60,9 @@ json every_setting() {
           {"sun_angle", 1.0},
           {"ao_distance", 0.2},
           {"ao_falloff", 1.0},
-          {"validity_rays", 8},
+          {"validity_rays", 6},
           {"backface_fraction", 0.4},
-          {"denoise", true},
+          {"no_denoise", true},
           {"no_seams", true},
           {"no_dilate", true},
           {"preview", true},
@@ -114,9 +118,10 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
   EXPECT_NEAR(tube["end"][0].get<double>(), 0.5, 1e-6);
   for (const char* key : {"normal", "edge_u", "edge_v", "two_sided"}) EXPECT_TRUE(tube.contains(key)) << key;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "deps.d"));
-  for (const char* stage : {"4-light", "5-denoise"})  // the config turns dilation and seams off
+  for (const char* stage : {"4-light"})  // the config turns denoising, dilation and seams off
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "debug" / (std::string(stage) + "-0.exr"))) << stage;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "debug/6-dilate-0.exr"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "debug/5-denoise-0.exr"));
   EXPECT_TRUE(std::filesystem::exists(out / "probes/probes.json"));
 
   // bake.json's settings are a config that gives the same settings back.

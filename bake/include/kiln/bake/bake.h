@@ -5,17 +5,24 @@
 //               alpha-tested
 //   2 raster    raster.cpp: every page: the texels a chart covers, each with `texel_samples` surface points
 //               inside the texel's footprint (points outside the surface are moved onto it)
-//   3 validity  integrator.cpp: points whose hemisphere sees mostly back faces lie inside geometry and are
-//               dropped, and so are points that geometry separates from the texel's central point (a texel
-//               that spans a thin wall bakes one side only); a texel with no valid point is invalid and
-//               never lends its value to a valid texel
-//   4 light     integrator.cpp, lights.cpp: per point: next-event estimation of every light (punctual, sun
-//               cone, emissive triangles by power, analytic area lights, environment by luminance × solid
-//               angle), cosine-weighted paths for `bounces` diffuse inter-reflections, MIS (power
-//               heuristic) where a light can be both sampled and hit, Russian roulette after the third
-//               bounce; AO from the first path segment
-//   5 denoise   post.cpp: optional edge-aware à-trous filter of the indirect light, guided by normal,
-//               position and chart
+//   3 validity  points whose hemisphere sees mostly back faces lie inside geometry and are dropped, and
+//               so are points that geometry separates from the texel's central point (a texel that spans
+//               a thin wall bakes one side only); a texel with no valid point is invalid and never lends
+//               its value to a valid texel. Valid texels are joined into regions (Page::region) that
+//               stop at texels touching geometry. cache: from the direct pass's first rays
+//               (cache_stage.cpp); path: its own rays (path_stage.cpp)
+//   4 light     lights.cpp: next-event estimation of every light (punctual, sun cone, emissive triangles by
+//               power, analytic area lights, environment by luminance × solid angle), MIS (power
+//               heuristic) where a light can be both sampled and hit. Indirect light either
+//               - cache (cache_stage.cpp, gather.cpp, lightmap_cache.cpp): a direct pass, then bounce
+//                 passes whose cosine-weighted rays read the previous pass's lightmap where they hit a
+//                 lightmapped front face (and go on as paths elsewhere), until a pass adds under 2% of E
+//                 (the rest extrapolated); each texel samples until its relative noise is under `noise`; or
+//               - path (path_stage.cpp, integrator.cpp): `samples` cosine-weighted paths per texel for
+//                 `bounces` inter-reflections, Russian roulette after the third bounce.
+//               AO from the first segment
+//   5 denoise   post.cpp: edge-aware à-trous filter of the indirect light, guided by normal and position,
+//               within one region (on by default; the cache also filters each pass's lightmap)
 //   6 dilate    post.cpp: valid texels into invalid texels of their chart and `padding` rings around each
 //               chart
 //   7 seams     post.cpp: texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
@@ -65,13 +72,26 @@ struct AreaLight {
 
 struct Page;
 
+// How indirect light is computed (stage 4).
+enum class Indirect {
+  cache,  // a direct pass, then bounce passes whose rays end at the previous pass's lightmap
+  path,   // every sample a path traced to its end: the reference the cache is measured against
+};
+std::string_view to_string(Indirect indirect);
+
+inline constexpr int kAutoBounces = -1;  // BakeOptions::bounces: passes until one adds under 2% (the rest extrapolated)
+
 struct BakeOptions {
-  int samples = 256;               // hemisphere paths per texel, spread over its texel_samples points
-  int bounces = 2;                 // diffuse inter-reflections after the direct light (0 = direct only)
+  Indirect indirect = Indirect::cache;
+  int samples = 64;                // most hemisphere samples per texel and pass, spread over its texel_samples points
+                                   // (path: exactly this many paths per texel)
+  int min_samples = 16;            // cache: fewest samples per texel and pass
+  float noise = 0.02f;             // cache: a texel stops sampling once its E's relative standard error is under this
+  int bounces = kAutoBounces;      // diffuse inter-reflections after the direct light (0 = direct only)
   int texel_samples = 4;           // surface points per texel
   std::uint32_t seed = 0;          // the same seed gives the same lightmaps, whatever the thread count
-  int validity_rays = 32;          // per surface point; 0 turns the validity test off
-  float backface_fraction = 0.5f;  // a point is inside geometry when more of its rays' hits are back faces
+  int validity_rays = 8;           // per surface point (cache: the direct pass's first rays); 0: no test
+  float backface_fraction = 0.5f;  // a point is inside geometry when more of its rays than this see back faces
   float ao_distance = 0.0f;        // metres; > 0 bakes the ao layer
   float ao_falloff = 0.0f;         // 0: μ = 0 for any hit within ao_distance; k > 0: μ = (d / ao_distance)^k
   float sun_angle_degrees = 0.0f;  // angular diameter of every directional light (0.53 is the real sun)
@@ -84,10 +104,11 @@ struct BakeOptions {
   bool dilate = true;
   bool stitch_seams = true;
   int seam_iterations = 32;
-  bool denoise = false;
+  bool denoise = true;               // the edge-aware filter of the indirect light (and, cache, of each pass)
   float hard_angle_degrees = 60.0f;  // seams between faces further apart than this are creases: not stitched
   int threads = 0;                   // 0: all cores
-  ProgressFn progress;               // stages "bake: validity", "bake: light", "bake: post"
+  ProgressFn progress;  // stages "bake: direct", "bake: bounce K", "bake: final pass" (cache) or "bake: validity",
+                        // "bake: light" (path), then "bake: post"
   // Called with every page after the light stage and after each post pass that runs, with the stage's
   // number and name ("4-light", "5-denoise", "6-dilate", "7-seams"): what --debug-dir writes.
   std::function<void(std::string_view stage, const std::vector<Page>& pages)> on_stage;
@@ -111,6 +132,13 @@ struct Page {
   std::vector<std::int32_t> chart;  // the chart of each texel (-1: none), for debugging and the runtime
   std::vector<glm::vec3> position;  // mean world position of the surface points baked (valid texels)
   std::vector<glm::vec3> normal;    // their mean shading normal, unit (valid texels; 0 elsewhere)
+  std::vector<float> noise;         // cache: the relative standard error of E reached (valid texels)
+  std::vector<float> samples;       // hemisphere samples spent on the texel over every pass
+  // Valid texels of one chart joined through valid neighbours (4-connected), never through a texel that
+  // touches geometry (some of its points inside it or cut off by it): the denoiser and the cache never
+  // mix two regions, so light cannot cross a wall that a chart runs under. -1: no region (not valid, or
+  // touching geometry).
+  std::vector<std::int32_t> region;
 };
 
 struct BakeStats {
@@ -123,8 +151,14 @@ struct BakeStats {
   std::uint64_t rays = 0;           // every ray traced (validity, paths, shadows)
   std::uint64_t closest_rays = 0;   // of which closest-hit (validity, path segments)
   std::uint64_t shadow_rays = 0;    // and occlusion (shadow rays, texel side tests)
-  double seconds = 0.0;             // wall time of bake_lightmaps
-  double trace_seconds = 0.0;       // time of the stages that trace (validity, light)
+  std::uint64_t samples = 0;        // hemisphere samples over every pass and point
+  int passes = 0;                   // cache: bounce passes run, the final one included
+  std::vector<double> pass_energy;  // cache: the share of E each bounce pass added (mean over texels)
+  struct Noise {
+    double median = 0.0, p90 = 0.0, p99 = 0.0;
+  } noise;                     // cache: the relative standard error of E reached, over valid texels
+  double seconds = 0.0;        // wall time of bake_lightmaps
+  double trace_seconds = 0.0;  // time of the stages that trace (validity, light)
   std::vector<std::pair<std::string, double>> stages;  // seconds per stage, in order
   double rays_per_second() const { return trace_seconds > 0 ? double(rays) / trace_seconds : 0.0; }
 };
@@ -146,7 +180,8 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
 Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path);
 
 // Writes every layer of a page as 32-bit float OpenEXR, unclamped, for looking at a bake's stages: R, G, B
-// = E, direct, indirect, ao (when baked), position.X/Y/Z, normal.X/Y/Z, state.Y and chart.Y (-1: none).
+// = E, direct, indirect, ao (when baked), position.X/Y/Z, normal.X/Y/Z, state.Y, chart.Y (-1: none),
+// noise.Y and samples.Y.
 Result<void> write_debug_exr(const Page& page, const std::filesystem::path& path);
 
 }  // namespace kiln::bake

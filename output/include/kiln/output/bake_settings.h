@@ -6,6 +6,8 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -35,8 +37,12 @@ atlas::AtlasOptions atlas_options(const AtlasSettings& s, ProgressFn progress);
 
 struct BakeSettings {
   AtlasSettings atlas;
+  std::string quality = "default";  // preview | default | production: samples, min_samples and noise
+  std::string indirect = std::string(bake::to_string(bake::BakeOptions{}.indirect));
   int samples = bake::BakeOptions{}.samples;
-  int bounces = bake::BakeOptions{}.bounces;
+  int min_samples = bake::BakeOptions{}.min_samples;
+  float noise = bake::BakeOptions{}.noise;
+  std::string bounces = "auto";  // or a whole number
   int texel_samples = bake::BakeOptions{}.texel_samples;
   std::uint32_t seed = bake::BakeOptions{}.seed;
   int threads = bake::BakeOptions{}.threads;
@@ -50,7 +56,7 @@ struct BakeSettings {
   float ao_falloff = bake::BakeOptions{}.ao_falloff;
   int validity_rays = bake::BakeOptions{}.validity_rays;
   float backface_fraction = bake::BakeOptions{}.backface_fraction;
-  bool denoise = bake::BakeOptions{}.denoise;
+  bool no_denoise = !bake::BakeOptions{}.denoise;
   bool no_seams = !bake::BakeOptions{}.stitch_seams;
   bool no_dilate = !bake::BakeOptions{}.dilate;
   bool preview = false;                      // preview-<page>.png beside each lightmap
@@ -64,10 +70,24 @@ struct BakeSettings {
 
 Settings bake_settings(BakeSettings& s);
 
+// A quality preset: what `--quality NAME` sets.
+struct QualityPreset {
+  std::string_view name;
+  int samples, min_samples;
+  float noise;
+};
+std::span<const QualityPreset> quality_presets();
+
+// Sets samples, min_samples and noise from s.quality where `given` says the key was not given (on the
+// command line or in a config).
+void apply_quality(BakeSettings& s, const std::function<bool(const std::string& key)>& given);
+
 // Reads a bake config (a JSON object of settings by key, and "area_lights") into `s`, leaving the keys
-// `skip` returns true for (those given on the command line). Errors name the file (ErrorCode::bad_input).
+// `skip` returns true for (those given on the command line); the keys of settings it holds go to `keys`.
+// Errors name the file (ErrorCode::bad_input).
 Result<void> read_bake_config(const std::filesystem::path& file, BakeSettings& s,
-                              const std::function<bool(const std::string& key)>& skip);
+                              const std::function<bool(const std::string& key)>& skip,
+                              std::vector<std::string>* keys = nullptr);
 
 // Every setting by key, area lights included: what bake.json records, and a config that gives it back.
 nlohmann::json bake_settings_json(BakeSettings s);

@@ -33,6 +33,7 @@ struct Setting {
   bool positive = false;             // numbers must be > 0 (beyond min)
   bool zero_is_off = false;          // numbers: 0 is allowed outside [min, max] and turns the option off
   std::vector<std::string> choices;  // strings: the values allowed
+  std::string word;                  // strings: a word allowed besides a whole number in [min, max] ("auto")
   int count = 0;                     // lists of numbers: how many
   bool file = false;                 // a file name: relative to the config that gives it
   bool in_config = true;             // false: the command line only (never read from or written to JSON)
@@ -44,6 +45,7 @@ struct Setting {
   Setting above_zero() const;
   Setting off_at_zero() const;
   Setting one_of(std::vector<std::string> values) const;
+  Setting word_or_whole(std::string word, double lo, double hi) const;  // a string: "auto" or 0 … 64
   Setting numbers(int n, double lo = -std::numeric_limits<double>::infinity()) const;
   Setting path() const;
 };

@@ -1,0 +1,320 @@
+// Stages 3 and 4 with the lightmap cache (light_stage.h, gather.h).
+//
+//   direct   every point: `validity_rays` (at least) direct-light samples, whose rays also decide whether
+//            the point lies inside geometry; E₀ = D
+//   bounce k every valid texel gathers I_k from E_{k−1} = D + I_{k−1} with a quarter of min_samples
+//            (at least one per point): these passes only feed the cache, whose noise the next gather
+//            averages over the many texels its rays hit. With --bounces auto they run until a pass adds
+//            less than kConverged of E, in the mean over charts (so that rooms lit only by late bounces
+//            count as much as sunlit floors); the bounces not run then go into the cache as the geometric
+//            series of the last increment, E_k + (E_k − E_{k−1}) r / (1 − r), r the ratio of the last two
+//            passes' shares. With a fixed count B there are B − 1 of them. With denoising on, the
+//            indirect part of each pass's lightmap is filtered before the next reads it, which also keeps
+//            the extrapolated increment smooth.
+//   final    every valid texel: more direct samples until D's noise is under its share of the target,
+//            then the last gather, to the full target: the lightmap is D + I of this pass.
+// A texel's noise is the standard error of its mean luminance, from the spread of its samples, relative
+// to its E; it stops after a batch once that is under the target and it has min_samples, or at samples.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <span>
+
+#include "gather.h"
+#include "light_stage.h"
+#include "lightmap_cache.h"
+#include "post.h"
+#include "texel_loop.h"
+
+namespace kiln::bake::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kConverged = 0.02;
+constexpr double kMaxRatio = 0.9;  // of one bounce's light to the one before, in the extrapolation
+constexpr int kMaxPasses = 64;
+constexpr int kBatchPerTexel = 16;  // samples between two looks at a texel's noise
+constexpr int kReducedShare = 4;    // the bounce passes before the last take min_samples / this per texel
+
+double luminance(const glm::vec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// One texel's estimate over its valid points: (fixed + Σ samples / per_point) / points.
+struct TexelEstimate {
+  glm::vec3 fixed{0.0f};  // Σ over points of the delta lights' light, which has no noise
+  PointSamples samples;   // pooled over the points
+  int points = 0, per_point = 0;
+
+  glm::vec3 mean() const {
+    if (points == 0) return glm::vec3(0.0f);
+    return (fixed + (per_point > 0 ? samples.sum / float(per_point) : glm::vec3(0.0f))) / float(points);
+  }
+  // Of mean()'s luminance, from the pooled spread of the samples.
+  double standard_error() const {
+    const double n = samples.count;
+    if (n < 2) return 0.0;
+    const double var = std::max(0.0, (samples.lum2 - samples.lum * samples.lum / n) / (n - 1.0));
+    return std::sqrt(var / n);
+  }
+};
+
+// How hard a pass samples each texel.
+struct Effort {
+  double noise;  // relative standard error at which a texel stops
+  int min_samples, max_samples;
+};
+
+BakeStats::Noise quantiles(std::vector<float> x) {
+  if (x.empty()) return {};
+  std::sort(x.begin(), x.end());
+  auto at = [&](double q) { return double(x[std::min(x.size() - 1, std::size_t(q * double(x.size())))]); };
+  return {at(0.5), at(0.9), at(0.99)};
+}
+
+bool done(const TexelEstimate& e, double standard_error_allowed, const Effort& effort) {
+  const int n = e.samples.count;
+  if (n >= effort.max_samples) return true;
+  return n >= effort.min_samples && e.standard_error() <= standard_error_allowed;
+}
+
+class CacheBake {
+ public:
+  CacheBake(LightStage& stage, const Gatherer& gatherer, float texel_size)
+      : stage_(stage),
+        gatherer_(gatherer),
+        o_(stage.options),
+        min_samples_(std::min(o_.min_samples, o_.samples)),
+        texel_size_(texel_size) {
+    direct_.resize(stage.texels.size());
+    for (std::size_t p = 0; p < stage.texels.size(); ++p) direct_[p].resize(stage.texels[p].texel.size());
+    for (auto* buffers : {&previous_, &next_}) {
+      buffers->resize(stage.pages.size());
+      for (std::size_t p = 0; p < stage.pages.size(); ++p) {
+        CachePage& c = (*buffers)[p];
+        c.width = stage.pages[p].width;
+        c.height = stage.pages[p].height;
+        c.irradiance.assign(stage.pages[p].irradiance.size(), glm::vec3(0.0f));
+        c.state = &stage.pages[p].state;
+        c.chart = &stage.pages[p].chart;
+        c.region = &stage.pages[p].region;
+      }
+    }
+  }
+
+  Result<void> run();
+
+ private:
+  bool direct_pass();
+  bool bounce_pass(int pass, const Effort& effort, bool final);
+  void top_up_direct(std::uint32_t p, std::uint32_t k, double reference, RayCount& r);
+  // The share of E the last pass added (next_ against previous_), per chart, in the mean over charts
+  // weighted by their valid texels.
+  double added_share() const;
+  // previous_ (E_k) += (E_k − E_{k−1}) × ratio / (1 − ratio), E_{k−1} being in next_.
+  void extrapolate(double ratio);
+  // The edge-aware filter of the final lightmap over the indirect part of next_: the next pass reads a
+  // cache whose noise is mostly gone (the gather would average it only over the texels its rays hit).
+  void filter_cache();
+  template <class F>
+  void each_valid(F f) const;
+  int batch_per_point(std::uint32_t p, std::uint32_t k) const {
+    const PageTexels& pt = stage_.texels[p];
+    return std::max(1, kBatchPerTexel / std::max(1, int(pt.first[k + 1] - pt.first[k])));
+  }
+  template <class Body>
+  bool each_texel(std::string_view name, Body body) {
+    return for_each_texel(stage_.texels, o_.progress, name, stage_.closest_rays, stage_.shadow_rays, body);
+  }
+
+  LightStage& stage_;
+  const Gatherer& gatherer_;
+  const BakeOptions& o_;
+  int min_samples_;   // at most samples
+  float texel_size_;  // metres
+  std::vector<std::vector<TexelEstimate>> direct_;  // per page, per covered texel
+  std::vector<CachePage> previous_, next_;          // E of the last pass, and of the pass running
+  std::atomic<std::uint64_t> samples_{0};
+};
+
+bool CacheBake::direct_pass() {
+  return each_texel("bake: direct", [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>&) {
+    const PageTexels& pt = stage_.texels[p];
+    auto& ok = stage_.point_valid[p];
+    const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
+    const int per_point = std::max(o_.validity_rays, (min_samples_ + int(e - b) - 1) / int(std::max(1u, e - b)));
+    std::array<PointSamples, 64> point{};
+    for (std::uint32_t j = b; j < e; ++j) {
+      gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), 0, per_point, point[j - b], r);
+      ok[j] = o_.validity_rays > 0 && inside(point[j - b], o_.backface_fraction) ? 0 : 1;
+    }
+    stage_.keep_one_side(p, k, r);
+    if (!stage_.settle_texel(p, k)) return;
+    TexelEstimate& est = direct_[p][k];
+    est.per_point = per_point;
+    for (std::uint32_t j = b; j < e; ++j) {
+      if (ok[j] != 1) continue;
+      const PointSamples& s = point[j - b];
+      est.samples.sum += s.sum;
+      est.samples.lum += s.lum;
+      est.samples.lum2 += s.lum2;
+      est.samples.count += s.count;
+      est.samples.ao += s.ao;
+      est.fixed += gatherer_.direct_fixed(pt.points[j], r);
+      ++est.points;
+    }
+    samples_.fetch_add(std::uint64_t(per_point) * (e - b), std::memory_order_relaxed);
+    stage_.pages[p].samples[pt.texel[k]] = float(per_point * int(e - b));
+    previous_[p].irradiance[pt.texel[k]] = est.mean();
+  });
+}
+
+void CacheBake::top_up_direct(std::uint32_t p, std::uint32_t k, double reference, RayCount& r) {
+  const PageTexels& pt = stage_.texels[p];
+  TexelEstimate& est = direct_[p][k];
+  const Effort effort{o_.noise, min_samples_, o_.samples};
+  const double allowed = o_.noise / std::sqrt(2.0) * reference;
+  const int batch = batch_per_point(p, k);
+  while (!done(est, allowed, effort)) {
+    for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+      if (stage_.point_valid[p][j] == 1)
+        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), est.per_point, batch,
+                         est.samples, r);
+    est.per_point += batch;
+    samples_.fetch_add(std::uint64_t(batch) * std::uint64_t(est.points), std::memory_order_relaxed);
+    stage_.pages[p].samples[pt.texel[k]] += float(batch * est.points);
+  }
+}
+
+bool CacheBake::bounce_pass(int pass, const Effort& effort, bool final) {
+  const std::string name = final ? "bake: final pass" : "bake: bounce " + std::to_string(pass);
+  const std::span<const CachePage> previous(previous_);
+  return each_texel(name, [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>&) {
+    const PageTexels& pt = stage_.texels[p];
+    Page& page = stage_.pages[p];
+    const std::uint32_t i = pt.texel[k];
+    if (page.state[i] != TexelState::valid) return;
+    const double reference = luminance(previous_[p].irradiance[i]);
+    if (final) top_up_direct(p, k, reference, r);
+    const TexelEstimate& d = direct_[p][k];
+    TexelEstimate ind;
+    ind.points = d.points;
+    const int points = int(pt.first[k + 1] - pt.first[k]);
+    const int batch = final ? batch_per_point(p, k) : std::max(1, (effort.min_samples + points - 1) / points);
+    const bool gather = o_.bounces != 0;
+    const double share = final ? std::sqrt(0.5) : 1.0;  // of the target, when D's noise adds to I's
+    while (gather && (final ? !done(ind, effort.noise * share * luminance(d.mean() + ind.mean()), effort)
+                            : ind.samples.count < effort.min_samples)) {
+      for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+        if (stage_.point_valid[p][j] == 1)
+          gatherer_.bounce(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), pass, ind.per_point, batch,
+                           previous, ind.samples, r);
+      ind.per_point += batch;
+    }
+    samples_.fetch_add(std::uint64_t(ind.samples.count), std::memory_order_relaxed);
+    page.samples[i] += float(ind.samples.count);
+    const glm::vec3 direct = d.mean(), indirect = ind.mean();
+    next_[p].irradiance[i] = direct + indirect;
+    if (!final) return;
+    page.direct[i] = direct;
+    page.indirect[i] = indirect;
+    page.irradiance[i] = direct + indirect;
+    if (!page.ao.empty()) page.ao[i] = d.samples.ao / float(std::max(1, d.samples.count));
+    const double e = luminance(direct + indirect);
+    page.noise[i] = e > 0.0 ? float(std::hypot(d.standard_error(), ind.standard_error()) / e) : 0.0f;
+  });
+}
+
+template <class F>
+void CacheBake::each_valid(F f) const {
+  for (std::size_t p = 0; p < stage_.texels.size(); ++p)
+    for (std::uint32_t i : stage_.texels[p].texel)
+      if (stage_.pages[p].state[i] == TexelState::valid) f(p, i);
+}
+
+double CacheBake::added_share() const {
+  // Per chart, so that the noise of single texels averages out while a dark room still counts on its own.
+  std::vector<double> added, total, texels;
+  each_valid([&](std::size_t p, std::uint32_t i) {
+    const auto c = std::size_t(stage_.pages[p].chart[i]);
+    if (c >= total.size()) added.resize(c + 1), total.resize(c + 1), texels.resize(c + 1);
+    const double e = luminance(next_[p].irradiance[i]);
+    added[c] += e - luminance(previous_[p].irradiance[i]);
+    total[c] += e;
+    texels[c] += 1.0;
+  });
+  double sum = 0.0, weight = 0.0;
+  for (std::size_t c = 0; c < total.size(); ++c) {
+    if (!(total[c] > 0.0)) continue;
+    sum += texels[c] * std::clamp(added[c] / total[c], -1.0, 1.0);
+    weight += texels[c];
+  }
+  return weight > 0.0 ? sum / weight : 0.0;
+}
+
+void CacheBake::extrapolate(double ratio) {
+  const float scale = float(ratio / (1.0 - ratio));
+  each_valid([&](std::size_t p, std::uint32_t i) {
+    const glm::vec3 now = previous_[p].irradiance[i], before = next_[p].irradiance[i];
+    previous_[p].irradiance[i] = glm::max(now + scale * (now - before), glm::vec3(0.0f));
+  });
+}
+
+void CacheBake::filter_cache() {
+  for (std::size_t p = 0; p < next_.size(); ++p) {
+    const std::vector<PageTexels>& texels = stage_.texels;
+    std::vector<glm::vec3>& e = next_[p].irradiance;
+    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) e[texels[p].texel[k]] -= direct_[p][k].mean();
+    filter_indirect(stage_.pages[p], texel_size_, e, 2);
+    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) e[texels[p].texel[k]] += direct_[p][k].mean();
+  }
+}
+
+Result<void> CacheBake::run() {
+  const Error cancelled{ErrorCode::cancelled, "bake: cancelled"};
+  auto start = Clock::now();
+  if (!direct_pass()) return cancelled;
+  stage_.find_regions();
+  stage_.timed("direct", start);
+  start = Clock::now();
+  const Effort reduced{o_.noise, std::max(1, min_samples_ / kReducedShare), o_.samples};
+  const int last = o_.bounces < 0 ? kMaxPasses : o_.bounces;
+  int pass = 1;
+  for (; pass < last; ++pass) {
+    if (!bounce_pass(pass, reduced, false)) return cancelled;
+    if (o_.denoise) filter_cache();
+    const double added = added_share();
+    std::vector<double>& shares = stage_.stats.pass_energy;
+    shares.push_back(added);
+    std::swap(previous_, next_);
+    if (o_.bounces < 0 && added < kConverged) {
+      // The bounces not run, as a geometric series of the last increment, go into the cache.
+      const double before = shares.size() > 1 ? shares[shares.size() - 2] : 0.0;
+      if (before > added && added > 0.0) extrapolate(std::min(added / before, kMaxRatio));
+      ++pass;
+      break;
+    }
+  }
+  stage_.timed("bounces", start);
+  start = Clock::now();
+  if (!bounce_pass(std::max(1, pass), Effort{o_.noise, min_samples_, o_.samples}, true)) return cancelled;
+  stage_.timed("final", start);
+  stage_.stats.passes = o_.bounces == 0 ? 0 : std::max(1, pass);
+  stage_.stats.samples = samples_.load();
+  std::vector<float> noise;
+  for (const Page& page : stage_.pages)
+    for (std::size_t i = 0; i < page.noise.size(); ++i)
+      if (page.state[i] == TexelState::valid) noise.push_back(page.noise[i]);
+  stage_.stats.noise = quantiles(std::move(noise));
+  return {};
+}
+
+}  // namespace
+
+Result<void> light_by_cache(LightStage& stage, const Gatherer& gatherer, float texel_size) {
+  CacheBake bake(stage, gatherer, texel_size);
+  return bake.run();
+}
+
+}  // namespace kiln::bake::detail

@@ -1,0 +1,78 @@
+// Private to kiln::bake: stage 4 with the lightmap cache (BakeOptions::indirect == cache), at one point.
+//
+// The direct pass estimates the light that arrives straight from emitters, sky and environment: next-event
+// estimation of every light plus one cosine-weighted ray per sample, weighted by the power heuristic
+// where it reaches the environment or an emitter. Its rays' hits also decide validity (inside()).
+//
+// A bounce pass gathers the light reflected once by what each cosine-weighted ray hits: where the ray
+// hits the front face of a lightmapped surface, the previous pass's lightmap there (albedo/π × E,
+// exitant, seen over a cosine-weighted hemisphere: albedo × E); elsewhere (back faces, invalid texels,
+// surfaces without a lightmap) the path goes on as the path tracer's does, with next-event estimation at
+// each vertex, until it reaches a cached surface, escapes, or ends (Russian roulette after the third
+// vertex, at most `bounces` vertices when the count is fixed). Pass k reads the lightmap of pass k − 1,
+// so after k passes E holds k bounces, and each pass costs one ray per sample wherever the cache answers.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include <glm/glm.hpp>
+
+#include "kiln/bake/bake.h"
+#include "lights.h"
+#include "lightmap_cache.h"
+#include "surface.h"
+#include "tracer.h"
+
+namespace kiln::bake::detail {
+
+// The samples of one point: their sum, and the sums of their luminance and its square (for the noise).
+struct PointSamples {
+  glm::vec3 sum{0.0f};
+  double lum = 0.0, lum2 = 0.0;
+  int count = 0;
+  float ao = 0.0f;  // Σ over samples of the AO weight
+  int hits = 0;     // rays of the direct pass that hit anything, and of those
+  int back = 0;     // the back faces of single-sided surfaces
+};
+
+// A point lies inside geometry when more than `fraction` of its rays' hits are back faces of
+// single-sided surfaces (the same rule as the path tracer's validity rays).
+inline bool inside(const PointSamples& s, float fraction) {
+  return s.hits > 0 && float(s.back) > fraction * float(s.hits);
+}
+
+class Gatherer {
+ public:
+  Gatherer(const SceneSurfaces& surfaces, const Tracer& tracer, const LightSet& lights, const LightmapCache& cache,
+           const BakeOptions& options)
+      : surfaces_(surfaces), tracer_(tracer), lights_(lights), cache_(cache), options_(options) {}
+
+  // The light of the delta lights (point, spot, sharp sun), the same for every sample: traced once.
+  glm::vec3 direct_fixed(const SurfacePoint& sp, RayCount& rays) const;
+  // Direct-light samples [first, first + count) at the point, added to `out` (the fixed part excluded
+  // when direct_fixed applies).
+  void direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
+              RayCount& rays) const;
+  // Bounce samples [first, first + count) at the point, reading `previous`, added to `out`. `pass`
+  // (1, 2, …) decorrelates the passes' samples.
+  void bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, int first, int count,
+              std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const;
+
+  // Whether delta lights are traced once by direct_fixed instead of per sample.
+  bool fixed_direct() const { return lights_.punctual_is_deterministic(); }
+
+ private:
+  // The light reflected towards a gather ray by what it hit at `hit`, where the cache has nothing:
+  // a path from there, whose later vertices may end at the cache.
+  glm::vec3 continue_path(const Hit& hit, const glm::vec3& dir, std::uint32_t stream, std::uint32_t index,
+                          std::span<const CachePage> previous, RayCount& rays) const;
+
+  const SceneSurfaces& surfaces_;
+  const Tracer& tracer_;
+  const LightSet& lights_;
+  const LightmapCache& cache_;
+  const BakeOptions& options_;
+};
+
+}  // namespace kiln::bake::detail
