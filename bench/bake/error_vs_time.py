@@ -69,7 +69,9 @@ def _config(name, pipeline, args, needs=(), path_indirect=False):
 
 CONFIGS = (
     # today's path tracer: the "path" curve
-    [_config("path-%d" % n, "path", ["--samples", str(n), "--bounces", "16"], path_indirect=True)
+    # (with the validity rays and no denoiser, as it was before the cache)
+    [_config("path-%d" % n, "path", ["--samples", str(n), "--bounces", "16"]
+             + ["--no-denoise", "--validity-rays", "32"], needs=[("--no-denoise", None)], path_indirect=True)
      for n in (16, 32, 64, 128, 256)]
     # the new pipeline's presets, run once `--quality` exists
     + [_config("preset-" + q, "preset", ["--quality", q], needs=[("--quality", q)])
@@ -473,6 +475,8 @@ def parse_args():
     ap.add_argument("--densities", type=lambda s: [float(x) for x in s.split(",")],
                     help="comma-separated texel densities for every scene run (default: 64 for the Cornell box, "
                     "10 and 20 for the others)")
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the runs of OUT/error_vs_time.json whose configurations this run does not measure")
     ap.add_argument("--configs", type=lambda s: s.split(","),
                     help="comma-separated configurations or pipelines to run (default: all), of: path, preset, "
                     "cache, " + ", ".join(c["name"] for c in CONFIGS))
@@ -503,6 +507,23 @@ def parse_args():
         a.out = tempfile.mkdtemp(prefix="error_vs_time-quick-") if a.quick else os.path.join(ROOT, "bench", "bake",
                                                                                              "results")
     return a
+
+
+def merge_earlier(result, path):
+    """Adds the runs of an earlier error_vs_time.json whose configurations this run did not measure, scene
+    by scene (each keeps the date and kiln of the run that made it, in its own `measured` field)."""
+    if not os.path.exists(path):
+        return
+    earlier = json.load(open(path))
+    for old in earlier.get("scenes", []):
+        for sec in result["scenes"]:
+            if (sec["scene"], sec["texel_density"]) != (old["scene"], old["texel_density"]):
+                continue
+            done = {r["config"] for r in sec["runs"] if "config" in r}
+            for r in old.get("runs", []):
+                if r.get("config") not in done:
+                    r.setdefault("measured", {k: earlier["meta"].get(k) for k in ("date", "kiln_sha256")})
+                    sec["runs"].append(r)
 
 
 def main():
@@ -548,6 +569,8 @@ def main():
                         "%.1f s wall, median %.1f%%, p90 %.1f%%, bias %+.1f%%, %.1f%% of points invalid" % (
                             r["wall_seconds"], 100 * r["lit"]["median_rel"], 100 * r["lit"]["p90_rel"],
                             100 * r["lit"]["bias"], 100 * r["state_fraction"]["invalid"])))
+    if a.merge:
+        merge_earlier(result, os.path.join(a.out, "error_vs_time.json"))
     with open(os.path.join(a.out, "error_vs_time.json"), "w") as f:
         json.dump(result, f, indent=1)
     with open(os.path.join(a.out, "error_vs_time.md"), "w") as f:
