@@ -86,6 +86,73 @@ Result<void> check_options(const BakeOptions& o) {
 
 }  // namespace
 
+namespace {
+
+bool has_light(const scene::Scene& scene, const detail::LightSet& lights, const BakeOptions& options) {
+  return !scene.lights.empty() || !options.punctual_lights.empty() || lights.has_emissive_triangles() ||
+         !options.area_lights.empty() || options.environment ||
+         glm::any(glm::greaterThan(options.sky, glm::vec3(0.0f)));
+}
+
+// Empty pages of the rasterized size, with each covered texel's chart.
+std::vector<Page> empty_pages(const std::vector<PageTexels>& texels, const BakeOptions& options, BakeStats& stats) {
+  std::vector<Page> pages(texels.size());
+  for (std::size_t p = 0; p < texels.size(); ++p) {
+    Page& page = pages[p];
+    page.width = texels[p].width;
+    page.height = texels[p].height;
+    const std::size_t n = std::size_t(page.width) * page.height;
+    page.irradiance.assign(n, glm::vec3(0.0f));
+    page.direct.assign(n, glm::vec3(0.0f));
+    page.indirect.assign(n, glm::vec3(0.0f));
+    if (options.ao_distance > 0.0f) page.ao.assign(n, 0.0f);
+    page.state.assign(n, TexelState::empty);
+    page.chart.assign(n, -1);
+    page.position.assign(n, glm::vec3(0.0f));
+    page.normal.assign(n, glm::vec3(0.0f));
+    page.noise.assign(n, 0.0f);
+    page.samples.assign(n, 0.0f);
+    page.region.assign(n, -1);
+    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) page.chart[texels[p].texel[k]] = texels[p].chart[k];
+    stats.texels += texels[p].texel.size();
+    stats.sample_points += texels[p].points.size();
+  }
+  return pages;
+}
+
+// Stages 5–7, each handing the pages to options.on_stage when it has run.
+Result<void> post_passes(const detail::SceneSurfaces& surfaces, const atlas::Atlas& atlas,
+                         std::span<const std::size_t> instance_of_mesh, const BakeOptions& options, float texel_size,
+                         Lightmaps& out) {
+  auto stage_pages = [&](std::string_view name) {
+    if (options.on_stage) options.on_stage(name, out.pages);
+  };
+  stage_pages("4-light");
+  if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
+  if (options.denoise) {
+    for (Page& page : out.pages) detail::denoise_indirect(page, texel_size);
+    stage_pages("5-denoise");
+  }
+  for (const Page& page : out.pages)
+    for (auto s : page.state) {
+      out.stats.valid_texels += s == TexelState::valid;
+      out.stats.invalid_texels += s == TexelState::invalid;
+    }
+  if (options.dilate) {
+    detail::dilate(out.pages, atlas.padding, texel_size);
+    stage_pages("6-dilate");
+  }
+  if (options.stitch_seams && options.seam_iterations > 0) {
+    const auto seams = detail::find_seams(surfaces, atlas, instance_of_mesh, options.hard_angle_degrees);
+    detail::stitch_seams(out.pages, seams, options.seam_iterations);
+    stage_pages("7-seams");
+  }
+  report(options.progress, "bake: post", 1.0);
+  return {};
+}
+
+}  // namespace
+
 Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& atlas,
                                  std::span<const std::size_t> instance_of_mesh, const BakeOptions& options) {
   if (auto ok = check_options(options); !ok) return ok.error();
@@ -112,35 +179,11 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   const std::vector<PageTexels> texels =
       detail::rasterize_pages(surfaces, atlas, instance_of_mesh, options.texel_samples, kPlacementSeed);
   stage_done("rasterize", t);
-
   const detail::LightSet lights(surfaces, options);
-  const bool has_light = !scene.lights.empty() || !options.punctual_lights.empty() || lights.has_emissive_triangles() ||
-                         !options.area_lights.empty() || options.environment ||
-                         glm::any(glm::greaterThan(options.sky, glm::vec3(0.0f)));
-  if (!has_light)
+  if (!has_light(scene, lights, options))
     out.warnings.push_back(
         "the scene has no light (no punctual, emissive, area light, sky or environment): the lightmaps are black");
-  out.pages.resize(texels.size());
-  for (std::size_t p = 0; p < texels.size(); ++p) {
-    Page& page = out.pages[p];
-    page.width = texels[p].width;
-    page.height = texels[p].height;
-    const std::size_t n = std::size_t(page.width) * page.height;
-    page.irradiance.assign(n, glm::vec3(0.0f));
-    page.direct.assign(n, glm::vec3(0.0f));
-    page.indirect.assign(n, glm::vec3(0.0f));
-    if (options.ao_distance > 0.0f) page.ao.assign(n, 0.0f);
-    page.state.assign(n, TexelState::empty);
-    page.chart.assign(n, -1);
-    page.position.assign(n, glm::vec3(0.0f));
-    page.normal.assign(n, glm::vec3(0.0f));
-    page.noise.assign(n, 0.0f);
-    page.samples.assign(n, 0.0f);
-    page.region.assign(n, -1);
-    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) page.chart[texels[p].texel[k]] = texels[p].chart[k];
-    stats.texels += texels[p].texel.size();
-    stats.sample_points += texels[p].points.size();
-  }
+  out.pages = empty_pages(texels, options, stats);
 
   // 3 validity, 4 light
   const float texel_size = atlas.texel_density > 0 ? float(1.0 / atlas.texel_density) : 0.0f;
@@ -161,34 +204,9 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
       stats.far_side_points += v == 2;
     }
 
-  auto stage_pages = [&](std::string_view name) {
-    if (options.on_stage) options.on_stage(name, out.pages);
-  };
-  stage_pages("4-light");
-
   // 5–7 post
   t = Clock::now();
-  if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
-  if (options.denoise) {
-    for (std::size_t p = 0; p < texels.size(); ++p) detail::denoise_indirect(out.pages[p], texel_size);
-    stage_pages("5-denoise");
-  }
-  for (auto& page : out.pages) {
-    for (auto s : page.state) {
-      stats.valid_texels += s == TexelState::valid;
-      stats.invalid_texels += s == TexelState::invalid;
-    }
-  }
-  if (options.dilate) {
-    detail::dilate(out.pages, atlas.padding, texel_size);
-    stage_pages("6-dilate");
-  }
-  if (options.stitch_seams && options.seam_iterations > 0) {
-    const auto seams = detail::find_seams(surfaces, atlas, instance_of_mesh, options.hard_angle_degrees);
-    detail::stitch_seams(out.pages, seams, options.seam_iterations);
-    stage_pages("7-seams");
-  }
-  report(options.progress, "bake: post", 1.0);
+  if (auto r = post_passes(surfaces, atlas, instance_of_mesh, options, texel_size, out); !r) return r.error();
   stage_done("post", t);
   stats.seconds = seconds_since(start);
   return out;

@@ -131,8 +131,8 @@ class CacheBake {
   LightStage& stage_;
   const Gatherer& gatherer_;
   const BakeOptions& o_;
-  int min_samples_;   // at most samples
-  float texel_size_;  // metres
+  int min_samples_;                                 // at most samples
+  float texel_size_;                                // metres
   std::vector<std::vector<TexelEstimate>> direct_;  // per page, per covered texel
   std::vector<CachePage> previous_, next_;          // E of the last pass, and of the pass running
   std::atomic<std::uint64_t> samples_{0};
@@ -179,8 +179,8 @@ void CacheBake::top_up_direct(std::uint32_t p, std::uint32_t k, double reference
   while (!done(est, allowed, effort)) {
     for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
       if (stage_.point_valid[p][j] == 1)
-        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), est.per_point, batch,
-                         est.samples, r);
+        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), est.per_point, batch, est.samples,
+                         r);
     est.per_point += batch;
     samples_.fetch_add(std::uint64_t(batch) * std::uint64_t(est.points), std::memory_order_relaxed);
     stage_.pages[p].samples[pt.texel[k]] += float(batch * est.points);

@@ -95,7 +95,8 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       if (!s.alive[k]) continue;
       if (!s.found[k]) {
         const float pdf_env = lights_.environment_pdf(s.dir[k]);
-        s.value[k] += kPi * lights_.environment(s.dir[k]) * (pdf_env > 0.0f ? power_heuristic(s.pdf[k], pdf_env) : 1.0f);
+        s.value[k] +=
+            kPi * lights_.environment(s.dir[k]) * (pdf_env > 0.0f ? power_heuristic(s.pdf[k], pdf_env) : 1.0f);
         continue;
       }
       const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
@@ -105,7 +106,8 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       if (!surfaces_.emits(hit.instance)) continue;
       const glm::vec3 le = surfaces_.emission(hit.instance, hit.triangle, hit.b1, hit.b2, front);
       if (le.x > 0.0f || le.y > 0.0f || le.z > 0.0f) {
-        const float pdf_light = lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(s.dir[k], ng)));
+        const float pdf_light =
+            lights_.emissive_pdf(hit.instance, hit.triangle, hit.t, std::fabs(glm::dot(s.dir[k], ng)));
         s.value[k] += kPi * le * (pdf_light > 0.0f ? power_heuristic(s.pdf[k], pdf_light) : 1.0f);
       }
     }

@@ -19,8 +19,8 @@
 #include <glm/glm.hpp>
 
 #include "kiln/bake/bake.h"
-#include "lights.h"
 #include "lightmap_cache.h"
+#include "lights.h"
 #include "surface.h"
 #include "tracer.h"
 

@@ -75,16 +75,16 @@ namespace {
 
 // Stage 3: each point's validity rays, then the points cut off from the texel's first valid point.
 bool validity(LightStage& stage, const Integrator& integrator) {
-  return for_each_texel(
-      stage.texels, stage.options.progress, "bake: validity", stage.closest_rays, stage.shadow_rays,
-      [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>&) {
-        const PageTexels& pt = stage.texels[p];
-        auto& ok = stage.point_valid[p];
-        const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
-        for (std::uint32_t j = b; j < e; ++j)
-          ok[j] = integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - b) ^ 0x5bd1e995u, r);
-        stage.keep_one_side(p, k, r);
-      });
+  return for_each_texel(stage.texels, stage.options.progress, "bake: validity", stage.closest_rays, stage.shadow_rays,
+                        [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>&) {
+                          const PageTexels& pt = stage.texels[p];
+                          auto& ok = stage.point_valid[p];
+                          const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
+                          for (std::uint32_t j = b; j < e; ++j)
+                            ok[j] =
+                                integrator.valid(pt.points[j], point_stream(p, pt.texel[k], j - b) ^ 0x5bd1e995u, r);
+                          stage.keep_one_side(p, k, r);
+                        });
 }
 
 }  // namespace
@@ -96,30 +96,30 @@ Result<void> light_by_paths(LightStage& stage, const Integrator& integrator) {
   start = std::chrono::steady_clock::now();
   const int points_per_texel = std::max(1, stage.options.texel_samples);
   const int paths = std::max(1, stage.options.samples / points_per_texel);
-  const bool go_on = for_each_texel(
-      stage.texels, stage.options.progress, "bake: light", stage.closest_rays, stage.shadow_rays,
-      [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>& keep_going) {
-        const PageTexels& pt = stage.texels[p];
-        Page& page = stage.pages[p];
-        if (!stage.settle_texel(p, k)) return;
-        PointEstimate sum;
-        int n = 0;
-        for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j) {
-          if (stage.point_valid[p][j] != 1) continue;
-          const auto e =
-              integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), paths, r, keep_going);
-          sum.direct += e.direct;
-          sum.indirect += e.indirect;
-          sum.ao += e.ao;
-          ++n;
-        }
-        const std::uint32_t i = pt.texel[k];
-        page.direct[i] = sum.direct / float(n);
-        page.indirect[i] = sum.indirect / float(n);
-        page.irradiance[i] = page.direct[i] + page.indirect[i];
-        if (!page.ao.empty()) page.ao[i] = sum.ao / float(n);
-        page.samples[i] = float(paths * n);
-      });
+  const bool go_on =
+      for_each_texel(stage.texels, stage.options.progress, "bake: light", stage.closest_rays, stage.shadow_rays,
+                     [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>& keep_going) {
+                       const PageTexels& pt = stage.texels[p];
+                       Page& page = stage.pages[p];
+                       if (!stage.settle_texel(p, k)) return;
+                       PointEstimate sum;
+                       int n = 0;
+                       for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j) {
+                         if (stage.point_valid[p][j] != 1) continue;
+                         const auto e = integrator.estimate(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]),
+                                                            paths, r, keep_going);
+                         sum.direct += e.direct;
+                         sum.indirect += e.indirect;
+                         sum.ao += e.ao;
+                         ++n;
+                       }
+                       const std::uint32_t i = pt.texel[k];
+                       page.direct[i] = sum.direct / float(n);
+                       page.indirect[i] = sum.indirect / float(n);
+                       page.irradiance[i] = page.direct[i] + page.indirect[i];
+                       if (!page.ao.empty()) page.ao[i] = sum.ao / float(n);
+                       page.samples[i] = float(paths * n);
+                     });
   if (!go_on) return Error{ErrorCode::cancelled, "bake: cancelled"};
   stage.timed("light", start);
   stage.find_regions();

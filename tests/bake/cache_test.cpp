@@ -76,7 +76,7 @@ TEST(BakeCache, AgreesWithThePathTracerInALitRoom) {
   }
   ASSERT_GT(rel.size(), 500u);
   std::sort(rel.begin(), rel.end());
-  EXPECT_NEAR(sum_c / sum_p, 1.0, 0.02);         // the cache's bias: under 2%
+  EXPECT_NEAR(sum_c / sum_p, 1.0, 0.02);             // the cache's bias: under 2%
   EXPECT_LT(rel[rel.size() / 2], 0.06) << "median";  // and texel by texel within the noise of both
   EXPECT_GT(c.maps.stats.passes, 3);
   EXPECT_LT(c.maps.stats.rays, p.maps.stats.rays / 4);
