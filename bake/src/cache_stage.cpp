@@ -39,8 +39,6 @@ constexpr int kMaxPasses = 64;
 constexpr int kBatchPerTexel = 16;  // samples between two looks at a texel's noise
 constexpr int kReducedShare = 4;    // the bounce passes before the last take min_samples / this per texel
 
-double luminance(const glm::vec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
-
 // One texel's estimate over its valid points: (fixed + Σ samples / per_point) / points.
 struct TexelEstimate {
   glm::vec3 fixed{0.0f};  // Σ over points of the delta lights' light, which has no noise
@@ -96,7 +94,6 @@ class CacheBake {
         c.width = stage.pages[p].width;
         c.height = stage.pages[p].height;
         c.irradiance.assign(stage.pages[p].irradiance.size(), glm::vec3(0.0f));
-        c.state = &stage.pages[p].state;
         c.chart = &stage.pages[p].chart;
         c.region = &stage.pages[p].region;
       }

@@ -25,8 +25,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kWave = 64;
 constexpr int kMaxVertices = 64;  // of a path that never reaches the cache, with --bounces auto
 
-float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
-
 void add_sample(PointSamples& out, const glm::vec3& value) {
   const double l = luminance(value);
   out.sum += value;

@@ -20,8 +20,7 @@ namespace kiln::bake::detail {
 // E per texel of one page, and which texels hold it.
 struct CachePage {
   int width = 0, height = 0;
-  std::vector<glm::vec3> irradiance;               // width × height
-  const std::vector<TexelState>* state = nullptr;  // the page's; valid texels are read
+  std::vector<glm::vec3> irradiance;  // width × height
   const std::vector<std::int32_t>* chart = nullptr;
   const std::vector<std::int32_t>* region = nullptr;  // texels of no region (spanning a wall) are not read
 };

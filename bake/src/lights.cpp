@@ -16,8 +16,6 @@ constexpr float kPi = std::numbers::pi_v<float>, kInvPi = std::numbers::inv_pi_v
 // Shadow rays stop just short of the light so they do not hit the emitter itself.
 constexpr float kShadowShorten = 1.0f - 1e-4f;
 
-float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
-
 }  // namespace
 
 AliasTable::AliasTable(const std::vector<double>& weights) {

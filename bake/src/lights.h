@@ -97,6 +97,9 @@ class AliasTable {
   std::vector<double> pmf_;
 };
 
+// Rec. 709 luminance of linear RGB.
+inline float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
 inline float power_heuristic(float a, float b) {
   const float a2 = a * a, b2 = b * b;
   return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
