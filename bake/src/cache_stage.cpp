@@ -1,25 +1,32 @@
 // Stages 3 and 4 with the lightmap cache (light_stage.h, gather.h).
 //
 //   direct   every point: `validity_rays` (at least) direct-light samples, whose rays also decide whether
-//            the point lies inside geometry; E₀ = D
-//   bounce k every valid texel gathers I_k from E_{k−1} = D + I_{k−1} with a quarter of min_samples
-//            (at least one per point): these passes only feed the cache, whose noise the next gather
-//            averages over the many texels its rays hit. With --bounces auto they run until a pass adds
-//            less than kConverged of E, in the mean over charts (so that rooms lit only by late bounces
-//            count as much as sunlit floors); the bounces not run then go into the cache as the geometric
-//            series of the last increment, E_k + (E_k − E_{k−1}) r / (1 − r), r the ratio of the last two
-//            passes' shares. With a fixed count B there are B − 1 of them. With denoising on, the
-//            indirect part of each pass's lightmap is filtered before the next reads it, which also keeps
-//            the extrapolated increment smooth.
+//            the point lies inside geometry; E₀ = D. Where each point's first ray hit is kept.
+//   bounce k every valid texel gathers I_k from E_{k−1} = D + I_{k−1} along its points' kept rays (one
+//            per point, no tracing where the hit is in the cache): these passes only feed the cache,
+//            whose noise the final gather averages over the many texels its rays hit. With --bounces
+//            auto they run until a pass adds less than kConverged of E, in the mean over charts (so that
+//            rooms lit only by late bounces count as much as sunlit floors); the bounces not run then go
+//            into the cache as the geometric series of the last increment, E_k + (E_k − E_{k−1}) r /
+//            (1 − r), r the ratio of the last two passes' shares. With a fixed count B there are B − 1 of
+//            them. With denoising on, the indirect part of each pass's lightmap is filtered (one level)
+//            before the next reads it, which also keeps the extrapolated increment smooth.
 //   final    every valid texel: more direct samples until D's noise is under its share of the target,
-//            then the last gather, to the full target: the lightmap is D + I of this pass.
+//            then the last gather (the kept rays, then fresh ones), to the full target: the lightmap is
+//            D + I of this pass.
+// The kept rays make the bounce passes solve the transport of a fixed set of directions, whose noise
+// does not average out from pass to pass as fresh rays' would; four per texel, filtered, keep it under
+// the final gather's, and a pass costs lookups where it used to cost rays.
 // A texel's noise is the standard error of its mean luminance, from the spread of its samples, relative
 // to its E; it stops after a batch once that is under the target and it has min_samples, or at samples.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <span>
+
+#include <tbb/parallel_for.h>
 
 #include "gather.h"
 #include "light_stage.h"
@@ -33,11 +40,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kConverged = 0.02;
+constexpr double kConverged = 0.005;
 constexpr double kMaxRatio = 0.9;  // of one bounce's light to the one before, in the extrapolation
 constexpr int kMaxPasses = 64;
 constexpr int kBatchPerTexel = 16;  // samples between two looks at a texel's noise
-constexpr int kReducedShare = 4;    // the bounce passes before the last take min_samples / this per texel
 
 // One texel's estimate over its valid points: (fixed + Σ samples / per_point) / points.
 struct TexelEstimate {
@@ -86,16 +92,18 @@ class CacheBake {
         min_samples_(std::min(o_.min_samples, o_.samples)),
         texel_size_(texel_size) {
     direct_.resize(stage.texels.size());
-    for (std::size_t p = 0; p < stage.texels.size(); ++p) direct_[p].resize(stage.texels[p].texel.size());
+    kept_.resize(stage.texels.size());
+    for (std::size_t p = 0; p < stage.texels.size(); ++p) {
+      direct_[p].resize(stage.texels[p].texel.size());
+      kept_[p].resize(stage.texels[p].points.size());
+    }
     for (auto* buffers : {&previous_, &next_}) {
       buffers->resize(stage.pages.size());
       for (std::size_t p = 0; p < stage.pages.size(); ++p) {
         CachePage& c = (*buffers)[p];
         c.width = stage.pages[p].width;
         c.height = stage.pages[p].height;
-        c.irradiance.assign(stage.pages[p].irradiance.size(), glm::vec3(0.0f));
-        c.chart = &stage.pages[p].chart;
-        c.region = &stage.pages[p].region;
+        c.texels.resize(stage.pages[p].irradiance.size());
       }
     }
   }
@@ -106,6 +114,15 @@ class CacheBake {
   bool direct_pass();
   bool bounce_pass(int pass, const Effort& effort, bool final);
   void top_up_direct(std::uint32_t p, std::uint32_t k, double reference, RayCount& r);
+  // One bounce sample per valid point of the texel, along its kept hit.
+  void gather_kept(std::uint32_t p, std::uint32_t k, int pass, std::span<const CachePage> previous, PointSamples& out,
+                   RayCount& r) const {
+    const PageTexels& pt = stage_.texels[p];
+    for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+      if (stage_.point_valid[p][j] == 1)
+        gatherer_.bounce_kept(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), pass, kept_[p][j], previous,
+                              out, r);
+  }
   // The share of E the last pass added (next_ against previous_), per chart, in the mean over charts
   // weighted by their valid texels.
   double added_share() const;
@@ -114,6 +131,9 @@ class CacheBake {
   // The edge-aware filter of the final lightmap over the indirect part of next_: the next pass reads a
   // cache whose noise is mostly gone (the gather would average it only over the texels its rays hit).
   void filter_cache();
+  // Once the regions are known: which texels the cache reads, the filter's guides, and where each kept
+  // hit reads.
+  void index_cache();
   template <class F>
   void each_valid(F f) const;
   int batch_per_point(std::uint32_t p, std::uint32_t k) const {
@@ -132,7 +152,8 @@ class CacheBake {
   float texel_size_;                                // metres
   std::vector<std::vector<TexelEstimate>> direct_;  // per page, per covered texel
   std::vector<CachePage> previous_, next_;          // E of the last pass, and of the pass running
-  std::atomic<std::uint64_t> samples_{0};
+  std::vector<FilterGuide> guides_;                 // per page
+  std::vector<std::vector<KeptHit>> kept_;          // per page, per point: where its first direct ray went
 };
 
 bool CacheBake::direct_pass() {
@@ -143,7 +164,7 @@ bool CacheBake::direct_pass() {
     const int per_point = std::max(o_.validity_rays, (min_samples_ + int(e - b) - 1) / int(std::max(1u, e - b)));
     std::array<PointSamples, 64> point{};
     for (std::uint32_t j = b; j < e; ++j) {
-      gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), 0, per_point, point[j - b], r);
+      gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), 0, per_point, point[j - b], r, &kept_[p][j]);
       ok[j] = o_.validity_rays > 0 && inside(point[j - b], o_.backface_fraction) ? 0 : 1;
     }
     stage_.keep_one_side(p, k, r);
@@ -161,9 +182,8 @@ bool CacheBake::direct_pass() {
       est.fixed += gatherer_.direct_fixed(pt.points[j], r);
       ++est.points;
     }
-    samples_.fetch_add(std::uint64_t(per_point) * (e - b), std::memory_order_relaxed);
     stage_.pages[p].samples[pt.texel[k]] = float(per_point * int(e - b));
-    previous_[p].irradiance[pt.texel[k]] = est.mean();
+    previous_[p].texels[pt.texel[k]].irradiance = est.mean();
   });
 }
 
@@ -179,7 +199,6 @@ void CacheBake::top_up_direct(std::uint32_t p, std::uint32_t k, double reference
         gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), est.per_point, batch, est.samples,
                          r);
     est.per_point += batch;
-    samples_.fetch_add(std::uint64_t(batch) * std::uint64_t(est.points), std::memory_order_relaxed);
     stage_.pages[p].samples[pt.texel[k]] += float(batch * est.points);
   }
 }
@@ -192,28 +211,34 @@ bool CacheBake::bounce_pass(int pass, const Effort& effort, bool final) {
     Page& page = stage_.pages[p];
     const std::uint32_t i = pt.texel[k];
     if (page.state[i] != TexelState::valid) return;
-    const double reference = luminance(previous_[p].irradiance[i]);
-    if (final) top_up_direct(p, k, reference, r);
+    if (final) top_up_direct(p, k, luminance(previous_[p].texels[i].irradiance), r);
     const TexelEstimate& d = direct_[p][k];
     TexelEstimate ind;
     ind.points = d.points;
-    const int points = int(pt.first[k + 1] - pt.first[k]);
-    const int batch = final ? batch_per_point(p, k) : std::max(1, (effort.min_samples + points - 1) / points);
-    const bool gather = o_.bounces != 0;
-    const double share = final ? std::sqrt(0.5) : 1.0;  // of the target, when D's noise adds to I's
-    while (gather && (final ? !done(ind, effort.noise * share * luminance(d.mean() + ind.mean()), effort)
-                            : ind.samples.count < effort.min_samples)) {
-      for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
-        if (stage_.point_valid[p][j] == 1)
-          gatherer_.bounce(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), pass, ind.per_point, batch,
-                           previous, ind.samples, r);
-      ind.per_point += batch;
+    if (final && o_.bounces != 0) {
+      // The kept hits are the first sample of each point; then fresh rays.
+      gather_kept(p, k, pass, previous, ind.samples, r);
+      ind.per_point = 1;
+      const int batch = batch_per_point(p, k);
+      // Of the target, √½ each: D's noise adds to I's.
+      while (!done(ind, effort.noise * std::sqrt(0.5) * luminance(d.mean() + ind.mean()), effort)) {
+        for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+          if (stage_.point_valid[p][j] == 1)
+            gatherer_.bounce(pt.points[j], point_stream(p, i, j - pt.first[k]), pass, ind.per_point, batch, previous,
+                             ind.samples, r);
+        ind.per_point += batch;
+      }
+    } else if (!final) {
+      gather_kept(p, k, pass, previous, ind.samples, r);
     }
-    samples_.fetch_add(std::uint64_t(ind.samples.count), std::memory_order_relaxed);
     page.samples[i] += float(ind.samples.count);
-    const glm::vec3 direct = d.mean(), indirect = ind.mean();
-    next_[p].irradiance[i] = direct + indirect;
-    if (!final) return;
+    const glm::vec3 direct = d.mean();
+    if (!final) {
+      next_[p].texels[i].irradiance = direct + ind.samples.sum / float(std::max(1, ind.samples.count));
+      return;
+    }
+    const glm::vec3 indirect = ind.mean();
+    next_[p].texels[i].irradiance = direct + indirect;
     page.direct[i] = direct;
     page.indirect[i] = indirect;
     page.irradiance[i] = direct + indirect;
@@ -236,8 +261,8 @@ double CacheBake::added_share() const {
   each_valid([&](std::size_t p, std::uint32_t i) {
     const auto c = std::size_t(stage_.pages[p].chart[i]);
     if (c >= total.size()) added.resize(c + 1), total.resize(c + 1), texels.resize(c + 1);
-    const double e = luminance(next_[p].irradiance[i]);
-    added[c] += e - luminance(previous_[p].irradiance[i]);
+    const double e = luminance(next_[p].texels[i].irradiance);
+    added[c] += e - luminance(previous_[p].texels[i].irradiance);
     total[c] += e;
     texels[c] += 1.0;
   });
@@ -253,18 +278,39 @@ double CacheBake::added_share() const {
 void CacheBake::extrapolate(double ratio) {
   const float scale = float(ratio / (1.0 - ratio));
   each_valid([&](std::size_t p, std::uint32_t i) {
-    const glm::vec3 now = previous_[p].irradiance[i], before = next_[p].irradiance[i];
-    previous_[p].irradiance[i] = glm::max(now + scale * (now - before), glm::vec3(0.0f));
+    const glm::vec3 now = previous_[p].texels[i].irradiance, before = next_[p].texels[i].irradiance;
+    previous_[p].texels[i].irradiance = glm::max(now + scale * (now - before), glm::vec3(0.0f));
   });
 }
 
 void CacheBake::filter_cache() {
   for (std::size_t p = 0; p < next_.size(); ++p) {
-    const std::vector<PageTexels>& texels = stage_.texels;
-    std::vector<glm::vec3>& e = next_[p].irradiance;
-    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) e[texels[p].texel[k]] -= direct_[p][k].mean();
-    filter_indirect(stage_.pages[p], texel_size_, e, 2);
-    for (std::size_t k = 0; k < texels[p].texel.size(); ++k) e[texels[p].texel[k]] += direct_[p][k].mean();
+    const std::vector<std::uint32_t>& texel = stage_.texels[p].texel;
+    std::vector<CachePage::Texel>& cache = next_[p].texels;
+    std::vector<glm::vec3> indirect(cache.size());
+    for (std::size_t k = 0; k < texel.size(); ++k)
+      indirect[texel[k]] = cache[texel[k]].irradiance - direct_[p][k].mean();
+    filter_indirect(guides_[p], texel_size_, indirect, 1);
+    for (std::size_t k = 0; k < texel.size(); ++k)
+      cache[texel[k]].irradiance = indirect[texel[k]] + direct_[p][k].mean();
+  }
+}
+
+void CacheBake::index_cache() {
+  for (std::size_t p = 0; p < stage_.pages.size(); ++p) {
+    const Page& page = stage_.pages[p];
+    guides_.emplace_back(page);
+    for (std::size_t i = 0; i < page.region.size(); ++i)
+      previous_[p].texels[i].chart = next_[p].texels[i].chart = page.region[i] >= 0 ? page.chart[i] : -1;
+  }
+  for (std::size_t p = 0; p < stage_.texels.size(); ++p) {
+    const PageTexels& pt = stage_.texels[p];
+    tbb::parallel_for(std::size_t(0), pt.texel.size(), [&](std::size_t k) {
+      for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+        if (stage_.point_valid[p][j] == 1)
+          gatherer_.resolve(pt.points[j], point_stream(std::uint32_t(p), pt.texel[k], j - pt.first[k]), previous_,
+                            kept_[p][j]);
+    });
   }
 }
 
@@ -273,13 +319,13 @@ Result<void> CacheBake::run() {
   auto start = Clock::now();
   if (!direct_pass()) return cancelled;
   stage_.find_regions();
+  index_cache();
   stage_.timed("direct", start);
   start = Clock::now();
-  const Effort reduced{o_.noise, std::max(1, min_samples_ / kReducedShare), o_.samples};
   const int last = o_.bounces < 0 ? kMaxPasses : o_.bounces;
   int pass = 1;
   for (; pass < last; ++pass) {
-    if (!bounce_pass(pass, reduced, false)) return cancelled;
+    if (!bounce_pass(pass, Effort{}, false)) return cancelled;
     if (o_.denoise) filter_cache();
     const double added = added_share();
     std::vector<double>& shares = stage_.stats.pass_energy;
@@ -298,7 +344,10 @@ Result<void> CacheBake::run() {
   if (!bounce_pass(std::max(1, pass), Effort{o_.noise, min_samples_, o_.samples}, true)) return cancelled;
   stage_.timed("final", start);
   stage_.stats.passes = o_.bounces == 0 ? 0 : std::max(1, pass);
-  stage_.stats.samples = samples_.load();
+  double samples = 0.0;  // per texel in Page::samples, whole numbers
+  for (const Page& page : stage_.pages)
+    for (float n : page.samples) samples += double(n);
+  stage_.stats.samples = std::uint64_t(samples);
   std::vector<float> noise;
   for (const Page& page : stage_.pages)
     for (std::size_t i = 0; i < page.noise.size(); ++i)

@@ -46,6 +46,13 @@ Scratch& scratch() {
   return s;
 }
 
+void keep_hit(bool found, const Hit& hit, KeptHit& keep) {
+  keep = KeptHit();
+  if (!found) return;
+  keep.kind = KeptHit::Kind::path;
+  keep.hit = {hit.instance, hit.triangle, hit.b1, hit.b2};
+}
+
 }  // namespace
 
 glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays) const {
@@ -58,7 +65,7 @@ glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays) const {
 }
 
 void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
-                      RayCount& rays) const {
+                      RayCount& rays, KeptHit* keep) const {
   Scratch& s = scratch();
   const VertexSamplers samplers(options_.seed, stream, 0);
   const bool want_ao = options_.ao_distance > 0.0f;
@@ -81,6 +88,8 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       s.found[k] = s.alive[k] && tracer_.intersect(origin, s.dir[k], kInf, s.hit[k]);
       rays.closest += s.alive[k];
     }
+    if (keep && begin == 0 && m > 0)
+      keep_hit(s.found[0], s.hit[0], *keep);
     for (int k = 0; k < m; ++k) {
       const Hit& hit = s.hit[k];
       if (want_ao && s.alive[k]) {
@@ -133,20 +142,58 @@ void Gatherer::bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, in
       s.found[k] = s.alive[k] && tracer_.intersect(origin, s.dir[k], kInf, s.hit[k]);
       rays.closest += s.alive[k];
     }
-    for (int k = 0; k < m; ++k) {
-      glm::vec3 value(0.0f);
-      const Hit& hit = s.hit[k];
-      if (s.found[k]) {
-        const bool front = glm::dot(s.dir[k], surfaces_.face_normal(hit.instance, hit.triangle)) < 0.0f;
-        glm::vec3 e;
-        if (front && cache_.lookup(previous, hit.instance, hit.triangle, hit.b1, hit.b2, e))
-          value = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2) * e;
-        else
-          value = continue_path(hit, s.dir[k], pass_stream, std::uint32_t(begin + k), previous, rays);
-      }
-      add_sample(out, value);
-    }
+    for (int k = 0; k < m; ++k)
+      add_sample(out, s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k), previous, rays)
+                                 : glm::vec3(0.0f));
   }
+}
+
+glm::vec3 Gatherer::first_direction(const SurfacePoint& sp, std::uint32_t stream) const {
+  // Direct sample 0's direction, as direct() drew it.
+  const VertexSamplers samplers(options_.seed, stream, 0);
+  glm::vec3 t, b;
+  orthonormal_basis(sp.shading_normal, t, b);
+  const auto u = samplers.direction(0);
+  return cosine_direction(sp.shading_normal, t, b, u.x, u.y);
+}
+
+void Gatherer::resolve(const SurfacePoint& sp, std::uint32_t stream, std::span<const CachePage> pages,
+                       KeptHit& kept) const {
+  if (kept.kind != KeptHit::Kind::path) return;
+  const KeptHit::RawHit h = kept.hit;
+  const bool front = glm::dot(first_direction(sp, stream), surfaces_.face_normal(h.instance, h.triangle)) < 0.0f;
+  CacheFootprint f;
+  if (!front || !cache_.footprint(pages, h.instance, h.triangle, h.b1, h.b2, f)) return;
+  const glm::vec3 rho = glm::clamp(surfaces_.albedo(h.instance, h.triangle, h.b1, h.b2), 0.0f, 1.0f);
+  kept.footprint = f;
+  kept.albedo = glm::u16vec3(glm::round(rho * 65535.0f));
+  kept.kind = KeptHit::Kind::cache;
+}
+
+void Gatherer::bounce_kept(const SurfacePoint& sp, std::uint32_t stream, int pass, const KeptHit& kept,
+                           std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const {
+  glm::vec3 value(0.0f);
+  if (kept.kind == KeptHit::Kind::cache) {
+    value = glm::vec3(kept.albedo) * (1.0f / 65535.0f) * LightmapCache::read(previous, kept.footprint);
+  } else if (kept.kind == KeptHit::Kind::path) {
+    Hit hit;
+    hit.instance = kept.hit.instance;
+    hit.triangle = kept.hit.triangle;
+    hit.b1 = kept.hit.b1;
+    hit.b2 = kept.hit.b2;
+    value = continue_path(hit, first_direction(sp, stream), sampling::hash_combine(stream, std::uint32_t(pass)), 0,
+                          previous, rays);
+  }
+  add_sample(out, value);
+}
+
+glm::vec3 Gatherer::gathered(const Hit& hit, const glm::vec3& dir, std::uint32_t pass_stream, std::uint32_t index,
+                             std::span<const CachePage> previous, RayCount& rays) const {
+  const bool front = glm::dot(dir, surfaces_.face_normal(hit.instance, hit.triangle)) < 0.0f;
+  glm::vec3 e;
+  if (front && cache_.lookup(previous, hit.instance, hit.triangle, hit.b1, hit.b2, e))
+    return surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2) * e;
+  return continue_path(hit, dir, pass_stream, index, previous, rays);
 }
 
 glm::vec3 Gatherer::continue_path(const Hit& first_hit, const glm::vec3& first_dir, std::uint32_t stream,

@@ -36,6 +36,27 @@ struct PointSamples {
   int back = 0;     // the back faces of single-sided surfaces
 };
 
+// Where the first direct-light sample of a point went (Gatherer::direct), kept so that the bounce passes
+// read the cache at the same place without tracing again (Gatherer::resolve says which way).
+struct KeptHit {
+  enum class Kind : std::uint8_t {
+    none,   // the ray escaped, or left below the face: no bounce light along it
+    path,   // a hit the cache has nothing for: the path goes on from `hit`
+    cache,  // albedo × the cache over `footprint`
+  };
+  struct RawHit {
+    std::uint32_t instance, triangle;
+    float b1, b2;
+  };
+  union {
+    RawHit hit;
+    CacheFootprint footprint;
+  };
+  glm::u16vec3 albedo{0};  // × 1/65535, for `cache`
+  Kind kind = Kind::none;
+  KeptHit() : hit{0, 0, 0.0f, 0.0f} {}
+};
+
 // A point lies inside geometry when more than `fraction` of its rays' hits are back faces of
 // single-sided surfaces (the same rule as the path tracer's validity rays).
 inline bool inside(const PointSamples& s, float fraction) {
@@ -53,16 +74,27 @@ class Gatherer {
   // Direct-light samples [first, first + count) at the point, added to `out` (the fixed part excluded
   // when direct_fixed applies).
   void direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
-              RayCount& rays) const;
+              RayCount& rays, KeptHit* keep = nullptr) const;
   // Bounce samples [first, first + count) at the point, reading `previous`, added to `out`. `pass`
   // (1, 2, …) decorrelates the passes' samples.
   void bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, int first, int count,
               std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const;
 
+  // Once the cache knows which texels it reads (CachePage::Texel::chart): whether the point's kept hit
+  // reads the cache, and where, or continues a path.
+  void resolve(const SurfacePoint& sp, std::uint32_t stream, std::span<const CachePage> pages, KeptHit& kept) const;
+  // One bounce sample along the ray of direct sample 0 at the point, whose hit `kept` holds.
+  void bounce_kept(const SurfacePoint& sp, std::uint32_t stream, int pass, const KeptHit& kept,
+                   std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const;
+
   // Whether delta lights are traced once by direct_fixed instead of per sample.
   bool fixed_direct() const { return lights_.punctual_is_deterministic(); }
 
  private:
+  glm::vec3 first_direction(const SurfacePoint& sp, std::uint32_t stream) const;
+  // What a gather ray brings back from its hit: albedo × the cache there, or the path that goes on.
+  glm::vec3 gathered(const Hit& hit, const glm::vec3& dir, std::uint32_t pass_stream, std::uint32_t index,
+                     std::span<const CachePage> previous, RayCount& rays) const;
   // The light reflected towards a gather ray by what it hit at `hit`, where the cache has nothing:
   // a path from there, whose later vertices may end at the cache.
   glm::vec3 continue_path(const Hit& hit, const glm::vec3& dir, std::uint32_t stream, std::uint32_t index,

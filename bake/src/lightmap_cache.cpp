@@ -23,8 +23,8 @@ LightmapCache::LightmapCache(const atlas::Atlas& atlas, std::span<const std::siz
   }
 }
 
-bool LightmapCache::lookup(std::span<const CachePage> pages, std::uint32_t instance, std::uint32_t triangle, float b1,
-                           float b2, glm::vec3& irradiance) const {
+bool LightmapCache::footprint(std::span<const CachePage> pages, std::uint32_t instance, std::uint32_t triangle,
+                              float b1, float b2, CacheFootprint& out) const {
   const int m = mesh_of_instance_[instance];
   if (m < 0 || triangle >= corners_[m].size()) return false;
   const Corners& c = corners_[m][triangle];
@@ -32,21 +32,36 @@ bool LightmapCache::lookup(std::span<const CachePage> pages, std::uint32_t insta
   const glm::vec2 q = (1.0f - b1 - b2) * c.uv[0] + b1 * c.uv[1] + b2 * c.uv[2];
   const float x = q.x - 0.5f, y = q.y - 0.5f;
   const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
-  const int x0 = int(fx0), y0 = int(fy0);
+  out.page = std::uint16_t(page_of_mesh_[m]);
+  out.x0 = std::int16_t(std::clamp(int(fx0), -1, page.width - 1));
+  out.y0 = std::int16_t(std::clamp(int(fy0), -1, page.height - 1));
+  out.fx = x - fx0;
+  out.fy = y - fy0;
+  out.taps = 0;
+  float total = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    const int xi = out.x0 + (k & 1), yi = out.y0 + (k >> 1);
+    if (xi < 0 || yi < 0 || xi >= page.width || yi >= page.height) continue;
+    const float w = ((k & 1) ? out.fx : 1.0f - out.fx) * ((k >> 1) ? out.fy : 1.0f - out.fy);
+    if (w <= 0.0f || page.texels[std::size_t(yi) * std::size_t(page.width) + std::size_t(xi)].chart != c.chart) continue;
+    out.taps |= std::uint8_t(1u << k);
+    total += w;
+  }
+  return total > 1e-4f;
+}
+
+glm::vec3 LightmapCache::read(std::span<const CachePage> pages, const CacheFootprint& f) {
+  const CachePage& page = pages[f.page];
   glm::vec3 sum(0.0f);
   float total = 0.0f;
   for (int k = 0; k < 4; ++k) {
-    const int xi = std::clamp(x0 + (k & 1), 0, page.width - 1), yi = std::clamp(y0 + (k >> 1), 0, page.height - 1);
-    const float w = ((k & 1) ? fx : 1.0f - fx) * ((k >> 1) ? fy : 1.0f - fy);
-    const std::size_t i = std::size_t(yi) * std::size_t(page.width) + std::size_t(xi);
-    if (w <= 0.0f || (*page.region)[i] < 0 || (*page.chart)[i] != c.chart) continue;
-    sum += w * page.irradiance[i];
+    if (!(f.taps & (1u << k))) continue;
+    const float w = ((k & 1) ? f.fx : 1.0f - f.fx) * ((k >> 1) ? f.fy : 1.0f - f.fy);
+    const std::size_t i = std::size_t(f.y0 + (k >> 1)) * std::size_t(page.width) + std::size_t(f.x0 + (k & 1));
+    sum += w * page.texels[i].irradiance;
     total += w;
   }
-  if (!(total > 1e-4f)) return false;
-  irradiance = sum / total;
-  return true;
+  return sum / total;
 }
 
 }  // namespace kiln::bake::detail

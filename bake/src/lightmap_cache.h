@@ -17,12 +17,23 @@
 
 namespace kiln::bake::detail {
 
-// E per texel of one page, and which texels hold it.
+// E per texel of one page, and which texels hold it: one load per texel a lookup reads.
 struct CachePage {
+  struct Texel {
+    glm::vec3 irradiance{0.0f};
+    std::int32_t chart = -1;  // −1: not read (no value, or the texel spans a wall: Page::region < 0)
+  };
   int width = 0, height = 0;
-  std::vector<glm::vec3> irradiance;  // width × height
-  const std::vector<std::int32_t>* chart = nullptr;
-  const std::vector<std::int32_t>* region = nullptr;  // texels of no region (spanning a wall) are not read
+  std::vector<Texel> texels;  // width × height
+};
+
+// Where a lookup reads, resolved once for a hit that is read again pass after pass: the texels
+// (x0 + (k & 1), y0 + (k >> 1)) for the bits k of `taps`, with bilinear weights from (fx, fy).
+struct CacheFootprint {
+  std::uint16_t page = 0;
+  std::int16_t x0 = 0, y0 = 0;
+  std::uint8_t taps = 0;
+  float fx = 0.0f, fy = 0.0f;
 };
 
 class LightmapCache {
@@ -35,7 +46,17 @@ class LightmapCache {
   // E at barycentrics (b1, b2) of the triangle, from `pages`; false when no valid texel of its chart
   // lies under the bilinear footprint.
   bool lookup(std::span<const CachePage> pages, std::uint32_t instance, std::uint32_t triangle, float b1, float b2,
-              glm::vec3& irradiance) const;
+              glm::vec3& irradiance) const {
+    CacheFootprint f;
+    if (!footprint(pages, instance, triangle, b1, b2, f)) return false;
+    irradiance = read(pages, f);
+    return true;
+  }
+  // The texels lookup() would read: false when there are none.
+  bool footprint(std::span<const CachePage> pages, std::uint32_t instance, std::uint32_t triangle, float b1, float b2,
+                 CacheFootprint& out) const;
+  // E over a footprint's texels, with the weights renormalized over them.
+  static glm::vec3 read(std::span<const CachePage> pages, const CacheFootprint& f);
 
  private:
   struct Corners {

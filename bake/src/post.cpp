@@ -359,10 +359,15 @@ float falloff(float x) {
 
 }  // namespace
 
-void filter_indirect(const Page& page, float texel_size, std::vector<glm::vec3>& values, int levels) {
-  const int W = page.width, H = page.height;
-  const std::vector<glm::vec3>& normal = page.normal;
-  const std::vector<glm::vec3>& position = page.position;
+FilterGuide::FilterGuide(const Page& page) : width(page.width), height(page.height), texels(page.region.size()) {
+  for (std::size_t i = 0; i < texels.size(); ++i) {
+    if (page.region[i] < 0) continue;
+    texels[i] = {page.position[i], page.region[i], page.normal[i], 0.0f};
+  }
+}
+
+void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm::vec3>& values, int levels) {
+  const int W = guide.width, H = guide.height;
   const float kernel[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
   const float sigma_p = 2.0f * std::max(texel_size, 1e-6f);
   std::vector<glm::vec3> src = values, dst(src.size());
@@ -374,17 +379,21 @@ void filter_indirect(const Page& page, float texel_size, std::vector<glm::vec3>&
       for (int y = rows.begin(); y != rows.end(); ++y) {
         for (int x = 0; x < W; ++x) {
           const std::size_t i = std::size_t(y) * W + x;
-          if (page.region[i] < 0) continue;
+          const FilterGuide::Texel& gi = guide.texels[i];
+          if (gi.region < 0) continue;
           glm::vec3 sum(0.0f);
           float wsum = 0.0f;
           for (int dy = -2; dy <= 2; ++dy) {
+            const int ny = y + dy * step;
+            if (ny < 0 || ny >= H) continue;
             for (int dx = -2; dx <= 2; ++dx) {
-              const int nx = x + dx * step, ny = y + dy * step;
-              if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+              const int nx = x + dx * step;
+              if (nx < 0 || nx >= W) continue;
               const std::size_t j = std::size_t(ny) * W + nx;
-              if (page.region[j] != page.region[i]) continue;
-              const float nd = std::max(0.0f, glm::dot(normal[i], normal[j]));
-              const glm::vec3 dp = position[i] - position[j];
+              const FilterGuide::Texel& gj = guide.texels[j];
+              if (gj.region != gi.region) continue;
+              const float nd = std::max(0.0f, glm::dot(gi.normal, gj.normal));
+              const glm::vec3 dp = gi.position - gj.position;
               float nd32 = nd;
               for (int square = 0; square < 5; ++square) nd32 *= nd32;  // nd^32: creases get no weight
               const float w = kernel[dx + 2] * kernel[dy + 2] * nd32 * falloff(glm::dot(dp, dp) * inv_two_sigma2);
@@ -402,7 +411,7 @@ void filter_indirect(const Page& page, float texel_size, std::vector<glm::vec3>&
 }
 
 void denoise_indirect(Page& page, float texel_size) {
-  filter_indirect(page, texel_size, page.indirect, 3);
+  filter_indirect(FilterGuide(page), texel_size, page.indirect, 3);
   for (std::size_t i = 0; i < page.irradiance.size(); ++i)
     if (page.state[i] == TexelState::valid) page.irradiance[i] = page.direct[i] + page.indirect[i];
 }

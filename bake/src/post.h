@@ -45,8 +45,20 @@ glm::vec3 sample_page(const Page& page, glm::vec2 uv);
 // Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
 // each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
 void denoise_indirect(Page& page, float texel_size_metres);
-// The same filter over `values` (per texel of the page, valid texels read and written), guided by the page,
-// with `levels` steps (1, 2, 4, …: a footprint of 4 × 2^levels − 3 texels).
-void filter_indirect(const Page& page, float texel_size_metres, std::vector<glm::vec3>& values, int levels);
+// What the filter's weights read, per texel of a page, packed so that each tap is one load.
+struct FilterGuide {
+  struct Texel {
+    glm::vec3 position{0.0f};
+    std::int32_t region = -1;  // Page::region: the filter reads and writes texels of region ≥ 0
+    glm::vec3 normal{0.0f};
+    float unused = 0.0f;
+  };
+  int width = 0, height = 0;
+  std::vector<Texel> texels;
+  explicit FilterGuide(const Page& page);
+};
+// The same filter over `values` (per texel of the page, valid texels read and written), with `levels`
+// steps (1, 2, 4, …: a footprint of 4 × 2^levels − 3 texels).
+void filter_indirect(const FilterGuide& guide, float texel_size_metres, std::vector<glm::vec3>& values, int levels);
 
 }  // namespace kiln::bake::detail
