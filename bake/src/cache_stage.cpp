@@ -11,9 +11,9 @@
 //            (1 − r), r the ratio of the last two passes' shares. With a fixed count B there are B − 1 of
 //            them. With denoising on, the indirect part of each pass's lightmap is filtered (one level)
 //            before the next reads it, which also keeps the extrapolated increment smooth.
-//   final    every valid texel: more direct samples until D's noise is under its share of the target,
-//            then the last gather (the kept rays, then fresh ones), to the full target: the lightmap is
-//            D + I of this pass.
+//   final    every valid texel: the last gather along the kept rays, then samples whose one ray serves
+//            both the direct light (sky, environment, emitters, with the lights' own samples) and the
+//            gather at its hit, until the noise of D + I is under the target: the lightmap is D + I.
 // The kept rays make the bounce passes solve the transport of a fixed set of directions, whose noise
 // does not average out from pass to pass as fresh rays' would; four per texel, filtered, keep it under
 // the final gather's, and a pass costs lookups where it used to cost rays.
@@ -64,23 +64,11 @@ struct TexelEstimate {
   }
 };
 
-// How hard a pass samples each texel.
-struct Effort {
-  double noise;  // relative standard error at which a texel stops
-  int min_samples, max_samples;
-};
-
 BakeStats::Noise quantiles(std::vector<float> x) {
   if (x.empty()) return {};
   std::sort(x.begin(), x.end());
   auto at = [&](double q) { return double(x[std::min(x.size() - 1, std::size_t(q * double(x.size())))]); };
   return {at(0.5), at(0.9), at(0.99)};
-}
-
-bool done(const TexelEstimate& e, double standard_error_allowed, const Effort& effort) {
-  const int n = e.samples.count;
-  if (n >= effort.max_samples) return true;
-  return n >= effort.min_samples && e.standard_error() <= standard_error_allowed;
 }
 
 class CacheBake {
@@ -112,8 +100,11 @@ class CacheBake {
 
  private:
   bool direct_pass();
-  bool bounce_pass(int pass, const Effort& effort, bool final);
-  void top_up_direct(std::uint32_t p, std::uint32_t k, double reference, RayCount& r);
+  bool bounce_pass(int pass, bool final);
+  // The final pass at one texel: samples whose rays serve the direct light and the gather at once, until
+  // the noise of E is under the target (or the sample limits).
+  void final_samples(std::uint32_t p, std::uint32_t k, int pass, std::span<const CachePage> previous,
+                     TexelEstimate& d, TexelEstimate& ind, RayCount& r);
   // One bounce sample per valid point of the texel, along its kept hit.
   void gather_kept(std::uint32_t p, std::uint32_t k, int pass, std::span<const CachePage> previous, PointSamples& out,
                    RayCount& r) const {
@@ -187,23 +178,35 @@ bool CacheBake::direct_pass() {
   });
 }
 
-void CacheBake::top_up_direct(std::uint32_t p, std::uint32_t k, double reference, RayCount& r) {
+void CacheBake::final_samples(std::uint32_t p, std::uint32_t k, int pass, std::span<const CachePage> previous,
+                              TexelEstimate& d, TexelEstimate& ind, RayCount& r) {
   const PageTexels& pt = stage_.texels[p];
-  TexelEstimate& est = direct_[p][k];
-  const Effort effort{o_.noise, min_samples_, o_.samples};
-  const double allowed = o_.noise / std::sqrt(2.0) * reference;
+  const bool gather = o_.bounces != 0;
+  if (gather) {
+    gather_kept(p, k, pass, previous, ind.samples, r);
+    ind.per_point = 1;
+  }
+  // The limits count the gather's samples (the direct pass already took at least min_samples).
+  const TexelEstimate& counted = gather ? ind : d;
+  auto noisy = [&] {
+    if (counted.samples.count >= o_.samples) return false;
+    const double se = std::hypot(d.standard_error(), gather ? ind.standard_error() : 0.0);
+    return counted.samples.count < min_samples_ || se > o_.noise * luminance(d.mean() + ind.mean());
+  };
+  const AlongRays along{previous, pass, &ind.samples};
   const int batch = batch_per_point(p, k);
-  while (!done(est, allowed, effort)) {
+  while (noisy()) {
     for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
       if (stage_.point_valid[p][j] == 1)
-        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), est.per_point, batch, est.samples,
-                         r);
-    est.per_point += batch;
-    stage_.pages[p].samples[pt.texel[k]] += float(batch * est.points);
+        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), d.per_point, batch, d.samples, r,
+                         nullptr, gather ? &along : nullptr);
+    d.per_point += batch;
+    if (gather) ind.per_point += batch;
+    if (!gather) stage_.pages[p].samples[pt.texel[k]] += float(batch * d.points);  // else: ind's count
   }
 }
 
-bool CacheBake::bounce_pass(int pass, const Effort& effort, bool final) {
+bool CacheBake::bounce_pass(int pass, bool final) {
   const std::string name = final ? "bake: final pass" : "bake: bounce " + std::to_string(pass);
   const std::span<const CachePage> previous(previous_);
   return each_texel(name, [&](std::uint32_t p, std::uint32_t k, RayCount& r, const std::function<bool()>&) {
@@ -211,26 +214,13 @@ bool CacheBake::bounce_pass(int pass, const Effort& effort, bool final) {
     Page& page = stage_.pages[p];
     const std::uint32_t i = pt.texel[k];
     if (page.state[i] != TexelState::valid) return;
-    if (final) top_up_direct(p, k, luminance(previous_[p].texels[i].irradiance), r);
-    const TexelEstimate& d = direct_[p][k];
+    TexelEstimate& d = direct_[p][k];
     TexelEstimate ind;
     ind.points = d.points;
-    if (final && o_.bounces != 0) {
-      // The kept hits are the first sample of each point; then fresh rays.
+    if (final)
+      final_samples(p, k, pass, previous, d, ind, r);
+    else
       gather_kept(p, k, pass, previous, ind.samples, r);
-      ind.per_point = 1;
-      const int batch = batch_per_point(p, k);
-      // Of the target, √½ each: D's noise adds to I's.
-      while (!done(ind, effort.noise * std::sqrt(0.5) * luminance(d.mean() + ind.mean()), effort)) {
-        for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
-          if (stage_.point_valid[p][j] == 1)
-            gatherer_.bounce(pt.points[j], point_stream(p, i, j - pt.first[k]), pass, ind.per_point, batch, previous,
-                             ind.samples, r);
-        ind.per_point += batch;
-      }
-    } else if (!final) {
-      gather_kept(p, k, pass, previous, ind.samples, r);
-    }
     page.samples[i] += float(ind.samples.count);
     const glm::vec3 direct = d.mean();
     if (!final) {
@@ -325,7 +315,7 @@ Result<void> CacheBake::run() {
   const int last = o_.bounces < 0 ? kMaxPasses : o_.bounces;
   int pass = 1;
   for (; pass < last; ++pass) {
-    if (!bounce_pass(pass, Effort{}, false)) return cancelled;
+    if (!bounce_pass(pass, false)) return cancelled;
     if (o_.denoise) filter_cache();
     const double added = added_share();
     std::vector<double>& shares = stage_.stats.pass_energy;
@@ -341,7 +331,7 @@ Result<void> CacheBake::run() {
   }
   stage_.timed("bounces", start);
   start = Clock::now();
-  if (!bounce_pass(std::max(1, pass), Effort{o_.noise, min_samples_, o_.samples}, true)) return cancelled;
+  if (!bounce_pass(std::max(1, pass), true)) return cancelled;
   stage_.timed("final", start);
   stage_.stats.passes = o_.bounces == 0 ? 0 : std::max(1, pass);
   double samples = 0.0;  // per texel in Page::samples, whole numbers

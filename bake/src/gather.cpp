@@ -65,7 +65,7 @@ glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays) const {
 }
 
 void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
-                      RayCount& rays, KeptHit* keep) const {
+                      RayCount& rays, KeptHit* keep, const AlongRays* along) const {
   Scratch& s = scratch();
   const VertexSamplers samplers(options_.seed, stream, 0);
   const bool want_ao = options_.ao_distance > 0.0f;
@@ -120,6 +120,13 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
     }
     trace_shadow_rays(tracer_, s.shadow, s.value.data(), rays);
     for (int k = 0; k < m; ++k) add_sample(out, s.value[k]);
+    // After the shadow rays: a path that goes on reuses their scratch.
+    if (!along) continue;
+    const std::uint32_t pass_stream = sampling::hash_combine(stream, std::uint32_t(along->pass));
+    for (int k = 0; k < m; ++k)
+      add_sample(*along->out, s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k),
+                                                    along->previous, rays)
+                                         : glm::vec3(0.0f));
   }
 }
 

@@ -63,6 +63,14 @@ inline bool inside(const PointSamples& s, float fraction) {
   return s.hits > 0 && float(s.back) > fraction * float(s.hits);
 }
 
+// With direct-light samples, the bounce light along the same rays (the final pass): into `out`, reading
+// `previous`; `pass` decorrelates the paths that go on.
+struct AlongRays {
+  std::span<const CachePage> previous;
+  int pass = 0;
+  PointSamples* out = nullptr;
+};
+
 class Gatherer {
  public:
   Gatherer(const SceneSurfaces& surfaces, const Tracer& tracer, const LightSet& lights, const LightmapCache& cache,
@@ -72,9 +80,9 @@ class Gatherer {
   // The light of the delta lights (point, spot, sharp sun), the same for every sample: traced once.
   glm::vec3 direct_fixed(const SurfacePoint& sp, RayCount& rays) const;
   // Direct-light samples [first, first + count) at the point, added to `out` (the fixed part excluded
-  // when direct_fixed applies).
+  // when direct_fixed applies); with `along`, the bounce samples along the same rays too.
   void direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
-              RayCount& rays, KeptHit* keep = nullptr) const;
+              RayCount& rays, KeptHit* keep = nullptr, const AlongRays* along = nullptr) const;
   // Bounce samples [first, first + count) at the point, reading `previous`, added to `out`. `pass`
   // (1, 2, …) decorrelates the passes' samples.
   void bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, int first, int count,
