@@ -122,7 +122,7 @@ class CacheBake {
   // The edge-aware filter of the final lightmap over the indirect part of next_: the next pass reads a
   // cache whose noise is mostly gone (the gather would average it only over the texels its rays hit).
   void filter_cache();
-  // Once the regions are known: which texels the cache reads, the filter's guides, and where each kept
+  // Once the regions are known: which texels the cache reads, the cache's filter, and where each kept
   // hit reads.
   void index_cache();
   template <class F>
@@ -143,7 +143,7 @@ class CacheBake {
   float texel_size_;                                // metres
   std::vector<std::vector<TexelEstimate>> direct_;  // per page, per covered texel
   std::vector<CachePage> previous_, next_;          // E of the last pass, and of the pass running
-  std::vector<FilterGuide> guides_;                 // per page
+  std::vector<FirstLevelFilter> cache_filters_;     // per page
   std::vector<std::vector<KeptHit>> kept_;          // per page, per point: where its first direct ray went
 };
 
@@ -280,7 +280,7 @@ void CacheBake::filter_cache() {
     std::vector<glm::vec3> indirect(cache.size());
     for (std::size_t k = 0; k < texel.size(); ++k)
       indirect[texel[k]] = cache[texel[k]].irradiance - direct_[p][k].mean();
-    filter_indirect(guides_[p], texel_size_, indirect, 1);
+    cache_filters_[p].apply(indirect);
     for (std::size_t k = 0; k < texel.size(); ++k)
       cache[texel[k]].irradiance = indirect[texel[k]] + direct_[p][k].mean();
   }
@@ -289,7 +289,7 @@ void CacheBake::filter_cache() {
 void CacheBake::index_cache() {
   for (std::size_t p = 0; p < stage_.pages.size(); ++p) {
     const Page& page = stage_.pages[p];
-    guides_.emplace_back(page);
+    cache_filters_.emplace_back(page, texel_size_);
     for (std::size_t i = 0; i < page.region.size(); ++i)
       previous_[p].texels[i].chart = next_[p].texels[i].chart = page.region[i] >= 0 ? page.chart[i] : -1;
   }

@@ -357,6 +357,23 @@ float falloff(float x) {
   return f * f;
 }
 
+constexpr float kKernel[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
+
+// How much texel j counts for texel i, before the B3 spline's weight: normal^32 (creases get none) and
+// the falloff of their distance.
+float guide_weight(const FilterGuide::Texel& gi, const FilterGuide::Texel& gj, float inv_two_sigma2) {
+  const float nd = std::max(0.0f, glm::dot(gi.normal, gj.normal));
+  const glm::vec3 dp = gi.position - gj.position;
+  float nd32 = nd;
+  for (int square = 0; square < 5; ++square) nd32 *= nd32;
+  return nd32 * falloff(glm::dot(dp, dp) * inv_two_sigma2);
+}
+
+float inv_two_sigma2(float texel_size, int step) {
+  const float sigma_p = 2.0f * std::max(texel_size, 1e-6f);
+  return 1.0f / (2.0f * sigma_p * sigma_p * float(step * step));
+}
+
 }  // namespace
 
 FilterGuide::FilterGuide(const Page& page) : width(page.width), height(page.height), texels(page.region.size()) {
@@ -368,13 +385,12 @@ FilterGuide::FilterGuide(const Page& page) : width(page.width), height(page.heig
 
 void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm::vec3>& values, int levels) {
   const int W = guide.width, H = guide.height;
-  const float kernel[5] = {1.0f / 16, 1.0f / 4, 3.0f / 8, 1.0f / 4, 1.0f / 16};
-  const float sigma_p = 2.0f * std::max(texel_size, 1e-6f);
+  const float* kernel = kKernel;
   std::vector<glm::vec3> src = values, dst(src.size());
   for (int level = 0; level < levels; ++level) {
     const int step = 1 << level;
     dst = src;
-    const float inv_two_sigma2 = 1.0f / (2.0f * sigma_p * sigma_p * float(step * step));
+    const float spread = inv_two_sigma2(texel_size, step);
     tbb::parallel_for(tbb::blocked_range<int>(0, H, 16), [&](const tbb::blocked_range<int>& rows) {
       for (int y = rows.begin(); y != rows.end(); ++y) {
         for (int x = 0; x < W; ++x) {
@@ -392,11 +408,7 @@ void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm
               const std::size_t j = std::size_t(ny) * W + nx;
               const FilterGuide::Texel& gj = guide.texels[j];
               if (gj.region != gi.region) continue;
-              const float nd = std::max(0.0f, glm::dot(gi.normal, gj.normal));
-              const glm::vec3 dp = gi.position - gj.position;
-              float nd32 = nd;
-              for (int square = 0; square < 5; ++square) nd32 *= nd32;  // nd^32: creases get no weight
-              const float w = kernel[dx + 2] * kernel[dy + 2] * nd32 * falloff(glm::dot(dp, dp) * inv_two_sigma2);
+              const float w = kernel[dx + 2] * kernel[dy + 2] * guide_weight(gi, gj, spread);
               sum += w * src[j];
               wsum += w;
             }
@@ -408,6 +420,48 @@ void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm
     std::swap(src, dst);
   }
   values = std::move(src);
+}
+
+FirstLevelFilter::FirstLevelFilter(const Page& page, float texel_size) : width_(page.width) {
+  const FilterGuide guide(page);
+  const int W = guide.width, H = guide.height;
+  for (std::size_t i = 0; i < guide.texels.size(); ++i)
+    if (guide.texels[i].region >= 0) texel_.push_back(std::uint32_t(i));
+  weight_.resize(texel_.size());
+  const float to_code = 255.0f / (kKernel[2] * kKernel[2]);  // the centre tap's weight is the largest
+  const float inv2s2 = inv_two_sigma2(texel_size, 1);
+  tbb::parallel_for(std::size_t(0), texel_.size(), [&](std::size_t k) {
+    const int x = int(texel_[k] % std::uint32_t(W)), y = int(texel_[k] / std::uint32_t(W));
+    const FilterGuide::Texel& gi = guide.texels[texel_[k]];
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        std::uint8_t& code = weight_[k][std::size_t(5 * (dy + 2) + dx + 2)];
+        code = 0;
+        if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+        const FilterGuide::Texel& gj = guide.texels[std::size_t(ny) * std::size_t(W) + std::size_t(nx)];
+        if (gj.region != gi.region) continue;
+        const float w = kKernel[dx + 2] * kKernel[dy + 2] * guide_weight(gi, gj, inv2s2);
+        code = std::uint8_t(std::min(255.0f, std::round(w * to_code)));
+      }
+  });
+}
+
+void FirstLevelFilter::apply(std::vector<glm::vec3>& values) const {
+  const std::vector<glm::vec3> src = values;
+  const std::ptrdiff_t W = width_;
+  tbb::parallel_for(std::size_t(0), texel_.size(), [&](std::size_t k) {
+    const std::ptrdiff_t i = texel_[k];
+    glm::vec3 sum(0.0f);
+    int total = 0;
+    for (int t = 0; t < 25; ++t) {
+      const int w = weight_[k][std::size_t(t)];
+      if (w == 0) continue;
+      sum += float(w) * src[std::size_t(i + (t / 5 - 2) * W + (t % 5 - 2))];
+      total += w;
+    }
+    if (total > 0) values[std::size_t(i)] = sum / float(total);
+  });
 }
 
 void denoise_indirect(Page& page, float texel_size) {

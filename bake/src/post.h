@@ -1,6 +1,9 @@
 // Private to kiln::bake: stages 5–7, the post passes over baked pages.
 #pragma once
 
+#include <array>
+#include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -60,5 +63,18 @@ struct FilterGuide {
 // The same filter over `values` (per texel of the page, valid texels read and written), with `levels`
 // steps (1, 2, 4, …: a footprint of 4 × 2^levels − 3 texels).
 void filter_indirect(const FilterGuide& guide, float texel_size_metres, std::vector<glm::vec3>& values, int levels);
+// The first level of that filter (step 1) with its weights worked out once, for a filter run again and
+// again over one page (the cache between passes): each tap is then one load. Weights are kept in 8 bits
+// of the centre tap's.
+class FirstLevelFilter {
+ public:
+  FirstLevelFilter(const Page& page, float texel_size_metres);
+  void apply(std::vector<glm::vec3>& values) const;
+
+ private:
+  std::ptrdiff_t width_;
+  std::vector<std::uint32_t> texel_;                   // the texels of region ≥ 0
+  std::vector<std::array<std::uint8_t, 25>> weight_;  // per such texel: its 5 × 5 taps, row by row
+};
 
 }  // namespace kiln::bake::detail

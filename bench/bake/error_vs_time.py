@@ -76,6 +76,11 @@ CONFIGS = (
     # the new pipeline's presets, run once `--quality` exists
     + [_config("preset-" + q, "preset", ["--quality", q], needs=[("--quality", q)])
        for q in ("preview", "default", "production")]
+    # the default preset without the denoiser (which also filters the cache between passes), and with
+    # more samples for about the denoised bake's time
+    + [_config("default-no-denoise", "preset", ["--quality", "default", "--no-denoise"], needs=[("--quality", "default")]),
+       _config("default-no-denoise-48", "preset", ["--quality", "default", "--no-denoise", "--samples", "48"],
+               needs=[("--quality", "default")])]
     # the new pipeline's irradiance cache, run once `--indirect cache` exists
     + [_config("cache-%d" % n, "cache", ["--indirect", "cache", "--samples", str(n)], needs=[("--indirect", "cache")])
        for n in (16, 64, 256, 1024)]

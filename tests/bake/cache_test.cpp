@@ -123,15 +123,9 @@ TEST(BakeCache, AdaptiveSamplingStopsEarlyInTheOpenAndSamplesMoreInAPenumbra) {
 // a sky, and strips of it under a wall: no covered texel is darker than half its 3-D neighbourhood's mean
 // (thin charts get points on their surface; an invalid texel with no valid texel in its chart takes the
 // nearest valid value in 3-D, never black).
-TEST(BakeCache, ThinStripsGetNoDarkTexels) {
-  scene::Scene s;
-  add_material(s, glm::vec3(0.6f));
-  for (int k = 0; k < 60; ++k) add_quad(s, 0, {-0.9f + 0.03f * float(k), 0, -1}, {0, 0, 2}, {0.02f, 0, 0});
-  add_box(s, 0, {-0.2f, 0, -0.3f}, {0.2f, 1.0f, 0.3f}, false);  // a block standing on some planks
-  BakeOptions o;
-  o.sky = glm::vec3(0.5f);
-  o.stitch_seams = false;
-  const Baked b = baked_ok(s, 10.0f, o);
+// Covered floor texels (y = 0) darker than half the mean of the covered floor texels within 0.3 m of
+// them (a dilated invalid texel that took a value from inside geometry, or none, would be).
+std::size_t dark_floor_texels(const Baked& b, std::size_t& covered_count) {
   struct Texel {
     glm::vec3 position;
     float e;
@@ -142,7 +136,7 @@ TEST(BakeCache, ThinStripsGetNoDarkTexels) {
       if ((page.state[i] == TexelState::valid || page.state[i] == TexelState::invalid) &&
           std::fabs(page.position[i].y) < 1e-4f)
         covered.push_back({page.position[i], page.irradiance[i].g});
-  ASSERT_GT(covered.size(), 100u);
+  covered_count = covered.size();
   std::size_t dark = 0;
   for (const Texel& t : covered) {
     double sum = 0.0;
@@ -151,7 +145,37 @@ TEST(BakeCache, ThinStripsGetNoDarkTexels) {
       if (glm::length(u.position - t.position) < 0.3f) sum += u.e, ++n;
     if (t.e < 0.5 * sum / n) ++dark;
   }
-  EXPECT_EQ(dark, 0u) << "of " << covered.size();
+  return dark;
+}
+
+TEST(BakeCache, ThinStripsGetNoDarkTexels) {
+  scene::Scene s;
+  add_material(s, glm::vec3(0.6f));
+  for (int k = 0; k < 60; ++k) add_quad(s, 0, {-0.9f + 0.03f * float(k), 0, -1}, {0, 0, 2}, {0.02f, 0, 0});
+  add_box(s, 0, {-0.2f, 0, -0.3f}, {0.2f, 1.0f, 0.3f}, false);  // a block standing on some planks
+  BakeOptions o;
+  o.sky = glm::vec3(0.5f);
+  o.stitch_seams = false;
+  const Baked b = baked_ok(s, 10.0f, o);
+  std::size_t covered = 0;
+  EXPECT_EQ(dark_floor_texels(b, covered), 0u) << "of " << covered;
+  EXPECT_GT(covered, 100u);
+}
+
+// A 1 cm wall (a closed single-sided box) standing on one floor quad that runs on under it, open to the sky
+// on both sides: the floor texels the wall crosses keep the side of their central point, and none is dark.
+TEST(BakeCache, FloorUnderAWallGetsNoDarkTexels) {
+  scene::Scene s;
+  add_material(s, glm::vec3(0.6f));
+  add_quad(s, 0, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0});
+  add_box(s, 0, {-0.005f, 0, -0.8f}, {0.005f, 1.0f, 0.8f}, false);
+  BakeOptions o;
+  o.sky = glm::vec3(0.5f);
+  o.stitch_seams = false;
+  const Baked b = baked_ok(s, 10.0f, o);
+  std::size_t covered = 0;
+  EXPECT_EQ(dark_floor_texels(b, covered), 0u) << "of " << covered;
+  EXPECT_GT(covered, 300u);
 }
 
 }  // namespace

@@ -78,6 +78,21 @@ TEST(CliBake, SameSeedGivesByteIdenticalLightmapsWithOneThreadOrTwo) {
   EXPECT_NE(test::read_text(dir.path() / "a/lightmap-0.exr"), test::read_text(dir.path() / "c/lightmap-0.exr"));
 }
 
+// Adaptive sampling stops each texel on its own noise: still the same bytes with 1 thread or 2.
+TEST(CliBake, EveryPresetGivesTheSameBytesWithOneThreadOrTwo) {
+  test::TempDir dir;
+  for (const std::string preset : {"preview", "default", "production"}) {
+    const std::string common = "bake -q " + kBox + " --texel-density 16 --quality " + preset + " -o ";
+    auto a = run_kiln(common + q(dir.path() / (preset + "1")) + " --threads 1");
+    auto b = run_kiln(common + q(dir.path() / (preset + "2")) + " --threads 2");
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_EQ(test::read_text(dir.path() / (preset + "1/lightmap-0.exr")),
+              test::read_text(dir.path() / (preset + "2/lightmap-0.exr")))
+        << preset;
+  }
+}
+
 TEST(CliBake, ConfigSettingsAndAreaLightsWithTheCommandLineWinning) {
   test::TempDir dir;
   const auto config = dir.path() / "bake.json";
