@@ -148,18 +148,23 @@ std::size_t dark_floor_texels(const Baked& b, std::size_t& covered_count) {
   return dark;
 }
 
-TEST(BakeCache, ThinStripsGetNoDarkTexels) {
-  scene::Scene s;
-  add_material(s, glm::vec3(0.6f));
-  for (int k = 0; k < 60; ++k) add_quad(s, 0, {-0.9f + 0.03f * float(k), 0, -1}, {0, 0, 2}, {0.02f, 0, 0});
-  add_box(s, 0, {-0.2f, 0, -0.3f}, {0.2f, 1.0f, 0.3f}, false);  // a block standing on some planks
+// The scene under a uniform sky at 10 texels/m: more than `min_covered` floor texels, none dark.
+void expect_no_dark_floor_texels(const scene::Scene& s, std::size_t min_covered) {
   BakeOptions o;
   o.sky = glm::vec3(0.5f);
   o.stitch_seams = false;
   const Baked b = baked_ok(s, 10.0f, o);
   std::size_t covered = 0;
   EXPECT_EQ(dark_floor_texels(b, covered), 0u) << "of " << covered;
-  EXPECT_GT(covered, 100u);
+  EXPECT_GT(covered, min_covered);
+}
+
+TEST(BakeCache, ThinStripsGetNoDarkTexels) {
+  scene::Scene s;
+  add_material(s, glm::vec3(0.6f));
+  for (int k = 0; k < 60; ++k) add_quad(s, 0, {-0.9f + 0.03f * float(k), 0, -1}, {0, 0, 2}, {0.02f, 0, 0});
+  add_box(s, 0, {-0.2f, 0, -0.3f}, {0.2f, 1.0f, 0.3f}, false);  // a block standing on some planks
+  expect_no_dark_floor_texels(s, 100);
 }
 
 // A 1 cm wall (a closed single-sided box) standing on one floor quad that runs on under it, open to the sky
@@ -169,13 +174,7 @@ TEST(BakeCache, FloorUnderAWallGetsNoDarkTexels) {
   add_material(s, glm::vec3(0.6f));
   add_quad(s, 0, {-1, 0, -1}, {0, 0, 2}, {2, 0, 0});
   add_box(s, 0, {-0.005f, 0, -0.8f}, {0.005f, 1.0f, 0.8f}, false);
-  BakeOptions o;
-  o.sky = glm::vec3(0.5f);
-  o.stitch_seams = false;
-  const Baked b = baked_ok(s, 10.0f, o);
-  std::size_t covered = 0;
-  EXPECT_EQ(dark_floor_texels(b, covered), 0u) << "of " << covered;
-  EXPECT_GT(covered, 300u);
+  expect_no_dark_floor_texels(s, 300);
 }
 
 }  // namespace
