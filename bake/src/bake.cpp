@@ -130,7 +130,7 @@ Result<void> post_passes(const detail::SceneSurfaces& surfaces, const atlas::Atl
   stage_pages("4-light");
   if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
   if (options.denoise) {
-    for (Page& page : out.pages) detail::denoise_indirect(page, texel_size);
+    for (Page& page : out.pages) detail::denoise_indirect(page, texel_size, options.indirect == Indirect::cache ? options.noise : 0.0f);
     stage_pages("5-denoise");
   }
   for (const Page& page : out.pages)
