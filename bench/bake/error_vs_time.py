@@ -368,8 +368,9 @@ def table_row(r):
     if "error" in r:
         return "| %s | %s | failed: %s | | | | | | | |" % (r["config"], secs(r["wall_seconds"]), r["error"])
     lit, val = r["lit"], r["valid"]
+    name = r["config"] + (" (%s)" % r["measured"]["date"] if r.get("measured", {}).get("date") else "")
     return "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-        r["config"], secs(r["wall_seconds"]), stage_summary(r["stats"]), pct(lit.get("median_rel")),
+        name, secs(r["wall_seconds"]), stage_summary(r["stats"]), pct(lit.get("median_rel")),
         pct(lit.get("p90_rel")), pct(lit.get("bias"), "+"), pct(val.get("median_rel")), pct(val.get("p90_rel")),
         pct(val.get("bias"), "+"), pct(r["state_fraction"]["invalid"]))
 
@@ -516,18 +517,27 @@ def parse_args():
 
 def merge_earlier(result, path):
     """Adds the runs of an earlier error_vs_time.json whose configurations this run did not measure, scene
-    by scene (each keeps the date and kiln of the run that made it, in its own `measured` field)."""
+    by scene, and the scenes it did not measure (each run keeps the date and kiln of the run that made it,
+    in its own `measured` field)."""
     if not os.path.exists(path):
         return
     earlier = json.load(open(path))
+    stamp = {k: earlier["meta"].get(k) for k in ("date", "kiln_sha256")}
     for old in earlier.get("scenes", []):
+        key = (old["scene"], old["texel_density"])
+        if key not in {(sec["scene"], sec["texel_density"]) for sec in result["scenes"]}:
+            # a scene this run did not measure: kept whole
+            for r in old.get("runs", []):
+                r.setdefault("measured", stamp)
+            result["scenes"].append(old)
+            continue
         for sec in result["scenes"]:
-            if (sec["scene"], sec["texel_density"]) != (old["scene"], old["texel_density"]):
+            if (sec["scene"], sec["texel_density"]) != key:
                 continue
             done = {r["config"] for r in sec["runs"] if "config" in r}
             for r in old.get("runs", []):
                 if r.get("config") not in done:
-                    r.setdefault("measured", {k: earlier["meta"].get(k) for k in ("date", "kiln_sha256")})
+                    r.setdefault("measured", stamp)
                     sec["runs"].append(r)
 
 

@@ -15,14 +15,16 @@
 //               power, analytic area lights, environment by luminance × solid angle), MIS (power
 //               heuristic) where a light can be both sampled and hit. Indirect light either
 //               - cache (cache_stage.cpp, gather.cpp, lightmap_cache.cpp): a direct pass, then bounce
-//                 passes whose cosine-weighted rays read the previous pass's lightmap where they hit a
-//                 lightmapped front face (and go on as paths elsewhere), until a pass adds under 2% of E
-//                 (the rest extrapolated); each texel samples until its relative noise is under `noise`; or
+//                 passes along the direct pass's kept rays that read the previous pass's lightmap where
+//                 they hit a lightmapped front face (and go on as paths elsewhere), until a pass adds
+//                 under 0.5% of E (the rest extrapolated), then a final gather in which each texel samples
+//                 until its relative noise is under `noise`; or
 //               - path (path_stage.cpp, integrator.cpp): `samples` cosine-weighted paths per texel for
 //                 `bounces` inter-reflections, Russian roulette after the third bounce.
 //               AO from the first segment
 //   5 denoise   post.cpp: edge-aware à-trous filter of the indirect light, guided by normal and position,
-//               within one region (on by default; the cache also filters each pass's lightmap)
+//               within one region, and with the cache by each texel's measured noise (on by default; the
+//               cache also filters each pass's lightmap)
 //   6 dilate    post.cpp: valid texels into invalid texels of their chart and `padding` rings around each
 //               chart
 //   7 seams     post.cpp: texels on the two sides of a seam (one edge in 3-D, two in UV) are made to agree
