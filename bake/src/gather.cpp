@@ -130,31 +130,6 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
   }
 }
 
-void Gatherer::bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, int first, int count,
-                      std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const {
-  Scratch& s = scratch();
-  const std::uint32_t pass_stream = sampling::hash_combine(stream, std::uint32_t(pass));
-  const VertexSamplers samplers(options_.seed, pass_stream, 0);
-  glm::vec3 t, b;
-  orthonormal_basis(sp.shading_normal, t, b);
-  const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
-  for (int begin = first; begin < first + count; begin += kWave) {
-    const int m = std::min(kWave, first + count - begin);
-    for (int k = 0; k < m; ++k) {
-      const auto u = samplers.direction(std::uint32_t(begin + k));
-      s.dir[k] = cosine_direction(sp.shading_normal, t, b, u.x, u.y);
-      s.alive[k] = glm::dot(s.dir[k], sp.geometric_normal) > 0.0f;
-    }
-    for (int k = 0; k < m; ++k) {
-      s.found[k] = s.alive[k] && tracer_.intersect(origin, s.dir[k], kInf, s.hit[k]);
-      rays.closest += s.alive[k];
-    }
-    for (int k = 0; k < m; ++k)
-      add_sample(out, s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k), previous, rays)
-                                 : glm::vec3(0.0f));
-  }
-}
-
 glm::vec3 Gatherer::first_direction(const SurfacePoint& sp, std::uint32_t stream) const {
   // Direct sample 0's direction, as direct() drew it.
   const VertexSamplers samplers(options_.seed, stream, 0);

@@ -10,7 +10,9 @@
 // surfaces without a lightmap) the path goes on as the path tracer's does, with next-event estimation at
 // each vertex, until it reaches a cached surface, escapes, or ends (Russian roulette after the third
 // vertex, at most `bounces` vertices when the count is fixed). Pass k reads the lightmap of pass k − 1,
-// so after k passes E holds k bounces, and each pass costs one ray per sample wherever the cache answers.
+// so after k passes E holds k bounces. The bounce passes gather along the direct pass's kept rays
+// (bounce_kept: no tracing where the cache answers); the final pass along its own direct samples' rays
+// (direct() with AlongRays).
 #pragma once
 
 #include <cstdint>
@@ -83,11 +85,6 @@ class Gatherer {
   // when direct_fixed applies); with `along`, the bounce samples along the same rays too.
   void direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,
               RayCount& rays, KeptHit* keep = nullptr, const AlongRays* along = nullptr) const;
-  // Bounce samples [first, first + count) at the point, reading `previous`, added to `out`. `pass`
-  // (1, 2, …) decorrelates the passes' samples.
-  void bounce(const SurfacePoint& sp, std::uint32_t stream, int pass, int first, int count,
-              std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const;
-
   // Once the cache knows which texels it reads (CachePage::Texel::chart): whether the point's kept hit
   // reads the cache, and where, or continues a path.
   void resolve(const SurfacePoint& sp, std::uint32_t stream, std::span<const CachePage> pages, KeptHit& kept) const;
