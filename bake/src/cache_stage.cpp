@@ -44,6 +44,9 @@ constexpr double kConverged = 0.005;
 constexpr double kMaxRatio = 0.9;  // of one bounce's light to the one before, in the extrapolation
 constexpr int kMaxPasses = 64;
 constexpr int kBatchPerTexel = 16;  // samples between two looks at a texel's noise
+// A point whose first this many direct rays see no back face is valid (inside geometry, nearly every ray
+// sees one); where some point of a texel saw one, all --validity-rays decide.
+constexpr int kFirstValidityRays = 4;
 
 // One texel's estimate over its valid points: (fixed + Σ samples / per_point) / points.
 struct TexelEstimate {
@@ -114,6 +117,13 @@ class CacheBake {
         gatherer_.bounce_kept(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), pass, kept_[p][j], previous,
                               out, r);
   }
+  // Starts loading the cache texels that texel k's kept hits read, a few texels ahead of the reads.
+  void prefetch_kept(std::uint32_t p, std::uint32_t k, std::span<const CachePage> previous) const {
+    const PageTexels& pt = stage_.texels[p];
+    if (k >= pt.texel.size()) return;
+    for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
+      if (kept_[p][j].kind == KeptHit::Kind::cache) LightmapCache::prefetch(previous, kept_[p][j].footprint);
+  }
   // The share of E the last pass added (next_ against previous_), per chart, in the mean over charts
   // weighted by their valid texels.
   double added_share() const;
@@ -152,10 +162,21 @@ bool CacheBake::direct_pass() {
     const PageTexels& pt = stage_.texels[p];
     auto& ok = stage_.point_valid[p];
     const std::uint32_t b = pt.first[k], e = pt.first[k + 1];
-    const int per_point = std::max(o_.validity_rays, (min_samples_ + int(e - b) - 1) / int(std::max(1u, e - b)));
+    // Enough samples per point for min_samples over the texel; the validity test may ask for more.
+    const int base = (min_samples_ + int(e - b) - 1) / int(std::max(1u, e - b));
+    const int full = std::max(o_.validity_rays, base), first = std::min(full, std::max(base, kFirstValidityRays));
     std::array<PointSamples, 64> point{};
+    bool open = false;  // some point's first rays saw a back face: all of validity_rays decide
     for (std::uint32_t j = b; j < e; ++j) {
-      gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), 0, per_point, point[j - b], r, &kept_[p][j]);
+      gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), 0, first, point[j - b], r, &kept_[p][j]);
+      open = open || point[j - b].back > 0;
+    }
+    // Every point of the texel takes the same count, so that they weigh the same in its mean.
+    const int per_point = open ? full : first;
+    for (std::uint32_t j = b; j < e; ++j) {
+      if (per_point > first)
+        gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - b), first, per_point - first, point[j - b],
+                         r);
       ok[j] = o_.validity_rays > 0 && inside(point[j - b], o_.backface_fraction) ? 0 : 1;
     }
     stage_.keep_one_side(p, k, r);
@@ -194,8 +215,10 @@ void CacheBake::final_samples(std::uint32_t p, std::uint32_t k, int pass, std::s
     return counted.samples.count < min_samples_ || se > o_.noise * luminance(d.mean() + ind.mean());
   };
   const AlongRays along{previous, pass, &ind.samples};
-  const int batch = batch_per_point(p, k);
   while (noisy()) {
+    // The last batch stops at the limit.
+    const int left = o_.samples - counted.samples.count, points = std::max(1, d.points);
+    const int batch = std::clamp((left + points - 1) / points, 1, batch_per_point(p, k));
     for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
       if (stage_.point_valid[p][j] == 1)
         gatherer_.direct(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), d.per_point, batch, d.samples, r,
@@ -213,6 +236,7 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     const PageTexels& pt = stage_.texels[p];
     Page& page = stage_.pages[p];
     const std::uint32_t i = pt.texel[k];
+    prefetch_kept(p, k + 2, previous);
     if (page.state[i] != TexelState::valid) return;
     TexelEstimate& d = direct_[p][k];
     TexelEstimate ind;

@@ -6,7 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <map>
+#include <tuple>
 #include <unordered_map>
 
 #include <tbb/blocked_range.h>
@@ -21,40 +21,42 @@ bool holds_value(TexelState s) { return s == TexelState::valid || s == TexelStat
 constexpr int kNeighbours[8][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
 
 // One ring of dilation into the texels `target` accepts, from texels that held a value before the ring.
+// Only `candidates` (ascending) are tried; returns the texels the ring filled. A texel filled in ring r
+// has a neighbour filled in ring r − 1 (or it would have been filled then), so after the first ring the
+// candidates are the neighbours of the last ring's texels (ring_neighbours).
 template <class Target>
-bool dilate_ring(Page& page, std::vector<char>& filled, Target target) {
+std::vector<std::size_t> dilate_ring(Page& page, std::vector<char>& filled, std::span<const std::size_t> candidates,
+                                     Target target) {
   const int W = page.width, H = page.height;
   std::vector<std::size_t> newly;
   std::vector<glm::vec3> new_direct, new_indirect;
   std::vector<float> new_ao;
   std::vector<std::int32_t> new_chart;
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = std::size_t(y) * W + x;
-      if (filled[i] || !target(i)) continue;
-      std::int32_t chart = page.chart[i];
-      glm::vec3 d(0.0f), ind(0.0f);
-      float ao = 0.0f;
-      int n = 0;
-      for (const auto& o : kNeighbours) {
-        const int nx = x + o[0], ny = y + o[1];
-        if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
-        const std::size_t j = std::size_t(ny) * W + nx;
-        if (!filled[j]) continue;
-        if (chart < 0) chart = page.chart[j];  // an empty texel joins the first chart that reaches it
-        if (page.chart[j] != chart) continue;
-        d += page.direct[j];
-        ind += page.indirect[j];
-        if (!page.ao.empty()) ao += page.ao[j];
-        ++n;
-      }
-      if (n == 0) continue;
-      newly.push_back(i);
-      new_direct.push_back(d / float(n));
-      new_indirect.push_back(ind / float(n));
-      new_ao.push_back(ao / float(n));
-      new_chart.push_back(chart);
+  for (const std::size_t i : candidates) {
+    if (filled[i] || !target(i)) continue;
+    const int x = int(i % std::size_t(W)), y = int(i / std::size_t(W));
+    std::int32_t chart = page.chart[i];
+    glm::vec3 d(0.0f), ind(0.0f);
+    float ao = 0.0f;
+    int n = 0;
+    for (const auto& o : kNeighbours) {
+      const int nx = x + o[0], ny = y + o[1];
+      if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+      const std::size_t j = std::size_t(ny) * W + nx;
+      if (!filled[j]) continue;
+      if (chart < 0) chart = page.chart[j];  // an empty texel joins the first chart that reaches it
+      if (page.chart[j] != chart) continue;
+      d += page.direct[j];
+      ind += page.indirect[j];
+      if (!page.ao.empty()) ao += page.ao[j];
+      ++n;
     }
+    if (n == 0) continue;
+    newly.push_back(i);
+    new_direct.push_back(d / float(n));
+    new_indirect.push_back(ind / float(n));
+    new_ao.push_back(ao / float(n));
+    new_chart.push_back(chart);
   }
   for (std::size_t k = 0; k < newly.size(); ++k) {
     const std::size_t i = newly[k];
@@ -66,11 +68,42 @@ bool dilate_ring(Page& page, std::vector<char>& filled, Target target) {
     page.chart[i] = new_chart[k];
     if (page.state[i] == TexelState::empty) page.state[i] = TexelState::dilated;
   }
-  return !newly.empty();
+  return newly;
+}
+
+// The texels not yet filled next to those of `ring`, ascending and each once.
+std::vector<std::size_t> ring_neighbours(const Page& page, const std::vector<char>& filled,
+                                         std::span<const std::size_t> ring) {
+  const int W = page.width, H = page.height;
+  std::vector<std::size_t> out;
+  for (const std::size_t i : ring) {
+    const int x = int(i % std::size_t(W)), y = int(i / std::size_t(W));
+    for (const auto& o : kNeighbours) {
+      const int nx = x + o[0], ny = y + o[1];
+      if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+      const std::size_t j = std::size_t(ny) * W + nx;
+      if (!filled[j]) out.push_back(j);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Rings of dilation into the texels `target` accepts, until one fills nothing or `max_rings` have run.
+template <class Target>
+void dilate_rings(Page& page, std::vector<char>& filled, int max_rings, Target target) {
+  std::vector<std::size_t> candidates;
+  for (std::size_t i = 0; i < filled.size(); ++i)
+    if (!filled[i] && target(i)) candidates.push_back(i);
+  for (int ring = 0; ring < max_rings && !candidates.empty(); ++ring) {
+    const std::vector<std::size_t> newly = dilate_ring(page, filled, candidates, target);
+    candidates = ring_neighbours(page, filled, newly);
+  }
 }
 
 // Invalid texels that no valid texel of their chart reached (a chart narrower than a texel, or one wholly
-// inside geometry) take the value of the nearest valid texel in 3-D, on any chart or page: a hash grid of
+// inside geometry) take the value of the nearest valid texel in 3-D, on any chart or page: a grid of
 // the valid texels' positions, searched in growing shells of cells.
 void fill_from_nearest(std::span<Page> pages, std::vector<std::vector<char>>& filled, float texel_size) {
   const float cell = 2.0f * std::max(texel_size, 1e-6f);
@@ -78,14 +111,29 @@ void fill_from_nearest(std::span<Page> pages, std::vector<std::vector<char>>& fi
     const glm::ivec3 c(glm::floor(p / cell));
     return std::array<int, 3>{c.x, c.y, c.z};
   };
-  std::map<std::array<int, 3>, std::vector<std::pair<std::uint32_t, std::uint32_t>>> grid;
   bool any_unreached = false;
   for (std::uint32_t p = 0; p < pages.size(); ++p)
-    for (std::uint32_t i = 0; i < pages[p].state.size(); ++i) {
-      if (pages[p].state[i] == TexelState::valid) grid[key(pages[p].position[i])].push_back({p, i});
+    for (std::uint32_t i = 0; i < pages[p].state.size(); ++i)
       any_unreached = any_unreached || (pages[p].state[i] == TexelState::invalid && !filled[p][i]);
-    }
-  if (!any_unreached || grid.empty()) return;
+  if (!any_unreached) return;
+  // The grid: the valid texels sorted by cell (then page and texel, for a deterministic order).
+  struct Entry {
+    std::array<int, 3> cell;
+    std::uint32_t page, texel;
+    bool operator<(const Entry& o) const { return std::tie(cell, page, texel) < std::tie(o.cell, o.page, o.texel); }
+  };
+  std::vector<Entry> grid;
+  for (std::uint32_t p = 0; p < pages.size(); ++p)
+    for (std::uint32_t i = 0; i < pages[p].state.size(); ++i)
+      if (pages[p].state[i] == TexelState::valid) grid.push_back({key(pages[p].position[i]), p, i});
+  if (grid.empty()) return;
+  std::sort(grid.begin(), grid.end());
+  auto in_cell = [&](const std::array<int, 3>& c) {
+    const auto first = std::lower_bound(grid.begin(), grid.end(), Entry{c, 0, 0});
+    auto last = first;
+    while (last != grid.end() && last->cell == c) ++last;
+    return std::span<const Entry>(first, last);
+  };
   constexpr int kMaxShell = 16;
   for (std::uint32_t p = 0; p < pages.size(); ++p) {
     Page& page = pages[p];
@@ -101,11 +149,9 @@ void fill_from_nearest(std::span<Page> pages, std::vector<std::vector<char>>& fi
           for (int dy = -r; dy <= r; ++dy)
             for (int dx = -r; dx <= r; ++dx) {
               if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
-              const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-              if (it == grid.end()) continue;
-              for (const auto& [q, j] : it->second) {
-                const glm::vec3 d = pages[q].position[j] - at;
-                if (glm::dot(d, d) < best) best = glm::dot(d, d), from = {q, j};
+              for (const Entry& e : in_cell({c[0] + dx, c[1] + dy, c[2] + dz})) {
+                const glm::vec3 d = pages[e.page].position[e.texel] - at;
+                if (glm::dot(d, d) < best) best = glm::dot(d, d), from = {e.page, e.texel};
               }
             }
       if (!std::isfinite(best)) continue;
@@ -128,16 +174,16 @@ void dilate(std::span<Page> pages, int padding, float texel_size) {
     filled[p].resize(page.state.size());
     for (std::size_t i = 0; i < page.state.size(); ++i) filled[p][i] = page.state[i] == TexelState::valid;
     // Invalid texels inside charts, from their own chart only.
-    while (dilate_ring(page, filled[p], [&](std::size_t i) { return page.state[i] == TexelState::invalid; })) {
-    }
+    dilate_rings(page, filled[p], std::numeric_limits<int>::max(),
+                 [&](std::size_t i) { return page.state[i] == TexelState::invalid; });
   }
   fill_from_nearest(pages, filled, texel_size);
   for (std::size_t p = 0; p < pages.size(); ++p) {
     Page& page = pages[p];
     for (std::size_t i = 0; i < page.state.size(); ++i)
       if (page.state[i] == TexelState::invalid) filled[p][i] = 1;  // unreachable ones stay 0 but block nothing
-    for (int ring = 0; ring < std::max(1, padding); ++ring)
-      if (!dilate_ring(page, filled[p], [&](std::size_t i) { return page.state[i] == TexelState::empty; })) break;
+    dilate_rings(page, filled[p], std::max(1, padding),
+                 [&](std::size_t i) { return page.state[i] == TexelState::empty; });
   }
 }
 
@@ -271,14 +317,33 @@ void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterat
   }
   if (pairs.empty()) return;
 
+  // Every texel under a tap once, in (page, texel) order; each tap's slot is its place in that list.
+  auto key = [](const Tap& t) { return std::uint64_t(t.page) << 32 | t.texel; };
+  std::vector<std::uint64_t> touched;
+  for (const Pair& p : pairs) {
+    for (int k = 0; k < p.na; ++k) touched.push_back(key(p.a[k]));
+    for (int k = 0; k < p.nb; ++k) touched.push_back(key(p.b[k]));
+  }
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  auto slot = [&](const Tap& t) {
+    return std::uint32_t(std::lower_bound(touched.begin(), touched.end(), key(t)) - touched.begin());
+  };
+  std::vector<std::array<std::uint32_t, 8>> slots(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    for (int k = 0; k < pairs[i].na; ++k) slots[i][k] = slot(pairs[i].a[k]);
+    for (int k = 0; k < pairs[i].nb; ++k) slots[i][4 + k] = slot(pairs[i].b[k]);
+  }
+
   struct Accum {
     glm::vec3 direct{0.0f}, indirect{0.0f};
     float ao = 0.0f, weight = 0.0f;
   };
-  std::map<std::pair<std::uint32_t, std::uint32_t>, Accum> touched;
+  std::vector<Accum> acc(touched.size());
   for (int it = 0; it < iterations; ++it) {
-    for (auto& [k, acc] : touched) acc = Accum{};
-    for (const Pair& p : pairs) {
+    std::fill(acc.begin(), acc.end(), Accum{});
+    for (std::size_t i = 0; i < pairs.size(); ++i) {
+      const Pair& p = pairs[i];
       auto lookup = [&](const std::array<Tap, 4>& taps, int n, glm::vec3& d, glm::vec3& ind, float& ao) {
         d = ind = glm::vec3(0.0f);
         ao = 0.0f;
@@ -294,26 +359,29 @@ void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterat
       lookup(p.a, p.na, da, ia, aa);
       lookup(p.b, p.nb, db, ib, ab);
       // Each side wants to move by half the difference.
-      auto push = [&](const std::array<Tap, 4>& taps, int n, glm::vec3 dd, glm::vec3 di, float dao) {
+      auto push = [&](const std::array<Tap, 4>& taps, int n, const std::uint32_t* to, glm::vec3 dd, glm::vec3 di,
+                      float dao) {
         for (int k = 0; k < n; ++k) {
-          Accum& acc = touched[{taps[k].page, taps[k].texel}];
-          acc.direct += taps[k].weight * dd;
-          acc.indirect += taps[k].weight * di;
-          acc.ao += taps[k].weight * dao;
-          acc.weight += taps[k].weight;
+          Accum& a = acc[to[k]];
+          a.direct += taps[k].weight * dd;
+          a.indirect += taps[k].weight * di;
+          a.ao += taps[k].weight * dao;
+          a.weight += taps[k].weight;
         }
       };
-      push(p.a, p.na, 0.5f * (db - da), 0.5f * (ib - ia), 0.5f * (ab - aa));
-      push(p.b, p.nb, 0.5f * (da - db), 0.5f * (ia - ib), 0.5f * (aa - ab));
+      push(p.a, p.na, &slots[i][0], 0.5f * (db - da), 0.5f * (ib - ia), 0.5f * (ab - aa));
+      push(p.b, p.nb, &slots[i][4], 0.5f * (da - db), 0.5f * (ia - ib), 0.5f * (aa - ab));
     }
-    for (const auto& [k, acc] : touched) {
-      if (acc.weight <= 0.0f) continue;
-      Page& pg = pages[k.first];
-      const float inv = 1.0f / acc.weight;
-      pg.direct[k.second] = glm::max(pg.direct[k.second] + acc.direct * inv, glm::vec3(0.0f));
-      pg.indirect[k.second] = glm::max(pg.indirect[k.second] + acc.indirect * inv, glm::vec3(0.0f));
-      pg.irradiance[k.second] = pg.direct[k.second] + pg.indirect[k.second];
-      if (!pg.ao.empty()) pg.ao[k.second] = std::clamp(pg.ao[k.second] + acc.ao * inv, 0.0f, 1.0f);
+    for (std::size_t t = 0; t < touched.size(); ++t) {
+      const Accum& a = acc[t];
+      if (a.weight <= 0.0f) continue;
+      Page& pg = pages[touched[t] >> 32];
+      const std::size_t texel = touched[t] & 0xffffffffu;
+      const float inv = 1.0f / a.weight;
+      pg.direct[texel] = glm::max(pg.direct[texel] + a.direct * inv, glm::vec3(0.0f));
+      pg.indirect[texel] = glm::max(pg.indirect[texel] + a.indirect * inv, glm::vec3(0.0f));
+      pg.irradiance[texel] = pg.direct[texel] + pg.indirect[texel];
+      if (!pg.ao.empty()) pg.ao[texel] = std::clamp(pg.ao[texel] + a.ao * inv, 0.0f, 1.0f);
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <exception>
+#include <thread>
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -12,6 +13,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfThreading.h>
 
 namespace kiln::exr {
 
@@ -84,6 +86,13 @@ Result<void> write_sources(const fs::path& path, int width, int height, const st
                                       sizeof(float) * s.stride * std::size_t(width)));
       }
     }
+    // A lightmap page's ZIP blocks take seconds to compress on one core; OpenEXR compresses them in
+    // parallel, and writes them in order, once its thread pool has threads.
+    static const bool pool = [] {
+      if (Imf::globalThreadCount() == 0) Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+      return true;
+    }();
+    (void)pool;
     Imf::OutputFile out(file.c_str(), header);
     out.setFrameBuffer(fb);
     out.writePixels(height);

@@ -125,7 +125,7 @@ Settings bake_settings(BakeSettings& s) {
   Settings t = atlas_settings(s.atlas);
   const Settings bake = {
       option("quality", "", &s.quality,
-             "Preset of --samples, --min-samples and --noise (preview: 16, 8, 0.05; default: 32, 16, 0.02; "
+             "Preset of --samples, --min-samples and --noise (preview: 16, 8, 0.05; default: 24, 16, 0.02; "
              "production: 512, 32, 0.01); options given beside it win")
           .one_of({"preview", "default", "production"}),
       option("indirect", "indirect", &s.indirect,
@@ -197,7 +197,7 @@ Settings bake_settings(BakeSettings& s) {
 
 std::span<const QualityPreset> quality_presets() {
   static constexpr QualityPreset kPresets[] = {
-      {"preview", 16, 8, 0.05f}, {"default", 32, 16, 0.02f}, {"production", 512, 32, 0.01f}};
+      {"preview", 16, 8, 0.05f}, {"default", 24, 16, 0.02f}, {"production", 512, 32, 0.01f}};
   return kPresets;
 }
 
