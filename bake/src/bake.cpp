@@ -111,6 +111,7 @@ std::vector<Page> empty_pages(const std::vector<PageTexels>& texels, const BakeO
     page.position.assign(n, glm::vec3(0.0f));
     page.normal.assign(n, glm::vec3(0.0f));
     page.noise.assign(n, 0.0f);
+    page.indirect_noise.assign(n, 0.0f);
     page.samples.assign(n, 0.0f);
     page.region.assign(n, -1);
     for (std::size_t k = 0; k < texels[p].texel.size(); ++k) page.chart[texels[p].texel[k]] = texels[p].chart[k];

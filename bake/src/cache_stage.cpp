@@ -259,6 +259,7 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     if (!page.ao.empty()) page.ao[i] = d.samples.ao / float(std::max(1, d.samples.count));
     const double e = luminance(direct + indirect);
     page.noise[i] = e > 0.0 ? float(std::hypot(d.standard_error(), ind.standard_error()) / e) : 0.0f;
+    page.indirect_noise[i] = e > 0.0 ? float(ind.standard_error() / e) : 0.0f;
   });
 }
 

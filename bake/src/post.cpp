@@ -535,14 +535,14 @@ void FirstLevelFilter::apply(std::vector<glm::vec3>& values) const {
 void denoise_indirect(Page& page, float texel_size, float noise_target) {
   const std::vector<glm::vec3> raw = page.indirect;
   filter_indirect(FilterGuide(page), texel_size, page.indirect, 3);
-  const bool measured = noise_target > 0.0f && page.noise.size() == page.indirect.size();
+  const bool measured = noise_target > 0.0f && page.indirect_noise.size() == page.indirect.size();
   const float t2 = noise_target * noise_target;
   for (std::size_t i = 0; i < page.irradiance.size(); ++i) {
     if (page.state[i] != TexelState::valid) continue;
     if (measured) {
       // Where the texel's own estimate is already quieter than the target, the filter's blur (light that
       // changes within its footprint) costs more than the noise it removes: keep its share of the raw value.
-      const float n2 = page.noise[i] * page.noise[i];
+      const float n2 = page.indirect_noise[i] * page.indirect_noise[i];
       const float take = n2 + t2 > 0.0f ? n2 / (n2 + t2) : 1.0f;
       page.indirect[i] = raw[i] + take * (page.indirect[i] - raw[i]);
     }

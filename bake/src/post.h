@@ -47,9 +47,9 @@ glm::vec3 sample_page(const Page& page, glm::vec2 uv);
 
 // Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
 // each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
-// Guided by the noise each texel reached (Page::noise, where the cache measured it): a texel takes the
-// filtered value in the share n² / (n² + target²) of its relative noise n, its own in the rest. Target 0
-// (the path tracer measures no noise): the filtered value.
+// Guided by the noise each texel's indirect estimate reached (Page::indirect_noise, where the cache measured
+// it): a texel takes the filtered value in the share n² / (n² + target²) of that relative noise n, its own
+// in the rest. Target 0 (the path tracer measures no noise): the filtered value.
 void denoise_indirect(Page& page, float texel_size_metres, float noise_target);
 // What the filter's weights read, per texel of a page, packed so that each tap is one load.
 struct FilterGuide {

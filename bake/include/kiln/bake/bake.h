@@ -135,6 +135,7 @@ struct Page {
   std::vector<glm::vec3> position;  // mean world position of the surface points baked (valid texels)
   std::vector<glm::vec3> normal;    // their mean shading normal, unit (valid texels; 0 elsewhere)
   std::vector<float> noise;         // cache: the relative standard error of E reached (valid texels)
+  std::vector<float> indirect_noise;  // cache: the indirect estimate's share of it (its standard error ÷ E)
   std::vector<float> samples;       // hemisphere samples spent on the texel over every pass
   // Valid texels of one chart joined through valid neighbours (4-connected), never through a texel that
   // touches geometry (some of its points inside it or cut off by it): the denoiser and the cache never
