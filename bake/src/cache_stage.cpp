@@ -333,9 +333,11 @@ Result<void> CacheBake::run() {
   const Error cancelled{ErrorCode::cancelled, "bake: cancelled"};
   auto start = Clock::now();
   if (!direct_pass()) return cancelled;
+  stage_.timed("direct", start);
+  start = Clock::now();
   stage_.find_regions();
   index_cache();
-  stage_.timed("direct", start);
+  stage_.timed("index", start, false);
   start = Clock::now();
   const int last = o_.bounces < 0 ? kMaxPasses : o_.bounces;
   int pass = 1;
@@ -354,7 +356,7 @@ Result<void> CacheBake::run() {
       break;
     }
   }
-  stage_.timed("bounces", start);
+  stage_.timed("bounces", start, false);
   start = Clock::now();
   if (!bounce_pass(std::max(1, pass), true)) return cancelled;
   stage_.timed("final", start);

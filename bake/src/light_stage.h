@@ -31,6 +31,7 @@ struct LightStage {
   BakeStats& stats;
   std::vector<std::vector<char>> point_valid;
   std::atomic<std::uint64_t> closest_rays{0}, shadow_rays{0};
+  std::uint64_t rays_at_last_stage = 0;
 
   LightStage(const Tracer& tracer, const std::vector<PageTexels>& t, std::vector<Page>& p, const BakeOptions& o,
              BakeStats& s);
@@ -41,8 +42,9 @@ struct LightStage {
   void keep_one_side(std::uint32_t page, std::uint32_t k, RayCount& rays);
   // Fills every page's regions once the points' validity is known.
   void find_regions();
-  // Records the seconds since `start` as the time of stage `name` (a tracing stage).
-  void timed(const char* name, std::chrono::steady_clock::time_point start);
+  // Records the seconds since `start` as the time of stage `name`; with `traces`, its time and the rays
+  // traced since the last stage count in BakeStats::trace_seconds and trace_rays.
+  void timed(const char* name, std::chrono::steady_clock::time_point start, bool traces = true);
 };
 
 // The sampler stream of point j of a texel: independent of everything else baked.

@@ -42,10 +42,15 @@ bool LightStage::settle_texel(std::uint32_t p, std::uint32_t k) {
   return true;
 }
 
-void LightStage::timed(const char* name, std::chrono::steady_clock::time_point start) {
+void LightStage::timed(const char* name, std::chrono::steady_clock::time_point start, bool traces) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.stages.push_back({name, seconds});
-  stats.trace_seconds += seconds;
+  const std::uint64_t rays = closest_rays.load() + shadow_rays.load();
+  if (traces) {
+    stats.trace_seconds += seconds;
+    stats.trace_rays += rays - rays_at_last_stage;
+  }
+  rays_at_last_stage = rays;
 }
 
 void LightStage::keep_one_side(std::uint32_t p, std::uint32_t k, RayCount& rays) {

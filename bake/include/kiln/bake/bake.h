@@ -161,9 +161,12 @@ struct BakeStats {
     double median = 0.0, p90 = 0.0, p99 = 0.0;
   } noise;                     // cache: the relative standard error of E reached, over valid texels
   double seconds = 0.0;        // wall time of bake_lightmaps
-  double trace_seconds = 0.0;  // time of the stages that trace (validity, light)
+  // The stages whose work is tracing (validity and light; direct and final with the cache, whose bounce
+  // passes read the cache instead): their time and rays.
+  double trace_seconds = 0.0;
+  std::uint64_t trace_rays = 0;
   std::vector<std::pair<std::string, double>> stages;  // seconds per stage, in order
-  double rays_per_second() const { return trace_seconds > 0 ? double(rays) / trace_seconds : 0.0; }
+  double rays_per_second() const { return trace_seconds > 0 ? double(trace_rays) / trace_seconds : 0.0; }
 };
 
 struct Lightmaps {
