@@ -1,103 +1,91 @@
-// Image files through OpenImageIO (image_io.h). OpenImageIO reports most failures through geterror() and
-// some by throwing; both become one-line Errors.
-#include "kiln/core/image_io.h"
+// Image files (image_io.h) through the image module (image_codec.h), loaded on first use.
+//
+// Where the module is looked for, in order: next to the running executable as an install lays it out
+// (KILN_MODULE_FROM_BIN, e.g. ../lib/kiln from bin/), then by name through the executable's RUNPATH,
+// which linking kiln::core sets to the build tree's or the install tree's module folder.
+#include <dlfcn.h>
 
-#include <exception>
+#include <mutex>
 #include <string>
+#include <system_error>
 
-#include <OpenImageIO/color.h>
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include "image_codec.h"
 
 namespace kiln::image_io {
 
 namespace {
 
-// Larger images are refused before any allocation: a damaged header must not ask for gigabytes.
-constexpr std::uint64_t kMaxPixels = std::uint64_t(1) << 28;
+namespace fs = std::filesystem;
 
-std::string first_line(const std::string& why, const char* otherwise) {
-  std::string line = why.substr(0, why.find('\n'));
-  return line.empty() ? otherwise : line;
+struct Loaded {
+  const detail::Codec* codec = nullptr;
+  std::string why;  // when codec is null
+};
+
+// The codec of the module at `where` (a path, or a bare name for the loader's search), or why not.
+const detail::Codec* open_module(const std::string& where, std::string& why) {
+  void* handle = dlopen(where.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* e = dlerror();
+    why = e ? e : where + ": cannot be loaded";
+    return nullptr;
+  }
+  auto entry = reinterpret_cast<detail::CodecEntry>(dlsym(handle, detail::kCodecEntry));
+  const detail::Codec* codec = entry ? entry(detail::kCodecAbi) : nullptr;
+  if (!codec) {
+    why = where + ": not the image module of this kiln build";
+    dlclose(handle);
+  }
+  return codec;
 }
 
-// The opened image's first subimage as floats; errors carry the reason alone.
-Result<Image> read_opened(OIIO::ImageInput& in, const OIIO::ImageSpec& spec) {
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      std::uint64_t(spec.width) * std::uint64_t(spec.height) > kMaxPixels) {
-    return Error{ErrorCode::bad_input,
-                 "implausible image size " + std::to_string(spec.width) + "x" + std::to_string(spec.height)};
+Loaded load() {
+  Loaded out;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path beside = exe.parent_path() / KILN_MODULE_FROM_BIN / detail::kModuleName;
+    if (fs::exists(beside, ec) && (out.codec = open_module(beside.string(), out.why))) return out;
   }
-  Image out;
-  out.width = spec.width;
-  out.height = spec.height;
-  out.channels = spec.nchannels;
-  out.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
-  if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data()))
-    return Error{ErrorCode::bad_input, "cannot decode: " + first_line(in.geterror(), "unknown error")};
-  in.close();
+  out.codec = open_module(detail::kModuleName, out.why);
   return out;
+}
+
+Result<const detail::Codec*> codec() {
+  static std::once_flag once;
+  static Loaded loaded;
+  std::call_once(once, [] { loaded = load(); });
+  if (!loaded.codec)
+    return Error{ErrorCode::internal, std::string("kiln's image module (") + detail::kModuleName +
+                                          ", which reads and writes PNG, JPEG and HDR files) is missing: " +
+                                          loaded.why};
+  return loaded.codec;
 }
 
 }  // namespace
 
-Result<Image> read_file(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  try {
-    auto in = OIIO::ImageInput::open(file);
-    if (!in) return bad_input(file, "cannot read the image: " + first_line(OIIO::geterror(), "unknown error"));
-    auto image = read_opened(*in, in->spec());
-    if (!image) return bad_input(file, image.error().message);
-    return image;
-  } catch (const std::exception& e) {
-    return bad_input(file, "cannot read the image: " + first_line(e.what(), "unknown error"));
-  }
+Result<Image> read_file(const fs::path& path) {
+  auto c = codec();
+  if (!c) return c.error();
+  return (*c)->read_file(path);
 }
 
 Result<Image> read_memory(const void* data, std::size_t size, const char* name, bool unassociated_alpha) {
-  try {
-    OIIO::Filesystem::IOMemReader reader(data, size);
-    OIIO::ImageSpec config;
-    if (unassociated_alpha) config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::create(name, false, &config, &reader);
-    if (!in) return Error{ErrorCode::bad_input, "cannot decode: " + first_line(OIIO::geterror(), "unknown error")};
-    OIIO::ImageSpec spec;
-    if (!in->set_ioproxy(&reader) || !in->open(name, spec, config))
-      return Error{ErrorCode::bad_input, "cannot decode: " + first_line(in->geterror(), "unknown error")};
-    return read_opened(*in, spec);
-  } catch (const std::exception& e) {
-    return Error{ErrorCode::bad_input, "cannot decode: " + first_line(e.what(), "unknown error")};
-  }
+  auto c = codec();
+  if (!c) return c.error();
+  return (*c)->read_memory(data, size, name, unassociated_alpha);
 }
 
-Result<void> write_png(const std::filesystem::path& path, int width, int height, int channels,
-                       const std::uint8_t* pixels) {
-  const std::string file = path.string();
-  try {
-    auto out = OIIO::ImageOutput::create("png");
-    if (!out) return Error{ErrorCode::internal, file + ": OpenImageIO has no PNG writer: " + OIIO::geterror()};
-    OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
-    if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) || !out->close())
-      return Error{ErrorCode::io, file + ": cannot write the image: " + first_line(out->geterror(), "unknown error")};
-    return {};
-  } catch (const std::exception& e) {
-    return Error{ErrorCode::io, file + ": cannot write the image: " + first_line(e.what(), "unknown error")};
-  }
+Result<void> write_png(const fs::path& path, int width, int height, int channels, const std::uint8_t* pixels) {
+  auto c = codec();
+  if (!c) return c.error();
+  return (*c)->write_png(path, width, height, channels, pixels);
 }
 
 Result<void> srgb_to_linear(float* rgba, std::size_t pixels) {
-  try {
-    static OIIO::ColorConfig config;
-    auto processor = config.createColorProcessor("sRGB", "linear");
-    if (!processor) return Error{ErrorCode::internal, "OpenImageIO has no sRGB to linear conversion"};
-    if (pixels == 0) return {};
-    if (pixels > kMaxPixels) return Error{ErrorCode::internal, "too many pixels to convert from sRGB"};
-    processor->apply(rgba, int(pixels), 1, 4, sizeof(float), 4 * sizeof(float),
-                     OIIO::stride_t(pixels) * 4 * sizeof(float));
-    return {};
-  } catch (const std::exception& e) {
-    return Error{ErrorCode::internal, std::string("sRGB to linear: ") + e.what()};
-  }
+  auto c = codec();
+  if (!c) return c.error();
+  return (*c)->srgb_to_linear(rgba, pixels);
 }
 
 }  // namespace kiln::image_io
