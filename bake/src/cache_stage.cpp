@@ -117,13 +117,6 @@ class CacheBake {
         gatherer_.bounce_kept(pt.points[j], point_stream(p, pt.texel[k], j - pt.first[k]), pass, kept_[p][j], previous,
                               out, r);
   }
-  // Starts loading the cache texels that texel k's kept hits read, a few texels ahead of the reads.
-  void prefetch_kept(std::uint32_t p, std::uint32_t k, std::span<const CachePage> previous) const {
-    const PageTexels& pt = stage_.texels[p];
-    if (k >= pt.texel.size()) return;
-    for (std::uint32_t j = pt.first[k]; j < pt.first[k + 1]; ++j)
-      if (kept_[p][j].kind == KeptHit::Kind::cache) LightmapCache::prefetch(previous, kept_[p][j].footprint);
-  }
   // The share of E the last pass added (next_ against previous_), per chart, in the mean over charts
   // weighted by their valid texels.
   double added_share() const;
@@ -236,7 +229,6 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     const PageTexels& pt = stage_.texels[p];
     Page& page = stage_.pages[p];
     const std::uint32_t i = pt.texel[k];
-    prefetch_kept(p, k + 2, previous);
     if (page.state[i] != TexelState::valid) return;
     TexelEstimate& d = direct_[p][k];
     TexelEstimate ind;

@@ -37,8 +37,7 @@ struct Scratch {
   std::array<glm::vec3, kWave> dir, value;
   std::array<float, kWave> pdf;
   std::array<Hit, kWave> hit;
-  std::array<bool, kWave> alive, found, cached;
-  std::array<CacheFootprint, kWave> footprint;
+  std::array<bool, kWave> alive, found;
   std::vector<ShadowRay> shadow;
 };
 
@@ -88,9 +87,6 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
     for (int k = 0; k < m; ++k) {
       s.found[k] = s.alive[k] && tracer_.intersect(origin, s.dir[k], kInf, s.hit[k]);
       rays.closest += s.alive[k];
-      if (!s.found[k]) continue;
-      surfaces_.prefetch(s.hit[k].instance, s.hit[k].triangle);
-      if (along) cache_.prefetch(s.hit[k].instance, s.hit[k].triangle);
     }
     if (keep && begin == 0 && m > 0)
       keep_hit(s.found[0], s.hit[0], *keep);
@@ -126,24 +122,11 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
     for (int k = 0; k < m; ++k) add_sample(out, s.value[k]);
     // After the shadow rays: a path that goes on reuses their scratch.
     if (!along) continue;
-    // The wave's footprints first, prefetching their texels, then the reads: their loads overlap.
-    for (int k = 0; k < m; ++k) {
-      const Hit& hit = s.hit[k];
-      s.cached[k] = s.found[k] && glm::dot(s.dir[k], surfaces_.face_normal(hit.instance, hit.triangle)) < 0.0f &&
-                    cache_.footprint(along->previous, hit.instance, hit.triangle, hit.b1, hit.b2, s.footprint[k]);
-      if (s.cached[k]) LightmapCache::prefetch(along->previous, s.footprint[k]);
-    }
     const std::uint32_t pass_stream = sampling::hash_combine(stream, std::uint32_t(along->pass));
-    for (int k = 0; k < m; ++k) {
-      const Hit& hit = s.hit[k];
-      glm::vec3 value(0.0f);
-      if (s.cached[k])
-        value = surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2) *
-                LightmapCache::read(along->previous, s.footprint[k]);
-      else if (s.found[k])
-        value = continue_path(hit, s.dir[k], pass_stream, std::uint32_t(begin + k), along->previous, rays);
-      add_sample(*along->out, value);
-    }
+    for (int k = 0; k < m; ++k)
+      add_sample(*along->out, s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k),
+                                                    along->previous, rays)
+                                         : glm::vec3(0.0f));
   }
 }
 
@@ -184,6 +167,15 @@ void Gatherer::bounce_kept(const SurfacePoint& sp, std::uint32_t stream, int pas
                           previous, rays);
   }
   add_sample(out, value);
+}
+
+glm::vec3 Gatherer::gathered(const Hit& hit, const glm::vec3& dir, std::uint32_t pass_stream, std::uint32_t index,
+                             std::span<const CachePage> previous, RayCount& rays) const {
+  const bool front = glm::dot(dir, surfaces_.face_normal(hit.instance, hit.triangle)) < 0.0f;
+  glm::vec3 e;
+  if (front && cache_.lookup(previous, hit.instance, hit.triangle, hit.b1, hit.b2, e))
+    return surfaces_.albedo(hit.instance, hit.triangle, hit.b1, hit.b2) * e;
+  return continue_path(hit, dir, pass_stream, index, previous, rays);
 }
 
 glm::vec3 Gatherer::continue_path(const Hit& first_hit, const glm::vec3& first_dir, std::uint32_t stream,

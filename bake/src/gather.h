@@ -97,6 +97,9 @@ class Gatherer {
 
  private:
   glm::vec3 first_direction(const SurfacePoint& sp, std::uint32_t stream) const;
+  // What a gather ray brings back from its hit: albedo × the cache there, or the path that goes on.
+  glm::vec3 gathered(const Hit& hit, const glm::vec3& dir, std::uint32_t pass_stream, std::uint32_t index,
+                     std::span<const CachePage> previous, RayCount& rays) const;
   // The light reflected towards a gather ray by what it hit at `hit`, where the cache has nothing:
   // a path from there, whose later vertices may end at the cache.
   glm::vec3 continue_path(const Hit& hit, const glm::vec3& dir, std::uint32_t stream, std::uint32_t index,

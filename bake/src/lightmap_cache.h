@@ -6,7 +6,6 @@
 // invalid texel, a back face, a surface without a lightmap) is not in the cache, and the ray's path goes on.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -58,20 +57,6 @@ class LightmapCache {
                  CacheFootprint& out) const;
   // E over a footprint's texels, with the weights renormalized over them.
   static glm::vec3 read(std::span<const CachePage> pages, const CacheFootprint& f);
-
-  // Start loading what footprint() and read() will: lookups of a wave of hits then wait on memory once,
-  // not one after the other.
-  void prefetch(std::uint32_t instance, std::uint32_t triangle) const {
-    const int m = mesh_of_instance_[instance];
-    if (m >= 0 && triangle < corners_[m].size()) __builtin_prefetch(&corners_[m][triangle]);
-  }
-  static void prefetch(std::span<const CachePage> pages, const CacheFootprint& f) {
-    const CachePage& page = pages[f.page];
-    const int x = std::max(0, int(f.x0)), y = std::max(0, int(f.y0));
-    const std::size_t row = std::size_t(y) * std::size_t(page.width) + std::size_t(x);
-    __builtin_prefetch(&page.texels[row]);
-    if (y + 1 < page.height) __builtin_prefetch(&page.texels[row + std::size_t(page.width)]);
-  }
 
  private:
   struct Corners {

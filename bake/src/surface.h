@@ -35,12 +35,6 @@ class SceneSurfaces {
     return triangles_[instance][triangle].face_normal;
   }
   float area(std::uint32_t instance, std::uint32_t triangle) const { return triangles_[instance][triangle].area; }
-  // Starts loading what a hit on the triangle reads, so that the loads of a wave of hits overlap.
-  void prefetch(std::uint32_t instance, std::uint32_t triangle) const {
-    const char* at = reinterpret_cast<const char*>(&triangles_[instance][triangle]);
-    __builtin_prefetch(at);
-    __builtin_prefetch(at + sizeof(PackedTriangle) - 1);
-  }
   glm::uvec3 triangle(std::uint32_t instance, std::uint32_t t) const;
 
   // The full surface point at barycentrics (b1, b2), on the front side, or on the back when `back`.
