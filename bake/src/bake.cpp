@@ -105,6 +105,7 @@ std::vector<Page> empty_pages(const std::vector<PageTexels>& texels, const BakeO
     page.irradiance.assign(n, glm::vec3(0.0f));
     page.direct.assign(n, glm::vec3(0.0f));
     page.indirect.assign(n, glm::vec3(0.0f));
+    if (options.indirect == Indirect::cache) page.sky.assign(n, glm::vec3(0.0f));
     if (options.ao_distance > 0.0f) page.ao.assign(n, 0.0f);
     page.state.assign(n, TexelState::empty);
     page.chart.assign(n, -1);
@@ -131,7 +132,7 @@ Result<void> post_passes(const detail::SceneSurfaces& surfaces, const atlas::Atl
   stage_pages("4-light");
   if (!report(options.progress, "bake: post", 0.0)) return Error{ErrorCode::cancelled, "bake: cancelled"};
   if (options.denoise) {
-    for (Page& page : out.pages) detail::denoise_indirect(page, texel_size, options.indirect == Indirect::cache ? options.noise : 0.0f);
+    for (Page& page : out.pages) detail::denoise_indirect(page, texel_size, options.indirect == Indirect::cache);
     stage_pages("5-denoise");
   }
   for (const Page& page : out.pages)

@@ -58,11 +58,18 @@ struct TexelEstimate {
     if (points == 0) return glm::vec3(0.0f);
     return (fixed + (per_point > 0 ? samples.sum / float(per_point) : glm::vec3(0.0f))) / float(points);
   }
+  // Of mean(), the environment's part.
+  glm::vec3 sky() const {
+    return points > 0 && per_point > 0 ? samples.sky / float(per_point * points) : glm::vec3(0.0f);
+  }
   // Of mean()'s luminance, from the pooled spread of the samples.
-  double standard_error() const {
+  double standard_error() const { return pooled_error(samples.lum, samples.lum2); }
+  // The same of the bounce samples plus the sky their rays brought.
+  double standard_error_with_sky() const { return pooled_error(samples.with_sky, samples.with_sky2); }
+  double pooled_error(double sum, double sum2) const {
     const double n = samples.count;
     if (n < 2) return 0.0;
-    const double var = std::max(0.0, (samples.lum2 - samples.lum * samples.lum / n) / (n - 1.0));
+    const double var = std::max(0.0, (sum2 - sum * sum / n) / (n - 1.0));
     return std::sqrt(var / n);
   }
 };
@@ -180,6 +187,7 @@ bool CacheBake::direct_pass() {
       if (ok[j] != 1) continue;
       const PointSamples& s = point[j - b];
       est.samples.sum += s.sum;
+      est.samples.sky += s.sky;
       est.samples.lum += s.lum;
       est.samples.lum2 += s.lum2;
       est.samples.count += s.count;
@@ -248,10 +256,11 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     page.direct[i] = direct;
     page.indirect[i] = indirect;
     page.irradiance[i] = direct + indirect;
+    page.sky[i] = d.sky();
     if (!page.ao.empty()) page.ao[i] = d.samples.ao / float(std::max(1, d.samples.count));
     const double e = luminance(direct + indirect);
     page.noise[i] = e > 0.0 ? float(std::hypot(d.standard_error(), ind.standard_error()) / e) : 0.0f;
-    page.indirect_noise[i] = e > 0.0 ? float(ind.standard_error() / e) : 0.0f;
+    page.indirect_noise[i] = e > 0.0 ? float(ind.standard_error_with_sky() / e) : 0.0f;
   });
 }
 

@@ -34,7 +34,7 @@ void add_sample(PointSamples& out, const glm::vec3& value) {
 }
 
 struct Scratch {
-  std::array<glm::vec3, kWave> dir, value;
+  std::array<glm::vec3, kWave> dir, value, sky;
   std::array<float, kWave> pdf;
   std::array<Hit, kWave> hit;
   std::array<bool, kWave> alive, found;
@@ -82,6 +82,7 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       s.pdf[k] = glm::dot(s.dir[k], sp.shading_normal) * kInvPi;
       s.alive[k] = glm::dot(s.dir[k], sp.geometric_normal) > 0.0f;  // below the face: blocked
       s.value[k] = glm::vec3(0.0f);
+      s.sky[k] = glm::vec3(0.0f);
       lights_.sample(sp, samplers, index, glm::vec3(1.0f), std::uint32_t(k), s.shadow, !fixed_direct());
     }
     for (int k = 0; k < m; ++k) {
@@ -102,8 +103,8 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       if (!s.alive[k]) continue;
       if (!s.found[k]) {
         const float pdf_env = lights_.environment_pdf(s.dir[k]);
-        s.value[k] +=
-            kPi * lights_.environment(s.dir[k]) * (pdf_env > 0.0f ? power_heuristic(s.pdf[k], pdf_env) : 1.0f);
+        s.sky[k] = kPi * lights_.environment(s.dir[k]) * (pdf_env > 0.0f ? power_heuristic(s.pdf[k], pdf_env) : 1.0f);
+        s.value[k] += s.sky[k];
         continue;
       }
       const glm::vec3 ng = surfaces_.face_normal(hit.instance, hit.triangle);
@@ -119,14 +120,24 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       }
     }
     trace_shadow_rays(tracer_, s.shadow, s.value.data(), rays);
-    for (int k = 0; k < m; ++k) add_sample(out, s.value[k]);
+    for (int k = 0; k < m; ++k) {
+      add_sample(out, s.value[k]);
+      out.sky += s.sky[k];
+    }
     // After the shadow rays: a path that goes on reuses their scratch.
     if (!along) continue;
     const std::uint32_t pass_stream = sampling::hash_combine(stream, std::uint32_t(along->pass));
-    for (int k = 0; k < m; ++k)
-      add_sample(*along->out, s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k),
-                                                    along->previous, rays)
-                                         : glm::vec3(0.0f));
+    // A ray brings back either sky or bounce light, so the two are anti-correlated: the denoiser filters
+    // their sum, whose spread the samples also keep.
+    for (int k = 0; k < m; ++k) {
+      const glm::vec3 bounce = s.found[k] ? gathered(s.hit[k], s.dir[k], pass_stream, std::uint32_t(begin + k),
+                                                     along->previous, rays)
+                                          : glm::vec3(0.0f);
+      add_sample(*along->out, bounce);
+      const double l = luminance(bounce + s.sky[k]);
+      along->out->with_sky += l;
+      along->out->with_sky2 += l * l;
+    }
   }
 }
 

@@ -31,7 +31,11 @@ namespace kiln::bake::detail {
 // The samples of one point: their sum, and the sums of their luminance and its square (for the noise).
 struct PointSamples {
   glm::vec3 sum{0.0f};
+  glm::vec3 sky{0.0f};  // of sum, what the rays brought from the environment (constant sky or map)
   double lum = 0.0, lum2 = 0.0;
+  // Of bounce samples, the same sums of each sample plus the sky its ray brought instead (the denoiser's
+  // noise: the two are filtered together).
+  double with_sky = 0.0, with_sky2 = 0.0;
   int count = 0;
   float ao = 0.0f;  // Σ over samples of the AO weight
   int hits = 0;     // rays of the direct pass that hit anything, and of those

@@ -1,6 +1,8 @@
 // Stages 5–7: dilation, seam stitching, denoising (post.h).
 #include "post.h"
 
+#include "lights.h"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -451,43 +453,52 @@ FilterGuide::FilterGuide(const Page& page) : width(page.width), height(page.heig
   }
 }
 
-void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm::vec3>& values, int levels) {
+namespace {
+
+// One level of the à-trous filter (step 2^level); with `variance`, also that of the result, as if the
+// texels' noise were independent.
+void filter_level(const FilterGuide& guide, float texel_size, std::vector<glm::vec3>& values, int level,
+                  std::vector<float>* variance = nullptr) {
   const int W = guide.width, H = guide.height;
   const float* kernel = kKernel;
-  std::vector<glm::vec3> src = values, dst(src.size());
-  for (int level = 0; level < levels; ++level) {
-    const int step = 1 << level;
-    dst = src;
-    const float spread = inv_two_sigma2(texel_size, step);
-    tbb::parallel_for(tbb::blocked_range<int>(0, H, 16), [&](const tbb::blocked_range<int>& rows) {
-      for (int y = rows.begin(); y != rows.end(); ++y) {
-        for (int x = 0; x < W; ++x) {
-          const std::size_t i = std::size_t(y) * W + x;
-          const FilterGuide::Texel& gi = guide.texels[i];
-          if (gi.region < 0) continue;
-          glm::vec3 sum(0.0f);
-          float wsum = 0.0f;
-          for (int dy = -2; dy <= 2; ++dy) {
-            const int ny = y + dy * step;
-            if (ny < 0 || ny >= H) continue;
-            for (int dx = -2; dx <= 2; ++dx) {
-              const int nx = x + dx * step;
-              if (nx < 0 || nx >= W) continue;
-              const std::size_t j = std::size_t(ny) * W + nx;
-              const FilterGuide::Texel& gj = guide.texels[j];
-              if (gj.region != gi.region) continue;
-              const float w = kernel[dx + 2] * kernel[dy + 2] * guide_weight(gi, gj, spread);
-              sum += w * src[j];
-              wsum += w;
-            }
+  const int step = 1 << level;
+  const std::vector<glm::vec3> src = values;
+  const std::vector<float> var_src = variance ? *variance : std::vector<float>();
+  const float spread = inv_two_sigma2(texel_size, step);
+  tbb::parallel_for(tbb::blocked_range<int>(0, H, 16), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      for (int x = 0; x < W; ++x) {
+        const std::size_t i = std::size_t(y) * W + x;
+        const FilterGuide::Texel& gi = guide.texels[i];
+        if (gi.region < 0) continue;
+        glm::vec3 sum(0.0f);
+        float wsum = 0.0f, var_sum = 0.0f;
+        for (int dy = -2; dy <= 2; ++dy) {
+          const int ny = y + dy * step;
+          if (ny < 0 || ny >= H) continue;
+          for (int dx = -2; dx <= 2; ++dx) {
+            const int nx = x + dx * step;
+            if (nx < 0 || nx >= W) continue;
+            const std::size_t j = std::size_t(ny) * W + nx;
+            const FilterGuide::Texel& gj = guide.texels[j];
+            if (gj.region != gi.region) continue;
+            const float w = kernel[dx + 2] * kernel[dy + 2] * guide_weight(gi, gj, spread);
+            sum += w * src[j];
+            wsum += w;
+            if (variance) var_sum += w * w * var_src[j];
           }
-          if (wsum > 0.0f) dst[i] = sum / wsum;
         }
+        if (wsum > 0.0f) values[i] = sum / wsum;
+        if (variance && wsum > 0.0f) (*variance)[i] = var_sum / (wsum * wsum);
       }
-    });
-    std::swap(src, dst);
-  }
-  values = std::move(src);
+    }
+  });
+}
+
+}  // namespace
+
+void filter_indirect(const FilterGuide& guide, float texel_size, std::vector<glm::vec3>& values, int levels) {
+  for (int level = 0; level < levels; ++level) filter_level(guide, texel_size, values, level);
 }
 
 FirstLevelFilter::FirstLevelFilter(const Page& page, float texel_size) : width_(page.width) {
@@ -532,22 +543,80 @@ void FirstLevelFilter::apply(std::vector<glm::vec3>& values) const {
   });
 }
 
-void denoise_indirect(Page& page, float texel_size, float noise_target) {
-  const std::vector<glm::vec3> raw = page.indirect;
-  filter_indirect(FilterGuide(page), texel_size, page.indirect, 3);
-  const bool measured = noise_target > 0.0f && page.indirect_noise.size() == page.indirect.size();
-  const float t2 = noise_target * noise_target;
+namespace {
+
+constexpr int kDenoiseLevels = 3;
+
+// One level's step of the guided blend: `value` moves toward the level's `smooth` in the share that
+// minimises the expected error of the mix, given the noise of each (noise2, smooth2: luminance variances)
+// and the level's bias² (what it would move the texel by beyond both noises, averaged over a small
+// neighbourhood); value keeps the rest of its noise for the next level.
+void blend_level(const Page& page, const FilterGuide& guide, float texel_size, const std::vector<glm::vec3>& smooth,
+                 const std::vector<float>& smooth2, std::vector<glm::vec3>& value, std::vector<float>& noise2) {
+  std::vector<glm::vec3> moved(value.size(), glm::vec3(0.0f));
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    if (page.state[i] != TexelState::valid) continue;
+    const float d = luminance(smooth[i]) - luminance(value[i]);
+    moved[i] = glm::vec3(d * d, noise2[i], smooth2[i]);
+  }
+  filter_level(guide, texel_size, moved, 0);
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    if (page.state[i] != TexelState::valid) continue;
+    const float bias2 = std::max(0.0f, moved[i].x - moved[i].y - moved[i].z);
+    const float total = noise2[i] + smooth2[i] + bias2;
+    const float take = total > 0.0f ? noise2[i] / total : 1.0f;
+    value[i] += take * (smooth[i] - value[i]);
+    noise2[i] = (1.0f - take) * (1.0f - take) * noise2[i] + take * take * smooth2[i];
+  }
+}
+
+// Puts the denoised sum of sky and bounce light back into the page's layers, each scaled as the sum was.
+void split_denoised(Page& page, const std::vector<glm::vec3>& raw, const std::vector<glm::vec3>& value) {
+  const bool has_sky = page.sky.size() == page.indirect.size();
   for (std::size_t i = 0; i < page.irradiance.size(); ++i) {
     if (page.state[i] != TexelState::valid) continue;
-    if (measured) {
-      // Where the texel's own estimate is already quieter than the target, the filter's blur (light that
-      // changes within its footprint) costs more than the noise it removes: keep its share of the raw value.
-      const float n2 = page.indirect_noise[i] * page.indirect_noise[i];
-      const float take = n2 + t2 > 0.0f ? n2 / (n2 + t2) : 1.0f;
-      page.indirect[i] = raw[i] + take * (page.indirect[i] - raw[i]);
+    if (!has_sky) {
+      page.indirect[i] = value[i];
+    } else {
+      for (int c = 0; c < 3; ++c) {
+        const float scale = raw[i][c] > 0.0f ? value[i][c] / raw[i][c] : 0.0f;
+        const float sky = page.sky[i][c] * scale;
+        page.direct[i][c] += sky - page.sky[i][c];
+        page.indirect[i][c] = raw[i][c] > 0.0f ? page.indirect[i][c] * scale : value[i][c];
+        page.sky[i][c] = sky;
+      }
     }
     page.irradiance[i] = page.direct[i] + page.indirect[i];
   }
+}
+
+}  // namespace
+
+void denoise_indirect(Page& page, float texel_size, bool guided) {
+  // The environment's light and the bounce light come back on the same rays (a ray that escapes brings
+  // sky, one that hits brings bounce), so their noise is anti-correlated: their sum is what the filter
+  // smooths.
+  std::vector<glm::vec3> raw = page.indirect;
+  if (page.sky.size() == raw.size())
+    for (std::size_t i = 0; i < raw.size(); ++i) raw[i] += page.sky[i];
+  guided = guided && page.indirect_noise.size() == raw.size();
+  std::vector<float> noise2(raw.size(), 0.0f);
+  if (guided)
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      const float se = page.indirect_noise[i] * luminance(page.irradiance[i]);
+      noise2[i] = se * se;
+    }
+  const FilterGuide guide(page);
+  std::vector<glm::vec3> value = raw, smooth = raw;
+  std::vector<float> smooth2 = noise2;  // of smooth, as if the texels' noise were independent
+  for (int level = 0; level < kDenoiseLevels; ++level) {
+    filter_level(guide, texel_size, smooth, level, &smooth2);
+    if (guided)
+      blend_level(page, guide, texel_size, smooth, smooth2, value, noise2);
+    else
+      value = smooth;
+  }
+  split_denoised(page, raw, value);
 }
 
 }  // namespace kiln::bake::detail

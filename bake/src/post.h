@@ -45,12 +45,14 @@ void stitch_seams(std::span<Page> pages, std::span<const Seam> seams, int iterat
 // reads the dilated page.
 glm::vec3 sample_page(const Page& page, glm::vec2 uv);
 
-// Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the indirect layer, guided by
-// each texel's mean normal and position and never across charts; direct light keeps its sharp shadows.
-// Guided by the noise each texel's indirect estimate reached (Page::indirect_noise, where the cache measured
-// it): a texel takes the filtered value in the share n² / (n² + target²) of that relative noise n, its own
-// in the rest. Target 0 (the path tracer measures no noise): the filtered value.
-void denoise_indirect(Page& page, float texel_size_metres, float noise_target);
+// Stage 7. Edge-aware à-trous filter (5×5 B3 spline, steps 1, 2, 4) of the sky and bounce light (the
+// light of the gather rays, which escape or hit: their noise is anti-correlated, so they are filtered
+// together), guided by each texel's mean normal and position and never across regions; the emitters' and
+// suns' direct light keeps its sharp shadows. `guided` (the cache measured each texel's noise,
+// Page::indirect_noise): after each level a texel moves toward the level's value in the share
+// noise² / (noise² + the level's noise² + bias²) that minimises the expected error, bias² being what the
+// level moves the neighbourhood by beyond the noise; otherwise it takes the filtered value.
+void denoise_indirect(Page& page, float texel_size_metres, bool guided);
 // What the filter's weights read, per texel of a page, packed so that each tap is one load.
 struct FilterGuide {
   struct Texel {

@@ -169,8 +169,8 @@ Settings bake_settings(BakeSettings& s) {
              "A point is inside geometry when more of its hits are back faces")
           .in(0, 1),
       option("no-denoise", "denoise", &s.no_denoise,
-             "Do not filter the indirect light (an edge-aware filter guided by normal and position that never "
-             "crosses a chart border or a texel that touches geometry)"),
+             "Do not filter the sky and bounce light (an edge-aware filter guided by normal, position and each "
+             "texel's noise that never crosses a chart border or a texel that touches geometry)"),
       option("no-seams", "stitch_seams", &s.no_seams, "Do not stitch chart seams"),
       option("no-dilate", "dilate", &s.no_dilate, "Do not dilate into invalid and padding texels"),
       option("preview", "preview", &s.preview, "Also write preview-<page>.png, a tone-mapped picture of each page"),

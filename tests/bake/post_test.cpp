@@ -1,4 +1,5 @@
 // The post passes: dilation into padding and invalid texels, and the optional denoiser.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -103,6 +104,77 @@ TEST(BakePost, DenoiserLowersTheIndirectNoiseWithoutShiftingIt) {
   indirect_stats(bake(true, 1), bake(true, 2), den_sigma, den_mean);
   EXPECT_LT(den_sigma, 0.5 * raw_sigma) << "raw " << raw_sigma << " denoised " << den_sigma;
   EXPECT_NEAR(den_mean, raw_mean, 0.03 * raw_mean);
+}
+
+// A room open on one side to a sky and a sun: each gather ray either leaves through the opening (sky) or
+// hits a wall (bounce light), so the two estimates' noise cancels in E. The denoiser filters them together.
+scene::Scene room_open_to_the_sky() {
+  scene::Scene s;
+  add_material(s, glm::vec3(0.7f));
+  const glm::vec3 lo(-1, 0, -1), X(2, 0, 0), Y(0, 2, 0), Z(0, 0, 2);
+  add_quad(s, 0, lo, Z, X, 2);      // floor, facing +y
+  add_quad(s, 0, lo + Y, X, Z, 2);  // ceiling, facing -y
+  add_quad(s, 0, lo, X, Y, 2);      // back wall (z = -1), facing +z
+  add_quad(s, 0, lo, Y, Z, 2);      // x = -1, facing +x
+  add_quad(s, 0, lo + X, Z, Y, 2);  // x = +1, facing -x
+  scene::Light sun;                      // the open side is z = +1
+  sun.type = scene::LightType::directional;
+  sun.intensity = 5.0f;
+  sun.direction = glm::normalize(glm::vec3(0.3f, -0.8f, -1.0f));
+  s.lights.push_back(sun);
+  return s;
+}
+
+BakeOptions open_room_options(int samples, bool denoise) {
+  BakeOptions o;
+  o.samples = samples;
+  o.min_samples = std::min(samples, 16);
+  if (samples > 256) o.min_samples = samples;  // a converged reference
+  o.sky = glm::vec3(0.6f, 0.7f, 1.0f);
+  o.denoise = denoise;
+  o.stitch_seams = false;
+  o.dilate = false;
+  return o;
+}
+
+TEST(BakePost, DenoiserLowersTheErrorOfARoomOpenToTheSky) {
+  const scene::Scene s = room_open_to_the_sky();
+  const Baked reference = baked_ok(s, 10.0f, open_room_options(2048, false));
+  auto rms_error = [&](const Baked& b) {
+    double sum2 = 0;
+    std::size_t n = 0;
+    const Page& ref = reference.maps.pages[0];
+    for (std::size_t i = 0; i < ref.state.size(); ++i) {
+      if (ref.state[i] != TexelState::valid || b.maps.pages[0].state[i] != TexelState::valid) continue;
+      const double e = ref.irradiance[i].g;
+      const double d = (b.maps.pages[0].irradiance[i].g - e) / e;
+      sum2 += d * d;
+      ++n;
+    }
+    return std::sqrt(sum2 / double(std::max<std::size_t>(1, n)));
+  };
+  const double raw = rms_error(baked_ok(s, 10.0f, open_room_options(32, false)));
+  const double denoised = rms_error(baked_ok(s, 10.0f, open_room_options(32, true)));
+  std::printf("relative RMS error of E: raw %.4f, denoised %.4f\n", raw, denoised);
+  EXPECT_LT(denoised, 0.7 * raw);
+}
+
+TEST(BakePost, DenoiserKeepsTheSunsShadows) {
+  // The sun's light is traced exactly (a delta light: no noise): the denoiser leaves it as it is, texel
+  // by texel, and moves only the sky's and the bounce light.
+  const scene::Scene s = room_open_to_the_sky();
+  const Baked raw = baked_ok(s, 10.0f, open_room_options(32, false));
+  const Baked den = baked_ok(s, 10.0f, open_room_options(32, true));
+  const Page &a = raw.maps.pages[0], &b = den.maps.pages[0];
+  ASSERT_EQ(a.sky.size(), a.direct.size());
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < a.state.size(); ++i) {
+    if (a.state[i] != TexelState::valid) continue;
+    const glm::vec3 sun_a = a.direct[i] - a.sky[i], sun_b = b.direct[i] - b.sky[i];
+    lit += sun_a.g > 0.1f;
+    EXPECT_NEAR(sun_a.g, sun_b.g, 1e-4f * (1.0f + sun_a.g)) << "texel " << i;
+  }
+  EXPECT_GT(lit, 50u);  // the sun reaches the floor and a wall
 }
 
 }  // namespace

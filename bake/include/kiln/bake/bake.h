@@ -129,6 +129,7 @@ struct Page {
   std::vector<glm::vec3> irradiance;  // E = direct + indirect
   std::vector<glm::vec3> direct;
   std::vector<glm::vec3> indirect;
+  std::vector<glm::vec3> sky;  // cache: the environment's part of direct (what gather rays that escaped brought)
   std::vector<float> ao;  // empty unless ao_distance > 0
   std::vector<TexelState> state;
   std::vector<std::int32_t> chart;  // the chart of each texel (-1: none), for debugging and the runtime
