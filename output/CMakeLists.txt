@@ -7,7 +7,8 @@ kiln_add_module(output
     src/bake_directory.cpp
     src/bake_settings.cpp
     src/files.cpp
+    src/lightmap_files.cpp
     src/probe_files.cpp
     src/settings.cpp
-  PUBLIC kiln::core kiln::scene kiln::atlas kiln::probes kiln::bake nlohmann_json::nlohmann_json)
+  PUBLIC kiln::core kiln::scene kiln::atlas kiln::probes kiln::bake kiln::encode nlohmann_json::nlohmann_json)
 target_compile_definitions(kiln_output PRIVATE KILN_VERSION="${PROJECT_VERSION}")

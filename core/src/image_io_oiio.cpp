@@ -76,6 +76,8 @@ Result<void> oiio_write_png(const std::filesystem::path& path, int width, int he
     auto out = OIIO::ImageOutput::create("png");
     if (!out) return Error{ErrorCode::internal, file + ": OpenImageIO has no PNG writer: " + OIIO::geterror()};
     OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+    // Alpha is data (RGBM's multiplier, RGBD's divisor): written as it is, never un-premultiplied.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) || !out->close())
       return Error{ErrorCode::io, file + ": cannot write the image: " + first_line(out->geterror(), "unknown error")};
     return {};

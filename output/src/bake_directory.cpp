@@ -13,6 +13,7 @@
 #include "kiln/output/atlas_report.h"
 #include "kiln/output/files.h"
 #include "kiln/output/probe_files.h"
+#include "lightmap_files.h"
 #include "kiln/probes/cubemap.h"
 #include "kiln/probes/environment.h"
 #include "kiln/scene/load.h"
@@ -46,6 +47,7 @@ struct Bake {
   std::optional<scene::Scene> scene;
   bake::BakeOptions options;
   ProbeSpec probes;
+  LightmapFormats formats;
   std::optional<bake::SceneAtlas> built;
   std::optional<bake::Lightmaps> lightmaps;
   std::vector<std::string> warnings;
@@ -111,6 +113,10 @@ Result<void> load(Bake& b) {
   auto probes = parse_probes(b.request.settings.probes);
   if (!probes) return probes.error();
   b.probes = *probes;
+  const BakeSettings& set = b.request.settings;
+  auto formats = parse_formats(set.format, set.ktx2_format, set.mips, set.embed);
+  if (!formats) return formats.error();
+  b.formats = *formats;
   scene::LoadOptions load_options;
   load_options.progress = b.request.progress;
   auto loaded = scene::load_scene(b.request.scene, load_options);
@@ -169,24 +175,25 @@ std::vector<std::uint8_t> preview_rgb(const bake::Page& page) {
   return rgb;
 }
 
+// The pages first, so that scene.glb can name (or embed) their files.
 Result<void> write_scene_and_pages(Bake& b, const StagedDirectory& staged) {
   const auto t = Clock::now();
   scene::SaveOptions save;
   save.atlas = bake::atlas_info(b.built->atlas);
-  if (auto r = scene::save_glb(*b.scene, bake::atlas_updates(*b.built), staged.staged("scene.glb"), save); !r)
-    return Error{r.error().code, (b.request.output / "scene.glb").string() + ": cannot write the scene"};
   for (std::size_t p = 0; p < b.lightmaps->pages.size(); ++p) {
     const bake::Page& page = b.lightmaps->pages[p];
-    const std::string name = "lightmap-" + std::to_string(p) + ".exr";
-    if (auto r = bake::write_lightmap_exr(page, staged.staged(name)); !r) return r;
-    json pj = {{"page", p}, {"file", name}, {"width", page.width}, {"height", page.height}};
+    auto files = write_page_files(page, int(p), b.formats, staged);
+    if (!files) return files.error();
     if (b.request.settings.preview) {
       const std::string png = "preview-" + std::to_string(p) + ".png";
       if (auto r = write_png(staged.staged(png), page.width, page.height, preview_rgb(page)); !r) return r;
-      pj["preview"] = png;
+      files->entry["preview"] = png;
     }
-    b.pages.push_back(pj);
+    b.pages.push_back(files->entry);
+    save.lightmaps.push_back(std::move(files->glb));
   }
+  if (auto r = scene::save_glb(*b.scene, bake::atlas_updates(*b.built), staged.staged("scene.glb"), save); !r)
+    return Error{r.error().code, (b.request.output / "scene.glb").string() + ": cannot write the scene"};
   b.stages.push_back({"write", seconds_since(t)});
   return {};
 }

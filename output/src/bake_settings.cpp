@@ -174,6 +174,12 @@ Settings bake_settings(BakeSettings& s) {
       option("no-seams", "stitch_seams", &s.no_seams, "Do not stitch chart seams"),
       option("no-dilate", "dilate", &s.no_dilate, "Do not dilate into invalid and padding texels"),
       option("preview", "preview", &s.preview, "Also write preview-<page>.png, a tone-mapped picture of each page"),
+      option("format", "", &s.format,
+             "Lightmap encodings, comma-separated: exr (always written: kiln view reads its layers), rgbm, rgbd "
+             "(8-bit PNG), ktx2; scene.glb names the first"),
+      option("ktx2-format", "", &s.ktx2_format, "Texel format of the ktx2 pages").one_of({"rgba16f", "e5b9g9r9"}),
+      option("mips", "", &s.mips, "Give the ktx2 pages every mip level"),
+      option("embed", "", &s.embed, "Embed the first PNG or KTX2 encoding's pages in scene.glb"),
       option("probes", "probes", &s.probes,
              "Light probes beside the lightmaps (OUTDIR/probes/): NX,NY,NZ for a grid over the scene's bounds, a "
              "spacing in metres, or 'nodes' for the nodes with extras.kiln.probe / reflection_probe alone (always "

@@ -265,6 +265,43 @@ Result<void> write_atomically(const fs::path& output, const std::string& bytes) 
   return {};
 }
 
+// extras.kiln.lightmap of a page's primitives; the page's embedded file goes into buffer 0 once.
+tinygltf::Value lightmap_value(tinygltf::Model& model, const PageLightmap& lm, int page) {
+  tinygltf::Value::Object files;
+  for (const auto& [encoding, file] : lm.files) files[encoding] = tinygltf::Value(file);
+  tinygltf::Value::Object v{{"page", tinygltf::Value(page)},
+                            {"file", tinygltf::Value(lm.file)},
+                            {"encoding", tinygltf::Value(lm.encoding)},
+                            {"texCoord", tinygltf::Value(1)},
+                            {"files", tinygltf::Value(std::move(files))}};
+  if (lm.range > 0.0) v["range"] = tinygltf::Value(lm.range);
+  if (lm.embedded.empty()) return tinygltf::Value(std::move(v));
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  const int view = add_view(model, 0, model.buffers[0].data, lm.embedded.data(), lm.embedded.size(), 0);
+  if (lm.embedded_mime_type == "image/png") {
+    tinygltf::Image image;
+    image.bufferView = view;
+    image.mimeType = lm.embedded_mime_type;
+    image.name = lm.file;
+    model.images.push_back(image);
+    tinygltf::Sampler sampler;  // bilinear, clamped: charts end at the page's padding
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    model.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = int(model.images.size() - 1);
+    texture.sampler = int(model.samplers.size() - 1);
+    texture.name = lm.file;
+    model.textures.push_back(texture);
+    v["texture"] = tinygltf::Value(int(model.textures.size() - 1));
+  } else {
+    v["bufferView"] = tinygltf::Value(view);
+    v["mimeType"] = tinygltf::Value(lm.embedded_mime_type);
+  }
+  return tinygltf::Value(std::move(v));
+}
+
 }  // namespace
 
 Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> updates, const fs::path& output,
@@ -279,6 +316,11 @@ Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> update
     model = model_from_scene(scene, slots, options.generator);
   }
   const std::vector<tinygltf::Mesh> source_meshes = model.meshes;
+
+  struct Lightmapped {
+    int mesh, primitive, page;
+  };
+  std::vector<Lightmapped> lightmapped;  // the primitives rewritten, for their extras.kiln.lightmap
 
   // New data goes into a staging buffer appended after the source's buffers; merged below.
   const int staging_index = int(model.buffers.size());
@@ -344,6 +386,7 @@ Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> update
     prim.indices = add_index_accessor(model, staging_index, staging, indices, u.vertex_ref.size());
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.extras = with_kiln_member(src.extras, "page", tinygltf::Value(u.page));
+    lightmapped.push_back({it->second, int(slot.primitive), u.page});
   }
 
   if (!staging.empty()) {
@@ -363,6 +406,14 @@ Result<void> save_glb(const Scene& scene, std::span<const InstanceUpdate> update
     image.image.clear();
     image.as_is = false;
   }
+  std::vector<tinygltf::Value> lightmaps;
+  for (std::size_t p = 0; p < options.lightmaps.size(); ++p)
+    lightmaps.push_back(lightmap_value(model, options.lightmaps[p], int(p)));
+  for (const auto& [mesh, primitive, page] : lightmapped)
+    if (page >= 0 && std::size_t(page) < lightmaps.size()) {
+      tinygltf::Primitive& prim = model.meshes[std::size_t(mesh)].primitives[std::size_t(primitive)];
+      prim.extras = with_kiln_member(prim.extras, "lightmap", lightmaps[std::size_t(page)]);
+    }
 
   if (options.atlas) {
     const AtlasInfo& a = *options.atlas;

@@ -27,7 +27,8 @@ Result<Image> read_file(const std::filesystem::path& path);
 // (the caller knows where the bytes came from).
 Result<Image> read_memory(const void* data, std::size_t size, const char* name, bool unassociated_alpha);
 
-// `channels` × width × height 8-bit pixels as a PNG file, whatever the path's extension. Errors:
+// `channels` × width × height 8-bit pixels as a PNG file, whatever the path's extension; a fourth channel
+// is written as it is (unassociated alpha). Errors:
 // ErrorCode::io, "<path>: <reason>".
 Result<void> write_png(const std::filesystem::path& path, int width, int height, int channels,
                        const std::uint8_t* pixels);

@@ -60,6 +60,10 @@ struct BakeSettings {
   bool no_seams = !bake::BakeOptions{}.stitch_seams;
   bool no_dilate = !bake::BakeOptions{}.dilate;
   bool preview = false;                      // preview-<page>.png beside each lightmap
+  std::string format = "exr";                // comma-separated: exr, rgbm, rgbd, ktx2 (lightmap_files.h)
+  std::string ktx2_format = "rgba16f";       // or e5b9g9r9
+  bool mips = false;                         // KTX2 pages with every mip level
+  bool embed = false;                        // PNG and KTX2 pages inside scene.glb
   std::string probes;                        // "NX,NY,NZ", a spacing in metres, or "nodes"; empty: the probe nodes only
   int probe_size = 32;                       // face size of each captured cube
   int probe_samples = 256;                   // GGX samples per specular texel of the captured probes

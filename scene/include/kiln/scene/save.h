@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <optional>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -40,8 +42,21 @@ struct AtlasInfo {
   int padding = 0;             // texels
 };
 
+// One page's lightmap files, named on every primitive of the page as extras.kiln.lightmap.
+struct PageLightmap {
+  std::string file;      // the preferred file, relative to the .glb
+  std::string encoding;  // of `file`: "exr", "rgbm", "rgbd", "ktx2"
+  double range = 0.0;    // rgbm and rgbd: the largest value they hold (0: not written)
+  std::vector<std::pair<std::string, std::string>> files;  // every encoding written: (encoding, file)
+  // Embedded in the .glb: a PNG becomes a glTF image and texture (extras.kiln.lightmap.texture), anything
+  // else a buffer view (extras.kiln.lightmap.bufferView, with mimeType).
+  std::vector<std::uint8_t> embedded;
+  std::string embedded_mime_type;  // "image/png", "image/ktx2"
+};
+
 struct SaveOptions {
   std::optional<AtlasInfo> atlas;
+  std::vector<PageLightmap> lightmaps;  // per page; empty: none named
   std::string generator = "kiln";  // asset.generator of a document kiln creates (OBJ input)
 };
 
