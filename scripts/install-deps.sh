@@ -21,7 +21,21 @@ for p in "${packages[@]}"; do
     [[ " ${missing[*]-} " == *" $p "* ]] || missing+=("$p"); }
 done
 
+# Test tools from npm, into .test-tools/ (git-ignored): Khronos's glTF validator, which a test runs on
+# scene.glb. Without npm or a network the test skips and says why.
+test_tools() {
+  local root dir
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  dir="$root/.test-tools"
+  [ -f "$dir/node_modules/gltf-validator/package.json" ] && return 0
+  command -v npm >/dev/null || { echo "install-deps: no npm: the glTF validator test will skip" >&2; return 0; }
+  echo "install-deps: installing the glTF validator (npm) into .test-tools/" >&2
+  npm install --silent --no-audit --no-fund --prefix "$dir" gltf-validator@2.0.0-dev.3.10 >/dev/null 2>&1 ||
+    echo "install-deps: npm could not install gltf-validator: its test will skip" >&2
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
+  test_tools
   exit 0
 fi
 
@@ -34,4 +48,5 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -qq
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+test_tools
 echo "install-deps: done" >&2

@@ -2,6 +2,7 @@
 // EXR within its encoding's stated error; scene.glb naming (and with --embed carrying) its lightmaps.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 
@@ -132,6 +133,25 @@ TEST(CliEncodings, SceneGlbNamesItsLightmapsAndEmbedsThem) {
   ASSERT_TRUE(ktx) << ktx.error().message;
   EXPECT_EQ(ktx->format, encode::Ktx2Format::e5b9g9r9);
   EXPECT_EQ(ktx->levels.size(), 1u);
+}
+
+// Khronos's glTF validator (installed by scripts/install-deps.sh with npm) finds no error and no warning
+// in a scene.glb that names and embeds its lightmaps.
+TEST(CliEncodings, SceneGlbWithEmbeddedLightmapsPassesTheGltfValidator) {
+  const fs::path validator = test::source_dir() / ".test-tools/node_modules/gltf-validator";
+  if (!fs::exists(validator / "package.json") || std::system("node --version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "the glTF validator is not installed (scripts/install-deps.sh installs it with npm)";
+  test::TempDir dir;
+  const auto out = dir.path() / "baked";
+  auto r = test::run_kiln("bake " + kBox + " -o '" + out.string() + "' --samples 16 --format rgbd,ktx2 --embed");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path report = dir.path() / "report.json";
+  const std::string cmd = "node '" + (test::source_dir() / "tests/cli/validate_gltf.js").string() + "' '" +
+                          validator.string() + "' '" + (out / "scene.glb").string() + "' > '" + report.string() + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const json issues = json::parse(test::read_text(report));
+  EXPECT_EQ(issues["numErrors"], 0) << issues.dump(1);
+  EXPECT_EQ(issues["numWarnings"], 0) << issues.dump(1);
 }
 
 TEST(CliEncodings, AnUnknownEncodingIsAUsageErrorAndWritesNothing) {
