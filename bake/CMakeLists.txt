@@ -3,6 +3,7 @@ kiln_add_module(bake
   SOURCES
     src/bake.cpp
     src/cache_stage.cpp
+    src/directional.cpp
     src/exr.cpp
     src/gather.cpp
     src/integrator.cpp

@@ -22,6 +22,15 @@ namespace kiln::bake {
 
 std::string_view to_string(Indirect indirect) { return indirect == Indirect::path ? "path" : "cache"; }
 
+std::string_view to_string(Directional directional) {
+  switch (directional) {
+    case Directional::none: return "none";
+    case Directional::sh: return "sh";
+    case Directional::dominant: return "dominant";
+  }
+  return "none";
+}
+
 std::string_view to_string(AreaLightType type) {
   switch (type) {
     case AreaLightType::sphere: return "sphere";
@@ -62,6 +71,8 @@ Result<void> check_options(const BakeOptions& o) {
   if (!std::isfinite(o.environment_rotation_degrees)) return bad("environment_rotation_degrees must be finite");
   for (int c = 0; c < 3; ++c)
     if (!(o.sky[c] >= 0.0f) || !std::isfinite(o.sky[c])) return bad("sky must be finite and >= 0");
+  if (o.directional != Directional::none && o.indirect != Indirect::cache)
+    return bad("directional needs indirect cache (the path tracer keeps no directions)");
   if (o.seam_iterations < 0 || o.seam_iterations > 1000) return bad("seam_iterations must be between 0 and 1000");
   for (const auto& l : o.punctual_lights) {
     if (!(l.intensity >= 0.0f) || !std::isfinite(l.intensity))
@@ -106,6 +117,7 @@ std::vector<Page> empty_pages(const std::vector<PageTexels>& texels, const BakeO
     page.direct.assign(n, glm::vec3(0.0f));
     page.indirect.assign(n, glm::vec3(0.0f));
     if (options.indirect == Indirect::cache) page.sky.assign(n, glm::vec3(0.0f));
+    if (options.directional != Directional::none) page.direction.assign(n, glm::mat3(0.0f));
     if (options.ao_distance > 0.0f) page.ao.assign(n, 0.0f);
     page.state.assign(n, TexelState::empty);
     page.chart.assign(n, -1);

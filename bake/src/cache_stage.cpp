@@ -51,12 +51,19 @@ constexpr int kFirstValidityRays = 4;
 // One texel's estimate over its valid points: (fixed + Σ samples / per_point) / points.
 struct TexelEstimate {
   glm::vec3 fixed{0.0f};  // Σ over points of the delta lights' light, which has no noise
+  glm::mat3 fixed_moment{0.0f};  // and its moment (--directional)
   PointSamples samples;   // pooled over the points
   int points = 0, per_point = 0;
 
   glm::vec3 mean() const {
     if (points == 0) return glm::vec3(0.0f);
     return (fixed + (per_point > 0 ? samples.sum / float(per_point) : glm::vec3(0.0f))) / float(points);
+  }
+  // Of the moments (--directional), the mean as mean() takes it.
+  glm::mat3 moment() const {
+    if (points == 0) return glm::mat3(0.0f);
+    const glm::mat3 sampled = per_point > 0 ? samples.moment * (1.0f / float(per_point)) : glm::mat3(0.0f);
+    return (fixed_moment + sampled) * (1.0f / float(points));
   }
   // Of mean(), the environment's part.
   glm::vec3 sky() const {
@@ -73,6 +80,14 @@ struct TexelEstimate {
     return std::sqrt(var / n);
   }
 };
+
+// Each channel's moment ÷ its E: a direction whose length is the directionality (0 where E is 0).
+glm::mat3 normalized_moment(const glm::mat3& m, const glm::vec3& e) {
+  glm::mat3 out(0.0f);
+  for (int c = 0; c < 3; ++c)
+    if (e[c] > 0.0f) out[c] = m[c] / e[c];
+  return out;
+}
 
 BakeStats::Noise quantiles(std::vector<float> x) {
   if (x.empty()) return {};
@@ -188,11 +203,12 @@ bool CacheBake::direct_pass() {
       const PointSamples& s = point[j - b];
       est.samples.sum += s.sum;
       est.samples.sky += s.sky;
+      est.samples.moment += s.moment;
       est.samples.lum += s.lum;
       est.samples.lum2 += s.lum2;
       est.samples.count += s.count;
       est.samples.ao += s.ao;
-      est.fixed += gatherer_.direct_fixed(pt.points[j], r);
+      est.fixed += gatherer_.direct_fixed(pt.points[j], r, &est.fixed_moment);
       ++est.points;
     }
     stage_.pages[p].samples[pt.texel[k]] = float(per_point * int(e - b));
@@ -257,6 +273,7 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     page.indirect[i] = indirect;
     page.irradiance[i] = direct + indirect;
     page.sky[i] = d.sky();
+    if (!page.direction.empty()) page.direction[i] = normalized_moment(d.moment() + ind.moment(), direct + indirect);
     if (!page.ao.empty()) page.ao[i] = d.samples.ao / float(std::max(1, d.samples.count));
     const double e = luminance(direct + indirect);
     page.noise[i] = e > 0.0 ? float(std::hypot(d.standard_error(), ind.standard_error()) / e) : 0.0f;

@@ -16,7 +16,30 @@ constexpr float kHalfMax = 65504.0f;
 
 }  // namespace
 
-Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path) {
+// --directional: sh writes each channel's moment m_c as shR, shG, shB (X, Y, Z: world space); dominant
+// writes the luminance's, Σ w_c E_c m_c / Σ w_c E_c, as dominant.X, Y, Z (directional.h).
+template <class Add>
+void add_directional_layers(const Page& page, Directional directional, Add& add) {
+  if (page.direction.size() != page.irradiance.size() || directional == Directional::none) return;
+  const char* xyz[3] = {"X", "Y", "Z"};
+  if (directional == Directional::sh) {
+    const char* layer[3] = {"shR.", "shG.", "shB."};
+    for (int c = 0; c < 3; ++c)
+      for (int a = 0; a < 3; ++a)
+        add(std::string(layer[c]) + xyz[a], [&, c, a](std::size_t i) { return page.direction[i][c][a]; });
+    return;
+  }
+  const glm::vec3 w(0.2126f, 0.7152f, 0.0722f);
+  for (int a = 0; a < 3; ++a)
+    add(std::string("dominant.") + xyz[a], [&, a](std::size_t i) {
+      const glm::vec3 e = w * page.irradiance[i];
+      const float sum = e.r + e.g + e.b;
+      return sum > 0.0f ? (e.r * page.direction[i][0][a] + e.g * page.direction[i][1][a] + e.b * page.direction[i][2][a]) / sum
+                        : 0.0f;
+    });
+}
+
+Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path, Directional directional) {
   const std::size_t n = std::size_t(page.width) * page.height;
   if (page.width <= 0 || page.height <= 0 || page.irradiance.size() != n)
     return Error{ErrorCode::internal, path.string() + ": page has no texels"};
@@ -32,7 +55,7 @@ Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& p
         ++non_finite;
         v = 0.0f;
       }
-      l.values[i] = std::clamp(v, 0.0f, kHalfMax);
+      l.values[i] = std::clamp(v, name.rfind("sh", 0) == 0 || name.rfind("dominant", 0) == 0 ? -1.0f : 0.0f, kHalfMax);
     }
     image.channels.push_back(std::move(l));
   };
@@ -44,6 +67,7 @@ Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& p
     for (int c = 0; c < 3; ++c)
       add(std::string("indirect.") + rgb[c], [&](std::size_t i) { return page.indirect[i][c]; });
   if (page.ao.size() == n) add("ao.Y", [&](std::size_t i) { return page.ao[i]; });
+  add_directional_layers(page, directional, add);
   // The texel states (0 empty, 1 valid, 2 invalid: inside geometry, 3 dilated padding) as small integers,
   // exact in half: the runtime's debug view paints invalid texels red from it.
   if (page.state.size() == n) add("state.Y", [&](std::size_t i) { return float(page.state[i]); });

@@ -35,6 +35,7 @@ void add_sample(PointSamples& out, const glm::vec3& value) {
 
 struct Scratch {
   std::array<glm::vec3, kWave> dir, value, sky;
+  std::array<glm::mat3, kWave> moment;
   std::array<float, kWave> pdf;
   std::array<Hit, kWave> hit;
   std::array<bool, kWave> alive, found;
@@ -55,12 +56,12 @@ void keep_hit(bool found, const Hit& hit, KeptHit& keep) {
 
 }  // namespace
 
-glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays) const {
+glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays, glm::mat3* moment) const {
   if (!fixed_direct()) return glm::vec3(0.0f);
   std::vector<ShadowRay> batch;
   lights_.sample_punctual_all(sp, glm::vec3(1.0f), 0, batch);
   glm::vec3 e(0.0f);
-  trace_shadow_rays(tracer_, batch, &e, rays);
+  trace_shadow_rays(tracer_, batch, &e, rays, moment);
   return e;
 }
 
@@ -69,6 +70,7 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
   Scratch& s = scratch();
   const VertexSamplers samplers(options_.seed, stream, 0);
   const bool want_ao = options_.ao_distance > 0.0f;
+  const bool want_moments = options_.directional != Directional::none;
   glm::vec3 t, b;
   orthonormal_basis(sp.shading_normal, t, b);
   const glm::vec3 origin = offset_ray_origin(sp.position, sp.geometric_normal);
@@ -119,10 +121,14 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
         s.value[k] += kPi * le * (pdf_light > 0.0f ? power_heuristic(s.pdf[k], pdf_light) : 1.0f);
       }
     }
-    trace_shadow_rays(tracer_, s.shadow, s.value.data(), rays);
+    // Before the shadow rays add theirs: what the cosine-weighted ray itself brought came along s.dir.
+    if (want_moments)
+      for (int k = 0; k < m; ++k) s.moment[k] = moment_of(s.value[k], s.dir[k]);
+    trace_shadow_rays(tracer_, s.shadow, s.value.data(), rays, want_moments ? s.moment.data() : nullptr);
     for (int k = 0; k < m; ++k) {
       add_sample(out, s.value[k]);
       out.sky += s.sky[k];
+      if (want_moments) out.moment += s.moment[k];
     }
     // After the shadow rays: a path that goes on reuses their scratch.
     if (!along) continue;
@@ -134,6 +140,7 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
                                                      along->previous, rays)
                                           : glm::vec3(0.0f);
       add_sample(*along->out, bounce);
+      if (want_moments) along->out->moment += moment_of(bounce, s.dir[k]);
       const double l = luminance(bounce + s.sky[k]);
       along->out->with_sky += l;
       along->out->with_sky2 += l * l;
@@ -178,6 +185,7 @@ void Gatherer::bounce_kept(const SurfacePoint& sp, std::uint32_t stream, int pas
                           previous, rays);
   }
   add_sample(out, value);
+  if (options_.directional != Directional::none) out.moment += moment_of(value, first_direction(sp, stream));
 }
 
 glm::vec3 Gatherer::gathered(const Hit& hit, const glm::vec3& dir, std::uint32_t pass_stream, std::uint32_t index,

@@ -38,6 +38,9 @@ struct PointSamples {
   double with_sky = 0.0, with_sky2 = 0.0;
   int count = 0;
   float ao = 0.0f;  // Σ over samples of the AO weight
+  // --directional: Σ over samples of value_c · ω (column c for channel c), ω the direction the sample's
+  // light arrives from.
+  glm::mat3 moment{0.0f};
   int hits = 0;     // rays of the direct pass that hit anything, and of those
   int back = 0;     // the back faces of single-sided surfaces
 };
@@ -84,7 +87,7 @@ class Gatherer {
       : surfaces_(surfaces), tracer_(tracer), lights_(lights), cache_(cache), options_(options) {}
 
   // The light of the delta lights (point, spot, sharp sun), the same for every sample: traced once.
-  glm::vec3 direct_fixed(const SurfacePoint& sp, RayCount& rays) const;
+  glm::vec3 direct_fixed(const SurfacePoint& sp, RayCount& rays, glm::mat3* moment = nullptr) const;
   // Direct-light samples [first, first + count) at the point, added to `out` (the fixed part excluded
   // when direct_fixed applies); with `along`, the bounce samples along the same rays too.
   void direct(const SurfacePoint& sp, std::uint32_t stream, int first, int count, PointSamples& out,

@@ -229,10 +229,14 @@ void LightSet::sample_punctual_all(const SurfacePoint& sp, const glm::vec3& weig
   for (const auto& light : options_.punctual_lights) sample_punctual(sp, light, nullptr, 0.5f, 0.5f, target);
 }
 
-void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays) {
+void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays,
+                       glm::mat3* moments) {
   rays.shadow += batch.size();
   for (const ShadowRay& r : batch)
-    if (!tracer.occluded(r.origin, r.direction, r.t_max)) sums[r.slot] += r.value;
+    if (!tracer.occluded(r.origin, r.direction, r.t_max)) {
+      sums[r.slot] += r.value;
+      if (moments) moments[r.slot] += moment_of(r.value, r.direction);
+    }
 }
 
 void LightSet::sample_punctual(const SurfacePoint& sp, const scene::Light& light, const glm::vec3* frame, float u1,

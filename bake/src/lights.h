@@ -71,8 +71,15 @@ struct ShadowRay {
   std::uint32_t slot;
 };
 
-// Traces every ray of the batch and adds the value of each unblocked one to sums[ray.slot].
-void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays);
+// Traces every ray of the batch and adds the value of each unblocked one to sums[ray.slot], and with
+// `moments` value_c × its direction to column c of moments[ray.slot].
+void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays,
+                       glm::mat3* moments = nullptr);
+
+// value_c × ω in column c: one sample's share of PointSamples::moment.
+inline glm::mat3 moment_of(const glm::vec3& value, const glm::vec3& omega) {
+  return glm::mat3(value.r * omega, value.g * omega, value.b * omega);
+}
 
 // Vose's alias method: O(1) sampling of a discrete distribution.
 class AliasTable {

@@ -117,6 +117,7 @@ Result<void> load(Bake& b) {
   auto formats = parse_formats(set.format, set.ktx2_format, set.mips, set.embed);
   if (!formats) return formats.error();
   b.formats = *formats;
+  b.formats.directional = b.options.directional;
   scene::LoadOptions load_options;
   load_options.progress = b.request.progress;
   auto loaded = scene::load_scene(b.request.scene, load_options);
@@ -299,8 +300,12 @@ json manifest_json(const Bake& b) {
   m["atlas"].erase("seconds");
   m["pages"] = b.pages;
   if (!b.probe_stats.is_null()) m["probes"] = {{"file", "probes/probes.json"}, {"stats", b.probe_stats}};
-  m["layers"] =
-      b.options.ao_distance > 0 ? json{"direct", "indirect", "ao", "state"} : json{"direct", "indirect", "state"};
+  json layers = {"direct", "indirect"};
+  if (b.options.ao_distance > 0) layers.push_back("ao");
+  if (b.options.directional == bake::Directional::sh) layers.insert(layers.end(), {"shR", "shG", "shB"});
+  if (b.options.directional == bake::Directional::dominant) layers.push_back("dominant");
+  layers.push_back("state");
+  m["layers"] = layers;
   m["stats"] = stats_json(b);
   m["warnings"] = b.warnings;
   return m;

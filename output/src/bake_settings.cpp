@@ -174,6 +174,10 @@ Settings bake_settings(BakeSettings& s) {
       option("no-seams", "stitch_seams", &s.no_seams, "Do not stitch chart seams"),
       option("no-dilate", "dilate", &s.no_dilate, "Do not dilate into invalid and padding texels"),
       option("preview", "preview", &s.preview, "Also write preview-<page>.png, a tone-mapped picture of each page"),
+      option("directional", "directional", &s.directional,
+             "Directional lightmaps: sh (each channel's light direction and directionality), dominant (the "
+             "luminance's), or none; needs --indirect cache")
+          .one_of({"none", "sh", "dominant"}),
       option("format", "", &s.format,
              "Lightmap encodings, comma-separated: exr (always written: kiln view reads its layers), rgbm, rgbd "
              "(8-bit PNG), ktx2; scene.glb names the first"),
@@ -265,6 +269,9 @@ Result<bake::BakeOptions> bake_options(const BakeSettings& s, ProgressFn progres
   }
   if (s.min_samples > s.samples) return Error{ErrorCode::usage, "min_samples must be at most samples"};
   o.indirect = s.indirect == "path" ? bake::Indirect::path : bake::Indirect::cache;
+  o.directional = s.directional == "sh"         ? bake::Directional::sh
+                  : s.directional == "dominant" ? bake::Directional::dominant
+                                                : bake::Directional::none;
   o.samples = s.samples;
   o.min_samples = s.min_samples;
   o.noise = s.noise;

@@ -118,7 +118,8 @@ Result<LightmapFormats> parse_formats(const std::string& format, const std::stri
 Result<PageFiles> write_page_files(const bake::Page& page, int p, const LightmapFormats& formats,
                                    const StagedDirectory& staged) {
   const std::string stem = "lightmap-" + std::to_string(p);
-  if (auto r = bake::write_lightmap_exr(page, staged.staged(stem + ".exr")); !r) return r.error();
+  if (auto r = bake::write_lightmap_exr(page, staged.staged(stem + ".exr"), formats.directional); !r)
+    return r.error();
   PageFiles out;
   out.entry = {{"page", p}, {"file", stem + ".exr"}, {"width", page.width}, {"height", page.height}};
   out.entry["encodings"] = json::object();

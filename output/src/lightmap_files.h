@@ -20,6 +20,7 @@ struct LightmapFormats {
   encode::Ktx2Format ktx2 = encode::Ktx2Format::rgba16f;
   bool mips = false;
   bool embed = false;
+  bake::Directional directional = bake::Directional::none;  // the EXR's directional layers
 };
 
 // `--format` (comma-separated), `--ktx2-format`, `--mips`, `--embed`. Errors: ErrorCode::usage.

@@ -154,6 +154,31 @@ TEST(CliEncodings, SceneGlbWithEmbeddedLightmapsPassesTheGltfValidator) {
   EXPECT_EQ(issues["numWarnings"], 0) << issues.dump(1);
 }
 
+TEST(CliDirectional, WritesTheDirectionalLayersAndRefusesThePathTracer) {
+  test::TempDir dir;
+  for (const char* mode : {"sh", "dominant"}) {
+    const auto out = dir.path() / mode;
+    auto r = test::run_kiln("bake " + kBox + " -o '" + out.string() + "' --samples 16 --directional " + mode);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto names = test::exr_channels(out / "lightmap-0.exr");
+    const std::vector<std::string> want =
+        std::string(mode) == "sh" ? std::vector<std::string>{"shR.X", "shG.Y", "shB.Z"}
+                                  : std::vector<std::string>{"dominant.X", "dominant.Y", "dominant.Z"};
+    for (const auto& c : want) EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
+    int w = 0, h = 0;
+    const std::vector<float> y = test::read_exr_channel(out / "lightmap-0.exr", want[1].c_str(), w, h);
+    for (float v : y) ASSERT_TRUE(v >= -1.0f && v <= 1.0f) << v;  // a direction times a directionality
+    const json j = json::parse(test::read_text(out / "bake.json"));
+    EXPECT_EQ(j["settings"]["directional"], mode);
+  }
+  auto r = test::run_kiln("bake " + kBox + " -o '" + (dir.path() / "p").string() +
+                          "' --directional sh --indirect path");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--directional"), std::string::npos) << r.err;
+  r = test::run_kiln("bake " + kBox + " -o '" + (dir.path() / "q").string() + "' --directional sh9");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
 TEST(CliEncodings, AnUnknownEncodingIsAUsageErrorAndWritesNothing) {
   test::TempDir dir;
   const auto out = dir.path() / "baked";

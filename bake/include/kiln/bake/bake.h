@@ -81,6 +81,14 @@ enum class Indirect {
 };
 std::string_view to_string(Indirect indirect);
 
+// What each texel keeps of the direction light arrives from (--directional, directional.h).
+enum class Directional {
+  none,
+  sh,        // per channel, the first moment of the cosine-weighted incident radiance (RGB L0 + L1)
+  dominant,  // the same of the luminance: one dominant direction and its directionality
+};
+std::string_view to_string(Directional directional);
+
 inline constexpr int kAutoBounces = -1;  // BakeOptions::bounces: passes until one adds under 2% (the rest extrapolated)
 
 struct BakeOptions {
@@ -106,6 +114,7 @@ struct BakeOptions {
   bool dilate = true;
   bool stitch_seams = true;
   int seam_iterations = 32;
+  Directional directional = Directional::none;  // cache only
   bool denoise = true;               // the edge-aware filter of the indirect light (and, cache, of each pass)
   float hard_angle_degrees = 60.0f;  // seams between faces further apart than this are creases: not stitched
   int threads = 0;                   // 0: all cores
@@ -131,6 +140,10 @@ struct Page {
   std::vector<glm::vec3> indirect;
   std::vector<glm::vec3> sky;  // cache: the environment's part of direct (what gather rays that escaped brought)
   std::vector<float> ao;  // empty unless ao_distance > 0
+  // --directional: per texel and channel c, column c = M_c / E_c, the mean direction (world space) the
+  // channel's light arrives from weighted by its cosine-weighted radiance, its length the directionality
+  // (0 for light from all around, 1 for one direction); measured before denoising. Empty otherwise.
+  std::vector<glm::mat3> direction;
   std::vector<TexelState> state;
   std::vector<std::int32_t> chart;  // the chart of each texel (-1: none), for debugging and the runtime
   std::vector<glm::vec3> position;  // mean world position of the surface points baked (valid texels)
@@ -183,8 +196,10 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
                                  std::span<const std::size_t> instance_of_mesh, const BakeOptions& options);
 
 // Writes a page as OpenEXR, half float, ZIP: R, G, B = E and the layers direct.R/G/B, indirect.R/G/B and,
-// when baked, ao.Y. Non-finite values (there should be none) are written as 0 and counted in the error.
-Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path);
+// when baked, ao.Y; with `directional`, its layers (shR/shG/shB.X/Y/Z or dominant.X/Y/Z, directional.h).
+// Non-finite values (there should be none) are written as 0 and counted in the error.
+Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path,
+                                Directional directional = Directional::none);
 
 // Writes every layer of a page as 32-bit float OpenEXR, unclamped, for looking at a bake's stages: R, G, B
 // = E, direct, indirect, ao (when baked), position.X/Y/Z, normal.X/Y/Z, state.Y, chart.Y (-1: none),
