@@ -25,6 +25,13 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kWave = 64;
 constexpr int kMaxVertices = 64;  // of a path that never reaches the cache, with --bounces auto
 
+// μ(d) of a ray whose first hit is d away (infinity: none): 1 beyond ao_distance, (d / ao_distance)^k
+// within it with a falloff k, else 0.
+float ao_weight(float d, const BakeOptions& o) {
+  if (d >= o.ao_distance) return 1.0f;
+  return o.ao_falloff > 0.0f ? std::pow(d / o.ao_distance, o.ao_falloff) : 0.0f;
+}
+
 void add_sample(PointSamples& out, const glm::vec3& value) {
   const double l = luminance(value);
   out.sum += value;
@@ -95,13 +102,7 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       keep_hit(s.found[0], s.hit[0], *keep);
     for (int k = 0; k < m; ++k) {
       const Hit& hit = s.hit[k];
-      if (want_ao && s.alive[k]) {
-        const float d = s.found[k] ? hit.t : kInf;
-        if (d >= options_.ao_distance)
-          out.ao += 1.0f;
-        else if (options_.ao_falloff > 0.0f)
-          out.ao += std::pow(d / options_.ao_distance, options_.ao_falloff);
-      }
+      if (want_ao && s.alive[k]) out.ao += ao_weight(s.found[k] ? hit.t : kInf, options_);
       if (!s.alive[k]) continue;
       if (!s.found[k]) {
         const float pdf_env = lights_.environment_pdf(s.dir[k]);
