@@ -13,6 +13,8 @@ layout(location = 4) out vec4 o_emission;    // RGBA16F: emitted radiance
 layout(binding = 0) uniform sampler2D u_base_texture;
 layout(binding = 1) uniform sampler2D u_emissive_texture;
 layout(binding = 2) uniform sampler2D u_lightmap;
+layout(binding = 3) uniform sampler2DArray u_direction;  // per channel the moment m = M / E (xyz)
+layout(binding = 4) uniform sampler2D u_normal_texture;
 
 uniform vec4 u_base_color;
 uniform bool u_has_base_texture;
@@ -25,6 +27,10 @@ uniform float u_roughness;
 uniform bool u_mask;
 uniform float u_cutoff;
 uniform bool u_has_normals;
+uniform bool u_has_normal_texture;
+uniform int u_normal_texcoord;
+uniform float u_normal_scale;
+uniform bool u_directional;
 uniform int u_irradiance_source;  // 0: lightmap through TEXCOORD_1, 1: u_sh, 2: none
 uniform vec3 u_sh[9];
 uniform int u_mode;
@@ -35,6 +41,38 @@ vec3 chart_tint(int i) {
   float h = fract(float(i) * 0.618034);
   vec3 k = clamp(abs(fract(h + vec3(0.0, 2.0 / 3.0, 1.0 / 3.0)) * 6.0 - 3.0) - 1.0, 0.0, 1.0);
   return mix(vec3(1.0), k, 0.6);
+}
+
+// The glTF normal map's normal in world space, with the tangent frame from the derivatives of position and
+// texture coordinates (no TANGENT attribute needed); glTF's +Y is up in the image, against v.
+vec3 mapped_normal(vec3 n, vec2 uv) {
+  vec3 t = texture(u_normal_texture, uv).xyz * 2.0 - 1.0;
+  t.xy *= u_normal_scale;
+  vec3 dp1 = dFdx(v_position), dp2 = dFdy(v_position);
+  vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
+  vec3 dp2perp = cross(dp2, n), dp1perp = cross(n, dp1);
+  vec3 T = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 B = -(dp2perp * duv1.y + dp1perp * duv2.y);
+  float scale = inversesqrt(max(max(dot(T, T), dot(B, B)), 1e-30));
+  vec3 m = T * scale * t.x + B * scale * t.y + n * t.z;
+  return dot(m, m) > 0.0 ? normalize(m) : n;
+}
+
+// E for the shading normal ns from E at the surface normal n and each channel's moment m
+// (kiln/bake/directional.h): one direction plus a uniform sky whose moments add up to m.
+float directional_irradiance(float e, vec3 m, vec3 n, vec3 ns) {
+  const float a = 2.0 / 3.0;
+  float p = dot(m, n), q = min(1.0, dot(m, m));
+  float qa = 1.0 - a * a, qb = 2.0 - 2.0 * a * p, qc = 1.0 - q;
+  float beta = clamp((qb - sqrt(max(0.0, qb * qb - 4.0 * qa * qc))) / (2.0 * qa), 0.0, 1.0);
+  float alpha = 1.0 - beta;
+  vec3 s = m - a * beta * n;
+  s = alpha > 1e-4 && dot(s, s) > 1e-12 ? normalize(s) : n;
+  if (alpha <= 1e-4) alpha = 0.0;
+  float floor_cos = max(0.25, dot(n, s));
+  float at_n = (1.0 - alpha) + alpha * max(0.0, dot(n, s)) / floor_cos;
+  float at_ns = (1.0 - alpha) * 0.5 * (1.0 + dot(n, ns)) + alpha * max(0.0, dot(ns, s)) / floor_cos;
+  return at_n > 0.0 ? e * at_ns / at_n : e;
 }
 
 void main() {
@@ -48,11 +86,16 @@ void main() {
     if (!gl_FrontFacing) n = -n;
   }
 
+  vec3 surface_n = n;
+  if (u_has_normal_texture) n = mapped_normal(n, u_normal_texcoord == 1 ? v_uv1 : v_uv0);
+
   vec3 E = vec3(0.0);
   float invalid = 0.0;
   ivec2 size = textureSize(u_lightmap, 0);
   if (u_irradiance_source == 0) {
     E = texture(u_lightmap, v_uv1).rgb;
+    if (u_directional)
+      for (int c = 0; c < 3; ++c) E[c] = directional_irradiance(E[c], texture(u_direction, vec3(v_uv1, c)).xyz, surface_n, n);
     ivec2 t = clamp(ivec2(floor(v_uv1 * vec2(size))), ivec2(0), size - 1);
     invalid = abs(texelFetch(u_lightmap, t, 0).a - 2.0) < 0.5 ? 1.0 : 0.0;
   } else if (u_irradiance_source == 1) {

@@ -1,6 +1,7 @@
 // load_bake(): bake.json, scene.glb, lightmap pages and probes of a bake directory (bake_data.h).
 #include "kiln/runtime/bake_data.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -29,6 +30,31 @@ Result<exr::Image> read_exr(const fs::path& path, const std::vector<std::string>
     for (float v : ch.values)
       if (!std::isfinite(v)) return bad_input(file, "holds a value that is not finite");
   return img;
+}
+
+// The directional layers bake.json's `layers` lists (shR, shG, shB or dominant), into page.direction.
+Result<void> read_directional(LightmapPage& page, const json& manifest) {
+  const json layers = manifest.value("layers", json::array());
+  auto has = [&](const char* name) { return std::find(layers.begin(), layers.end(), name) != layers.end(); };
+  std::vector<std::string> prefixes;
+  if (has("shR") && has("shG") && has("shB")) prefixes = {"shR.", "shG.", "shB."};
+  else if (has("dominant")) prefixes = {"dominant."};
+  if (prefixes.empty()) return {};
+  std::vector<std::string> names;
+  for (const auto& p : prefixes)
+    for (const char* a : {"X", "Y", "Z"}) names.push_back(p + a);
+  auto img = read_exr(page.file, names, {});
+  if (!img) return img.error();
+  if (img->width != page.width || img->height != page.height)
+    return bad_input(page.file.string(), "directional layers of another size");
+  page.direction.resize(page.texels.size());
+  for (std::size_t i = 0; i < page.direction.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t k = prefixes.size() == 3 ? std::size_t(c) : 0;
+      page.direction[i][c] = {img->channels[3 * k].values[i], img->channels[3 * k + 1].values[i],
+                              img->channels[3 * k + 2].values[i]};
+    }
+  return {};
 }
 
 Result<json> read_json(const fs::path& path) {
@@ -153,7 +179,9 @@ Result<BakeData> load_bake(const fs::path& dir) {
   const fs::path scene_file = dir / manifest->value("scene", std::string("scene.glb"));
   if (!fs::is_regular_file(scene_file, ec))
     return bad_input(scene_file.string(), "missing (the bake directory is incomplete)");
-  auto scene = scene::load_scene(scene_file);
+  scene::LoadOptions load;
+  load.decode_normal_maps = true;
+  auto scene = scene::load_scene(scene_file, load);
   if (!scene) return scene.error();
   out.scene = std::move(*scene);
 
@@ -177,6 +205,7 @@ Result<BakeData> load_bake(const fs::path& dir) {
     for (std::size_t i = 0; i < page.texels.size(); ++i)
       page.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i],
                         img->channels[3].values[i]};
+    if (auto r = read_directional(page, *manifest); !r) return r.error();
     out.pages.push_back(std::move(page));
   }
   for (const auto& inst : out.scene.instances) {

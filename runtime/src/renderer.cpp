@@ -63,6 +63,24 @@ gl::Texture make_target(GLenum format, int w, int h, GLenum filter = GL_NEAREST,
   return t;
 }
 
+// A page's directional layers as a 3-layer array (the moment of R, G, B; xyz), bilinear like the page;
+// none (0) when the page has none.
+gl::Texture direction_array(const LightmapPage& page) {
+  if (page.direction.empty()) return gl::Texture{};
+  gl::Texture t = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+  glTextureStorage3D(t, 1, GL_RGBA16F, page.width, page.height, 3);
+  std::vector<glm::vec4> layer(page.direction.size());
+  for (int c = 0; c < 3; ++c) {
+    for (std::size_t i = 0; i < layer.size(); ++i) layer[i] = glm::vec4(page.direction[i][c], 0.0f);
+    glTextureSubImage3D(t, 0, 0, 0, c, page.width, page.height, 1, GL_RGBA, GL_FLOAT, layer.data());
+  }
+  glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
 gl::Framebuffer make_fbo(std::initializer_list<GLuint> colours, GLuint depth = 0) {
   GLuint id = 0;
   glCreateFramebuffers(1, &id);
@@ -192,6 +210,9 @@ void Renderer::upload_scene(const BakeData& bake) {
     g.emissive = m.emissive;
     g.emissive_texture = image_texture(m.emissive_texture);
     g.emissive_texcoord = m.emissive_texture.texcoord;
+    g.normal_texture = image_texture(m.normal_texture);
+    g.normal_texcoord = m.normal_texture.texcoord;
+    g.normal_scale = m.normal_scale;
     g.metallic = m.metallic;
     g.roughness = m.roughness;
     g.mask = m.alpha_mode == scene::AlphaMode::mask;
@@ -203,7 +224,10 @@ void Renderer::upload_scene(const BakeData& bake) {
     gl::Texture t = make_target(GL_RGBA16F, page.width, page.height, GL_LINEAR);
     glTextureSubImage2D(t, 0, 0, 0, page.width, page.height, GL_RGBA, GL_FLOAT, page.texels.data());
     lightmaps_.push_back(std::move(t));
+    directions_.push_back(direction_array(page));
   }
+  no_direction_ = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+  glTextureStorage3D(no_direction_, 1, GL_RGBA16F, 1, 1, 3);
 
   // Probes that light the instances the lightmaps leave out: the nearest four valid ones, blended by
   // inverse squared distance from the instance's centre (SH is linear, so blending coefficients is exact).
@@ -358,6 +382,8 @@ void Renderer::draw_probe_spheres() {
   const GLuint p = gbuffer_;
   set(p, "u_has_base_texture", false);
   set(p, "u_has_emissive_texture", false);
+  set(p, "u_has_normal_texture", false);
+  set(p, "u_directional", false);
   set(p, "u_emissive", glm::vec3(0.0f));
   set(p, "u_mask", false);
   set(p, "u_has_normals", true);
@@ -433,6 +459,13 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     const int source = m.page >= 0 ? 0 : (m.has_sh ? 1 : 2);
     set(g, "u_irradiance_source", source);
     glBindTextureUnit(2, m.page >= 0 ? GLuint(lightmaps_[std::size_t(m.page)]) : GLuint(black_));
+    const bool directional = m.page >= 0 && directions_[std::size_t(m.page)];
+    set(g, "u_directional", directional);
+    glBindTextureUnit(3, directional ? GLuint(directions_[std::size_t(m.page)]) : GLuint(no_direction_));
+    set(g, "u_has_normal_texture", mat.normal_texture >= 0);
+    set(g, "u_normal_texcoord", mat.normal_texcoord);
+    set(g, "u_normal_scale", mat.normal_scale);
+    glBindTextureUnit(4, mat.normal_texture >= 0 ? GLuint(images_[std::size_t(mat.normal_texture)]) : GLuint(black_));
     if (m.has_sh) glProgramUniform3fv(g, loc(g, "u_sh"), 9, glm::value_ptr(m.sh[0]));
     glBindVertexArray(m.vao);
     glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);

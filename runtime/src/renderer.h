@@ -51,6 +51,8 @@ class Renderer {
     int base_texture = -1, base_texcoord = 0;
     glm::vec3 emissive{0.0f};
     int emissive_texture = -1, emissive_texcoord = 0;
+    int normal_texture = -1, normal_texcoord = 0;
+    float normal_scale = 1.0f;
     float metallic = 0.0f, roughness = 1.0f;
     bool mask = false;
     float cutoff = 0.5f;
@@ -66,6 +68,8 @@ class Renderer {
   std::vector<MaterialGpu> materials_;
   std::vector<gl::Texture> images_;  // by scene image index (0 when unused)
   std::vector<gl::Texture> lightmaps_;
+  std::vector<gl::Texture> directions_;  // per page with directional layers: 3 layers (R, G, B), else empty
+  gl::Texture no_direction_;             // a 1×1×3 array bound where a page has none
   gl::Texture black_;  // 1×1 stand-in for a missing texture
   gl::Texture specular_, dfg_;
   int specular_levels_ = 0;

@@ -231,6 +231,10 @@ Result<void> Builder::build_materials() {
     auto emissive = texture_ref(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, where);
     if (!emissive) return emissive.error();
     mat.emissive_texture = *emissive;
+    auto normal = texture_ref(gm.normalTexture.index, gm.normalTexture.texCoord, where);
+    if (!normal) return normal.error();
+    mat.normal_texture = *normal;
+    mat.normal_scale = std::isfinite(gm.normalTexture.scale) ? float(gm.normalTexture.scale) : 1.0f;
 
     if (gm.alphaMode == "MASK") {
       mat.alpha_mode = AlphaMode::mask;
@@ -688,13 +692,17 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
   if (auto r = builder.build(); !r) return r.error();
 
   if (options.decode_images) {
-    // Decode only what baking reads: base colour and emissive images, both sRGB-encoded (glTF 2.0 §3.9).
+    // Decode what baking reads: base colour and emissive images, both sRGB-encoded (glTF 2.0 §3.9); and
+    // for the runtime normal maps, linear (2: an image only a normal map reads).
     std::vector<char> needed(scene.images.size(), 0);
+    if (options.decode_normal_maps)
+      for (const auto& mat : scene.materials)
+        if (mat.normal_texture.valid()) needed[mat.normal_texture.image] = 2;
     for (const auto& mat : scene.materials) {
       if (mat.base_color_texture.valid()) needed[mat.base_color_texture.image] = 1;
       if (mat.emissive_texture.valid()) needed[mat.emissive_texture.image] = 1;
     }
-    std::size_t total = std::count(needed.begin(), needed.end(), 1), done = 0;
+    std::size_t total = scene.images.size() - std::size_t(std::count(needed.begin(), needed.end(), 0)), done = 0;
     for (std::size_t i = 0; i < scene.images.size(); ++i) {
       if (!needed[i]) continue;
       if (!report(options.progress, "load", double(done) / double(total))) {
@@ -702,7 +710,7 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
       }
       const auto& encoded = source->model.images[i].image;
       if (!encoded.empty()) {
-        auto decoded = decode_image(encoded.data(), encoded.size(), true, file,
+        auto decoded = decode_image(encoded.data(), encoded.size(), needed[i] == 1, file,
                                     "image " + std::to_string(i) + " '" + scene.images[i].source + "'");
         if (!decoded) return decoded.error();
         decoded->name = scene.images[i].name;
@@ -715,7 +723,7 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
   }
   // A texture whose image could not be read is dropped from the material (the warning says so).
   for (auto& mat : scene.materials) {
-    for (TextureRef* ref : {&mat.base_color_texture, &mat.emissive_texture}) {
+    for (TextureRef* ref : {&mat.base_color_texture, &mat.emissive_texture, &mat.normal_texture}) {
       if (ref->valid() && source->model.images[ref->image].image.empty()) *ref = TextureRef{};
     }
   }

@@ -1,5 +1,7 @@
 # The bakes the runtime tests render (a ctest fixture): the example Cornell box with a 2×2×2 probe grid,
-# the same on three small pages, the same with its tall block lit by the probes instead of the lightmap, and, where ../shared/scenes is present, the living room under a sun and sky. Small settings: the
+# the same on three small pages, the same with its tall block lit by the probes instead of the lightmap,
+# examples/normal-wall with and without directional layers, and, where ../shared/scenes is present, the
+# living room under a sun and sky. Small settings: the
 # golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
 #   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
 include("${CMAKE_CURRENT_LIST_DIR}/run_command.cmake")
@@ -19,6 +21,13 @@ string(JSON doc SET "${doc}" nodes 3 extras "{\"kiln\": {\"lightmap\": false}}")
 file(WRITE "${OUT}/cornell-probe-lit.gltf" "${doc}")
 run("${KILN}" bake "${OUT}/cornell-probe-lit.gltf" -o "${OUT}/cornell-probe-lit"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
+
+# Two normal-mapped walls under a sun and a dim sky, with and without the directional layers.
+foreach(mode sh none)
+  run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${OUT}/normal-wall-${mode}"
+      --texel-density 16 --samples 64 --bounces 0 --seed 1 --sun=-0.6,-0.5,-1,5 --sky 0.05,0.05,0.05
+      --directional ${mode} --quiet)
+endforeach()
 
 set(living_room "${SHARED}/living-room-godot/living_room.glb")
 if(EXISTS "${living_room}")

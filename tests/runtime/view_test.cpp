@@ -303,6 +303,73 @@ INSTANTIATE_TEST_SUITE_P(Bakes, RuntimePixel, ::testing::Values("cornell-box", "
 // Dynamic point lights, culled per 16×16 tile: 300 small lights scattered in the box add exactly
 // albedo/π × Σ I·window²/d²·cosθ to each wall pixel (the analytic point light over a plane, with glTF's
 // range window; dynamic lights cast no shadows). A light the tile culling dropped wrongly would show.
+// examples/normal-wall under a sun (travelling −0.6, −0.5, −1, E = 5) and a dim sky: its left wall's
+// normal map tilts every normal to tangent-space (0.4, 0.3, 1), i.e. world (0.4, 0.3, 1) (u runs along +x,
+// image up along +y). With the directional layers the lightmap view shows E for the mapped normal, the
+// closed form 5 max(0, n'·s) + the sky's π L (1 + n·n') / 2; without them E for the wall's own normal.
+class RuntimeDirectional : public ::testing::Test {
+ protected:
+  static float lightmap_pixel(const std::string& bake, const glm::vec3& world) {
+    auto b = runtime::load_bake(bakes_dir() / bake);
+    EXPECT_TRUE(b) << b.error().message;
+    if (!b) return 0.0f;
+    runtime::ViewOptions o = view();
+    o.mode = runtime::ViewMode::lightmap;
+    auto f = runtime::render_headless(*b, o);
+    EXPECT_TRUE(f) << f.error().message;
+    if (!f) return 0.0f;
+    EXPECT_EQ(f->gl_errors, 0);
+    const glm::mat4 vp = glm::perspective(glm::radians(o.camera->fov_degrees), float(o.width) / o.height, 0.01f,
+                                          10.0f) *
+                         glm::lookAt(o.camera->eye, o.camera->target, glm::vec3(0.0f, 1.0f, 0.0f));
+    const glm::vec4 c = vp * glm::vec4(world, 1.0f);
+    const int x = int((c.x / c.w * 0.5f + 0.5f) * float(o.width)), y = int((0.5f - c.y / c.w * 0.5f) * float(o.height));
+    return f->hdr[std::size_t(y) * std::size_t(o.width) + std::size_t(x)].g;
+  }
+  static runtime::ViewOptions view() {
+    runtime::ViewOptions o = measuring_view();
+    o.width = 320;
+    o.height = 180;
+    o.camera = runtime::ViewCamera{{0.0f, 1.0f, 4.0f}, {0.0f, 1.0f, 0.0f}, 50.0f};
+    return o;
+  }
+};
+
+TEST_F(RuntimeDirectional, TheLightmapViewShowsEForTheNormalMapsNormal) {
+  // The normal as the runtime reads it from the 8-bit map.
+  const float l = std::sqrt(0.4f * 0.4f + 0.3f * 0.3f + 1.0f);
+  glm::vec3 t;
+  for (int c = 0; c < 3; ++c) {
+    const float v = std::array<float, 3>{0.4f / l, 0.3f / l, 1.0f / l}[std::size_t(c)];
+    t[c] = std::round((v * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f;
+  }
+  const glm::vec3 mapped = glm::normalize(t), n(0.0f, 0.0f, 1.0f);
+  const glm::vec3 s = glm::normalize(glm::vec3(0.6f, 0.5f, 1.0f));
+  const float sky = 0.05f * 3.14159265f;
+  const float want = (5.0f * glm::dot(mapped, s) + sky * 0.5f * (1.0f + glm::dot(n, mapped))) / 3.14159265f;
+  const float flat = (5.0f * glm::dot(n, s) + sky) / 3.14159265f;
+  const glm::vec3 centre(-1.1f, 1.0f, 0.0f);
+  const float directional = lightmap_pixel("normal-wall-sh", centre), plain = lightmap_pixel("normal-wall-none", centre);
+  std::printf("E/pi at the tilted wall: directional %.4f (closed form %.4f), without %.4f (closed form %.4f)\n",
+              directional, want, plain, flat);
+  EXPECT_NEAR(directional, want, 0.01f * want);
+  EXPECT_NEAR(plain, flat, 0.01f * flat);
+  EXPECT_GT(directional, 1.15f * plain);  // the view shows the difference
+}
+
+TEST_F(RuntimeDirectional, GoldenNormalMappedWalls) {
+  auto b = runtime::load_bake(bakes_dir() / "normal-wall-sh");
+  ASSERT_TRUE(b) << b.error().message;
+  runtime::ViewOptions o = view();
+  o.tonemap = true;
+  o.exposure.reset();  // key / log-average, as kiln view shows it
+  o.specular = true;
+  auto f = runtime::render_headless(*b, o);
+  ASSERT_TRUE(f) << f.error().message;
+  EXPECT_EQ(f->gl_errors, 0);
+  expect_golden(*f, "normal-wall-directional");
+}
+
 TEST(RuntimeLights, TiledPointLightsAddTheirAnalyticIrradiance) {
   const runtime::BakeData& bake = cornell();
   auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");

@@ -26,6 +26,9 @@ struct LightmapPage {
   std::filesystem::path file;
   int width = 0, height = 0;
   std::vector<glm::vec4> texels;
+  // A bake with --directional: per texel, each channel's moment m = M / E (sh: R, G, B; dominant: the
+  // luminance's for all three), world space (docs/bake.md "Directional lightmaps"). Empty otherwise.
+  std::vector<glm::mat3> direction;
 };
 
 // A cube map level: six faces stacked vertically (+X, −X, +Y, −Y, +Z, −Z), each size × size, row 0 of a

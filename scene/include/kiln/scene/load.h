@@ -16,6 +16,7 @@ namespace kiln::scene {
 
 struct LoadOptions {
   bool decode_images = true;  // decode base colour and emissive images (false: only check they exist)
+  bool decode_normal_maps = false;  // and normal maps, linear (the runtime shades with them; a bake does not)
   ProgressFn progress;        // stage "load", fraction over the images decoded; may be empty
 };
 

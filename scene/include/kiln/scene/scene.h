@@ -51,6 +51,8 @@ struct Material {
   float roughness = 1.0f;
   glm::vec3 emissive{0.0f};     // linear radiance: emissiveFactor × KHR_materials_emissive_strength
   TextureRef emissive_texture;  // multiplies `emissive`
+  TextureRef normal_texture;    // glTF normalTexture: tangent-space normals, linear (the runtime reads it)
+  float normal_scale = 1.0f;    // its scale (x and y of the tangent-space normal)
   AlphaMode alpha_mode = AlphaMode::opaque;
   float alpha_cutoff = 0.5f;  // MASK only: texels with alpha below it are holes
   bool double_sided = false;  // emissive triangles emit from both faces when set
