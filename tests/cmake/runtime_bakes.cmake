@@ -22,12 +22,19 @@ file(WRITE "${OUT}/cornell-probe-lit.gltf" "${doc}")
 run("${KILN}" bake "${OUT}/cornell-probe-lit.gltf" -o "${OUT}/cornell-probe-lit"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
 
-# Two normal-mapped walls under a sun and a dim sky, with and without the directional layers.
+# Two normal-mapped walls under a sun and a dim sky, with and without the directional layers; and with
+# them under two more suns (from the left and low, from below).
 foreach(mode sh none)
   run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${OUT}/normal-wall-${mode}"
       --texel-density 16 --samples 64 --bounces 0 --seed 1 --sun=-0.6,-0.5,-1,5 --sky 0.05,0.05,0.05
       --directional ${mode} --quiet)
 endforeach()
+run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${OUT}/normal-wall-left"
+    --texel-density 16 --samples 64 --bounces 0 --seed 1 --sun=1.2,0.1,-1,5 --sky 0.05,0.05,0.05 --directional sh
+    --quiet)
+run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${OUT}/normal-wall-below"
+    --texel-density 16 --samples 64 --bounces 0 --seed 1 --sun=0,0.7,-1,5 --sky 0.05,0.05,0.05 --directional sh
+    --quiet)
 
 set(living_room "${SHARED}/living-room-godot/living_room.glb")
 if(EXISTS "${living_room}")

@@ -335,26 +335,46 @@ class RuntimeDirectional : public ::testing::Test {
   }
 };
 
-TEST_F(RuntimeDirectional, TheLightmapViewShowsEForTheNormalMapsNormal) {
-  // The normal as the runtime reads it from the 8-bit map.
+// The tilted wall's normal as the runtime reads it from the 8-bit map: tangent (0.4, 0.3, 1) is world
+// (0.4, 0.3, 1) on that wall.
+glm::vec3 tilted_wall_normal() {
   const float l = std::sqrt(0.4f * 0.4f + 0.3f * 0.3f + 1.0f);
+  const std::array<float, 3> n{0.4f / l, 0.3f / l, 1.0f / l};
   glm::vec3 t;
-  for (int c = 0; c < 3; ++c) {
-    const float v = std::array<float, 3>{0.4f / l, 0.3f / l, 1.0f / l}[std::size_t(c)];
-    t[c] = std::round((v * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f;
-  }
-  const glm::vec3 mapped = glm::normalize(t), n(0.0f, 0.0f, 1.0f);
-  const glm::vec3 s = glm::normalize(glm::vec3(0.6f, 0.5f, 1.0f));
-  const float sky = 0.05f * 3.14159265f;
-  const float want = (5.0f * glm::dot(mapped, s) + sky * 0.5f * (1.0f + glm::dot(n, mapped))) / 3.14159265f;
-  const float flat = (5.0f * glm::dot(n, s) + sky) / 3.14159265f;
+  for (int c = 0; c < 3; ++c) t[c] = std::round((n[std::size_t(c)] * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f;
+  return glm::normalize(t);
+}
+
+// E/π of a wall facing +z with normal `normal` under a sun travelling `travel` (E = 5) and the sky 0.05.
+float closed_form(const glm::vec3& normal, const glm::vec3& travel) {
+  const float pi = 3.14159265f, sky = 0.05f * pi;
+  return (5.0f * std::max(0.0f, glm::dot(normal, -glm::normalize(travel))) + sky * 0.5f * (1.0f + normal.z)) / pi;
+}
+
+TEST_F(RuntimeDirectional, TheLightmapViewShowsEForTheNormalMapsNormal) {
+  const glm::vec3 mapped = tilted_wall_normal(), n(0.0f, 0.0f, 1.0f), travel(-0.6f, -0.5f, -1.0f);
   const glm::vec3 centre(-1.1f, 1.0f, 0.0f);
+  const float want = closed_form(mapped, travel), flat = closed_form(n, travel);
   const float directional = lightmap_pixel("normal-wall-sh", centre), plain = lightmap_pixel("normal-wall-none", centre);
   std::printf("E/pi at the tilted wall: directional %.4f (closed form %.4f), without %.4f (closed form %.4f)\n",
               directional, want, plain, flat);
   EXPECT_NEAR(directional, want, 0.01f * want);
   EXPECT_NEAR(plain, flat, 0.01f * flat);
   EXPECT_GT(directional, 1.15f * plain);  // the view shows the difference
+}
+
+TEST_F(RuntimeDirectional, TheTiltedWallMatchesTheClosedFormUnderOtherSuns) {
+  const struct {
+    const char* bake;
+    glm::vec3 travel;
+  } suns[] = {{"normal-wall-left", {1.2f, 0.1f, -1.0f}}, {"normal-wall-below", {0.0f, 0.7f, -1.0f}}};
+  for (const auto& sun : suns) {
+    const float want = closed_form(tilted_wall_normal(), sun.travel);
+    const float got = lightmap_pixel(sun.bake, {-1.1f, 1.0f, 0.0f});
+    std::printf("%s: E/pi %.4f, closed form %.4f, flat normal %.4f\n", sun.bake, got, want,
+                closed_form({0.0f, 0.0f, 1.0f}, sun.travel));
+    EXPECT_NEAR(got, want, 0.01f * want) << sun.bake;
+  }
 }
 
 TEST_F(RuntimeDirectional, GoldenNormalMappedWalls) {
