@@ -636,6 +636,43 @@ Result<void> Builder::add_primitive(int node_index, int mesh_index, int p, const
 
 }  // namespace
 
+namespace {
+
+// Decodes what baking reads: base colour and emissive images, both sRGB-encoded (glTF 2.0 §3.9); and for
+// the runtime (options.decode_normal_maps) normal maps, linear (2: an image only a normal map reads).
+Result<void> decode_images(Scene& scene, const GltfSource& source, const LoadOptions& options,
+                           const std::string& file) {
+  std::vector<char> needed(scene.images.size(), 0);
+  if (options.decode_normal_maps)
+    for (const auto& mat : scene.materials)
+      if (mat.normal_texture.valid()) needed[mat.normal_texture.image] = 2;
+  for (const auto& mat : scene.materials) {
+    if (mat.base_color_texture.valid()) needed[mat.base_color_texture.image] = 1;
+    if (mat.emissive_texture.valid()) needed[mat.emissive_texture.image] = 1;
+  }
+  std::size_t total = scene.images.size() - std::size_t(std::count(needed.begin(), needed.end(), 0)), done = 0;
+  for (std::size_t i = 0; i < scene.images.size(); ++i) {
+    if (!needed[i]) continue;
+    if (!report(options.progress, "load", double(done) / double(total))) {
+      return Error{ErrorCode::cancelled, file + ": loading cancelled"};
+    }
+    const auto& encoded = source.model.images[i].image;
+    if (!encoded.empty()) {
+      auto decoded = decode_image(encoded.data(), encoded.size(), needed[i] == 1, file,
+                                  "image " + std::to_string(i) + " '" + scene.images[i].source + "'");
+      if (!decoded) return decoded.error();
+      decoded->name = scene.images[i].name;
+      decoded->source = scene.images[i].source;
+      scene.images[i] = std::move(*decoded);
+    }
+    ++done;
+  }
+  if (total > 0) report(options.progress, "load", 1.0);
+  return {};
+}
+
+}  // namespace
+
 Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& bytes, bool binary,
                         const LoadOptions& options) {
   const std::string file = path.string();
@@ -691,36 +728,8 @@ Result<Scene> load_gltf(const fs::path& path, const std::vector<unsigned char>& 
   Builder builder(source->model, file, scene);
   if (auto r = builder.build(); !r) return r.error();
 
-  if (options.decode_images) {
-    // Decode what baking reads: base colour and emissive images, both sRGB-encoded (glTF 2.0 §3.9); and
-    // for the runtime normal maps, linear (2: an image only a normal map reads).
-    std::vector<char> needed(scene.images.size(), 0);
-    if (options.decode_normal_maps)
-      for (const auto& mat : scene.materials)
-        if (mat.normal_texture.valid()) needed[mat.normal_texture.image] = 2;
-    for (const auto& mat : scene.materials) {
-      if (mat.base_color_texture.valid()) needed[mat.base_color_texture.image] = 1;
-      if (mat.emissive_texture.valid()) needed[mat.emissive_texture.image] = 1;
-    }
-    std::size_t total = scene.images.size() - std::size_t(std::count(needed.begin(), needed.end(), 0)), done = 0;
-    for (std::size_t i = 0; i < scene.images.size(); ++i) {
-      if (!needed[i]) continue;
-      if (!report(options.progress, "load", double(done) / double(total))) {
-        return Error{ErrorCode::cancelled, file + ": loading cancelled"};
-      }
-      const auto& encoded = source->model.images[i].image;
-      if (!encoded.empty()) {
-        auto decoded = decode_image(encoded.data(), encoded.size(), needed[i] == 1, file,
-                                    "image " + std::to_string(i) + " '" + scene.images[i].source + "'");
-        if (!decoded) return decoded.error();
-        decoded->name = scene.images[i].name;
-        decoded->source = scene.images[i].source;
-        scene.images[i] = std::move(*decoded);
-      }
-      ++done;
-    }
-    if (total > 0) report(options.progress, "load", 1.0);
-  }
+  if (options.decode_images)
+    if (auto r = decode_images(scene, *source, options, file); !r) return r.error();
   // A texture whose image could not be read is dropped from the material (the warning says so).
   for (auto& mat : scene.materials) {
     for (TextureRef* ref : {&mat.base_color_texture, &mat.emissive_texture, &mat.normal_texture}) {
