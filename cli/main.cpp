@@ -7,6 +7,7 @@
 #include <variant>
 
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
 
 #include "commands.h"
 #include "kiln/core/log.h"
@@ -261,9 +262,15 @@ int main(int argc, char** argv) {
   g_progress = &progress;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
+  // TBB's worker threads outlive main unless joined: a process that exits while they wind down races
+  // whatever runs at exit (LeakSanitizer's check crashed on it), so the command joins them first.
+  tbb::task_scheduler_handle workers{tbb::attach{}};
+  int code = 0;
   try {
-    return dispatch(c, progress);
+    code = dispatch(c, progress);
   } catch (const std::exception& e) {
-    return kiln::cli::fail({kiln::ErrorCode::internal, std::string("unexpected failure: ") + e.what()});
+    code = kiln::cli::fail({kiln::ErrorCode::internal, std::string("unexpected failure: ") + e.what()});
   }
+  tbb::finalize(workers, std::nothrow);
+  return code;
 }
