@@ -14,6 +14,7 @@ kiln_add_module(bake
     src/probe_capture.cpp
     src/raster.cpp
     src/scene_atlas.cpp
+    src/shadowmask.cpp
     src/surface.cpp
     src/tracer.cpp
   PUBLIC kiln::core kiln::scene kiln::atlas kiln::probes glm::glm

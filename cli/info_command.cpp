@@ -32,7 +32,8 @@ json lights_json(const scene::Scene& s) {
                {"type", std::string(scene::to_string(l.type))},
                {"color", vec(l.color)},
                {"intensity", l.intensity},
-               {"range", l.range}};
+               {"range", l.range},
+               {"mixed", l.mixed}};
     if (l.type != scene::LightType::directional) lj["position"] = vec(l.position);
     if (l.type != scene::LightType::point) lj["direction"] = vec(l.direction);
     if (l.type == scene::LightType::spot) {
@@ -130,6 +131,7 @@ void print_text(std::ostream& out, const scene::Scene& s, const scene::SceneStat
       out << fmt(" at (%.4g, %.4g, %.4g)", l.position.x, l.position.y, l.position.z);
     if (l.type != scene::LightType::point)
       out << fmt(" towards (%.3g, %.3g, %.3g)", l.direction.x, l.direction.y, l.direction.z);
+    if (l.mixed) out << ", mixed (shadowmask)";
     out << "\n";
   }
   if (!s.probe_nodes.empty()) {

@@ -15,6 +15,7 @@
 #include "lights.h"
 #include "post.h"
 #include "raster.h"
+#include "shadowmask.h"
 #include "surface.h"
 #include "tracer.h"
 
@@ -193,7 +194,10 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
   const std::vector<PageTexels> texels =
       detail::rasterize_pages(surfaces, atlas, instance_of_mesh, options.texel_samples, kPlacementSeed);
   stage_done("rasterize", t);
-  const detail::LightSet lights(surfaces, options);
+  auto channels = detail::mixed_channels(scene, options, texels, out.warnings);
+  if (!channels) return channels.error();
+  const detail::LightSet lights(surfaces, options, std::move(*channels));
+  out.mixed = detail::mixed_lights(lights);
   if (!has_light(scene, lights, options))
     out.warnings.push_back(
         "the scene has no light (no punctual, emissive, area light, sky or environment): the lightmaps are black");

@@ -32,6 +32,7 @@
 #include "light_stage.h"
 #include "lightmap_cache.h"
 #include "post.h"
+#include "shadowmask.h"
 #include "texel_loop.h"
 
 namespace kiln::bake::detail {
@@ -54,6 +55,10 @@ struct TexelEstimate {
   glm::mat3 fixed_moment{0.0f};  // and its moment (--directional)
   PointSamples samples;   // pooled over the points
   int points = 0, per_point = 0;
+  glm::vec3 mixed{0.0f};  // the mixed lights' direct light: the bounces see it, E leaves it out
+
+  // What the bounce passes read as the texel's direct light.
+  glm::vec3 cached() const { return mean() + mixed; }
 
   glm::vec3 mean() const {
     if (points == 0) return glm::vec3(0.0f);
@@ -125,6 +130,8 @@ class CacheBake {
 
  private:
   bool direct_pass();
+  // The mixed lights' shadowmask, and their direct light into the cache the first bounce pass reads.
+  bool shadowmask_pass();
   bool bounce_pass(int pass, bool final);
   // The final pass at one texel: samples whose rays serve the direct light and the gather at once, until
   // the noise of E is under the target (or the sample limits).
@@ -216,6 +223,17 @@ bool CacheBake::direct_pass() {
   });
 }
 
+bool CacheBake::shadowmask_pass() {
+  std::vector<std::vector<glm::vec3>> mixed;
+  if (!bake_shadowmask(stage_, gatherer_.lights(), mixed)) return false;
+  for (std::size_t p = 0; p < mixed.size(); ++p)
+    for (std::size_t k = 0; k < mixed[p].size(); ++k) {
+      direct_[p][k].mixed = mixed[p][k];
+      previous_[p].texels[stage_.texels[p].texel[k]].irradiance = direct_[p][k].cached();
+    }
+  return true;
+}
+
 void CacheBake::final_samples(std::uint32_t p, std::uint32_t k, int pass, std::span<const CachePage> previous,
                               TexelEstimate& d, TexelEstimate& ind, RayCount& r) {
   const PageTexels& pt = stage_.texels[p];
@@ -264,7 +282,7 @@ bool CacheBake::bounce_pass(int pass, bool final) {
     page.samples[i] += float(ind.samples.count);
     const glm::vec3 direct = d.mean();
     if (!final) {
-      next_[p].texels[i].irradiance = direct + ind.samples.sum / float(std::max(1, ind.samples.count));
+      next_[p].texels[i].irradiance = d.cached() + ind.samples.sum / float(std::max(1, ind.samples.count));
       return;
     }
     const glm::vec3 indirect = ind.mean();
@@ -322,10 +340,10 @@ void CacheBake::filter_cache() {
     std::vector<CachePage::Texel>& cache = next_[p].texels;
     std::vector<glm::vec3> indirect(cache.size());
     for (std::size_t k = 0; k < texel.size(); ++k)
-      indirect[texel[k]] = cache[texel[k]].irradiance - direct_[p][k].mean();
+      indirect[texel[k]] = cache[texel[k]].irradiance - direct_[p][k].cached();
     cache_filters_[p].apply(indirect);
     for (std::size_t k = 0; k < texel.size(); ++k)
-      cache[texel[k]].irradiance = indirect[texel[k]] + direct_[p][k].mean();
+      cache[texel[k]].irradiance = indirect[texel[k]] + direct_[p][k].cached();
   }
 }
 
@@ -356,6 +374,11 @@ Result<void> CacheBake::run() {
   stage_.find_regions();
   index_cache();
   stage_.timed("index", start, false);
+  if (gatherer_.lights().has_mixed()) {
+    start = Clock::now();
+    if (!shadowmask_pass()) return cancelled;
+    stage_.timed("shadowmask", start);
+  }
   start = Clock::now();
   const int last = o_.bounces < 0 ? kMaxPasses : o_.bounces;
   int pass = 1;

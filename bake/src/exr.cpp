@@ -67,6 +67,10 @@ Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& p
     for (int c = 0; c < 3; ++c)
       add(std::string("indirect.") + rgb[c], [&](std::size_t i) { return page.indirect[i][c]; });
   if (page.ao.size() == n) add("ao.Y", [&](std::size_t i) { return page.ao[i]; });
+  const char* rgba[4] = {"R", "G", "B", "A"};
+  if (page.shadowmask.size() == n)
+    for (int c = 0; c < 4; ++c)
+      add(std::string("shadowmask.") + rgba[c], [&](std::size_t i) { return page.shadowmask[i][c]; });
   add_directional_layers(page, directional, add);
   // The texel states (0 empty, 1 valid, 2 invalid: inside geometry, 3 dilated padding) as small integers,
   // exact in half: the runtime's debug view paints invalid texels red from it.

@@ -66,7 +66,7 @@ void keep_hit(bool found, const Hit& hit, KeptHit& keep) {
 glm::vec3 Gatherer::direct_fixed(const SurfacePoint& sp, RayCount& rays, glm::mat3* moment) const {
   if (!fixed_direct()) return glm::vec3(0.0f);
   std::vector<ShadowRay> batch;
-  lights_.sample_punctual_all(sp, glm::vec3(1.0f), 0, batch);
+  lights_.sample_punctual_all(sp, glm::vec3(1.0f), 0, batch, Punctual::baked);
   glm::vec3 e(0.0f);
   trace_shadow_rays(tracer_, batch, &e, rays, moment);
   return e;
@@ -92,7 +92,8 @@ void Gatherer::direct(const SurfacePoint& sp, std::uint32_t stream, int first, i
       s.alive[k] = glm::dot(s.dir[k], sp.geometric_normal) > 0.0f;  // below the face: blocked
       s.value[k] = glm::vec3(0.0f);
       s.sky[k] = glm::vec3(0.0f);
-      lights_.sample(sp, samplers, index, glm::vec3(1.0f), std::uint32_t(k), s.shadow, !fixed_direct());
+      lights_.sample(sp, samplers, index, glm::vec3(1.0f), std::uint32_t(k), s.shadow,
+                     fixed_direct() ? Punctual::none : Punctual::baked);
     }
     for (int k = 0; k < m; ++k) {
       s.found[k] = s.alive[k] && tracer_.intersect(origin, s.dir[k], kInf, s.hit[k]);

@@ -99,6 +99,7 @@ class Gatherer {
   void bounce_kept(const SurfacePoint& sp, std::uint32_t stream, int pass, const KeptHit& kept,
                    std::span<const CachePage> previous, PointSamples& out, RayCount& rays) const;
 
+  const LightSet& lights() const { return lights_; }
   // Whether delta lights are traced once by direct_fixed instead of per sample.
   bool fixed_direct() const { return lights_.punctual_is_deterministic(); }
 

@@ -106,7 +106,8 @@ PointEstimate Integrator::estimate(const SurfacePoint& start, std::uint32_t stre
       wave[k].beta = glm::vec3(kPi);
       wave[k].index = index;
       wave[k].alive = true;
-      lights_.sample(start, first_vertex, index, glm::vec3(1.0f), kDirect, shadow, !punctual_once);
+      lights_.sample(start, first_vertex, index, glm::vec3(1.0f), kDirect, shadow,
+                     punctual_once ? Punctual::none : Punctual::all);
     }
     trace_shadow_rays(tracer_, shadow, sums.data(), rays);
     traced += m;

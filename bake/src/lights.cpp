@@ -53,7 +53,10 @@ AliasTable::AliasTable(const std::vector<double>& weights) {
   for (std::size_t i = 0; i < n; ++i) cells_[i] = {probability[i] >= 1.0 ? 2.0f : float(probability[i]), alias[i]};
 }
 
-LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options) : surfaces_(surfaces), options_(options) {
+LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options, std::vector<int> mixed_channel)
+    : surfaces_(surfaces), options_(options), mixed_channel_(std::move(mixed_channel)) {
+  for (const auto& l : surfaces.scene().lights) punctual_.push_back(&l);
+  for (const auto& l : options.punctual_lights) punctual_.push_back(&l);
   sun_cos_max_ = std::cos(0.5f * options.sun_angle_degrees * kPi / 180.0f);
   sun_sin_max_ = std::sin(0.5f * options.sun_angle_degrees * kPi / 180.0f);
   // The frame of each directional light's cone of directions, once.
@@ -62,8 +65,7 @@ LightSet::LightSet(const SceneSurfaces& surfaces, const BakeOptions& options) : 
     if (l.type == scene::LightType::directional) orthonormal_basis(-l.direction, f[0], f[1]);
     sun_frames_.push_back(f);
   };
-  for (const auto& l : surfaces.scene().lights) add_frame(l);
-  for (const auto& l : options.punctual_lights) add_frame(l);
+  for (const scene::Light* l : punctual_) add_frame(*l);
 
   // Emissive triangles, weighted by power: area × luminance of the emission (textures averaged at the
   // corners and centre) × the sides that emit.
@@ -177,24 +179,22 @@ float LightSet::emissive_pdf(std::uint32_t instance, std::uint32_t triangle, flo
 }
 
 void LightSet::sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index,
-                      const glm::vec3& weight, std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual) const {
+                      const glm::vec3& weight, std::uint32_t slot, std::vector<ShadowRay>& out,
+                      Punctual punctual) const {
   const Target target{weight, slot, out};
-  const scene::Scene& s = surfaces_.scene();
-  if (punctual && (!s.lights.empty() || !options_.punctual_lights.empty())) {
+  if (punctual != Punctual::none) {
     // The sun's sample point is drawn only for a directional light that can reach the face.
     sampling::Point2 sun{0.5f, 0.5f};
     bool drawn = sun_cos_max_ >= 1.0f;  // no cone: the point is not used
-    std::size_t k = 0;
-    auto one = [&](const scene::Light& light) {
-      const glm::vec3* frame = sun_frames_[k++].data();
+    for (std::size_t k = 0; k < punctual_.size(); ++k) {
+      const scene::Light& light = *punctual_[k];
+      if (punctual == Punctual::baked && mixed_channel(k) >= 0) continue;
       if (light.type == scene::LightType::directional) {
-        if (glm::dot(sp.geometric_normal, -light.direction) <= -sun_sin_max_) return;
+        if (glm::dot(sp.geometric_normal, -light.direction) <= -sun_sin_max_) continue;
         if (!drawn) sun = samplers.sun(index), drawn = true;
       }
-      sample_punctual(sp, light, frame, sun.x, sun.y, target);
-    };
-    for (const auto& light : s.lights) one(light);
-    for (const auto& light : options_.punctual_lights) one(light);
+      sample_punctual(sp, light, sun_frames_[k].data(), sun.x, sun.y, target);
+    }
   }
   if (has_emissive_triangles()) {
     const auto pick = samplers.pick_and_roulette(index);
@@ -223,10 +223,27 @@ glm::vec3 LightSet::estimate(const Tracer& tracer, const SurfacePoint& sp, const
 }
 
 void LightSet::sample_punctual_all(const SurfacePoint& sp, const glm::vec3& weight, std::uint32_t slot,
-                                   std::vector<ShadowRay>& out) const {
+                                   std::vector<ShadowRay>& out, Punctual punctual) const {
   const Target target{weight, slot, out};
-  for (const auto& light : surfaces_.scene().lights) sample_punctual(sp, light, nullptr, 0.5f, 0.5f, target);
-  for (const auto& light : options_.punctual_lights) sample_punctual(sp, light, nullptr, 0.5f, 0.5f, target);
+  for (std::size_t k = 0; k < punctual_.size() && punctual != Punctual::none; ++k)
+    if (punctual == Punctual::all || mixed_channel(k) < 0)
+      sample_punctual(sp, *punctual_[k], nullptr, 0.5f, 0.5f, target);
+}
+
+void LightSet::sample_one(std::size_t k, const SurfacePoint& sp, float u1, float u2,
+                          std::vector<ShadowRay>& out) const {
+  const glm::vec3 one(1.0f);
+  sample_punctual(sp, *punctual_[k], sun_frames_[k].data(), u1, u2, Target{one, 0, out});
+}
+
+bool light_reaches(const scene::Light& light, float sun_sin_max, const glm::vec3& position,
+                   const glm::vec3& geometric_normal) {
+  if (light.type == scene::LightType::directional) return glm::dot(geometric_normal, -light.direction) > -sun_sin_max;
+  const glm::vec3 to = light.position - position;
+  const float d = glm::length(to);
+  if (!(d > 0.0f) || glm::dot(geometric_normal, to) <= 0.0f) return false;
+  if (light.range > 0.0f && d >= light.range) return false;
+  return light.type != scene::LightType::spot || glm::dot(light.direction, -to / d) > std::cos(light.outer_cone_angle);
 }
 
 void trace_shadow_rays(const Tracer& tracer, const std::vector<ShadowRay>& batch, glm::vec3* sums, RayCount& rays,

@@ -112,16 +112,28 @@ inline float power_heuristic(float a, float b) {
   return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
+// Which point, spot and directional lights a sample takes: all of them (a path's later vertices), those
+// baked into E (a texel's own point: a mixed light's direct light goes to the shadowmask instead), or none
+// (see punctual_is_deterministic).
+enum class Punctual { all, baked, none };
+
+// Whether a point, spot or directional light can light a point at all, shadows aside: in front of the face
+// (for a sun, some direction of its cone, whose half-angle has sine `sun_sin_max`), within the light's
+// range and the spot's cone.
+bool light_reaches(const scene::Light& light, float sun_sin_max, const glm::vec3& position,
+                   const glm::vec3& geometric_normal);
+
 class LightSet {
  public:
-  LightSet(const SceneSurfaces& surfaces, const BakeOptions& options);
+  // `mixed_channel`: per punctual light (punctual()), its shadowmask channel, or -1 for a light baked into
+  // E; empty when no light is mixed.
+  LightSet(const SceneSurfaces& surfaces, const BakeOptions& options, std::vector<int> mixed_channel = {});
 
   // One sample of every light at `sp` (normals on the side being lit); the vertex's samplers and `index`
   // choose the sample. Appends one shadow ray per light that can reach the point, its value scaled by
   // `weight`, for accumulator `slot`.
-  // `punctual` false leaves out the point, spot and directional lights (see punctual_is_deterministic).
   void sample(const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index, const glm::vec3& weight,
-              std::uint32_t slot, std::vector<ShadowRay>& out, bool punctual = true) const;
+              std::uint32_t slot, std::vector<ShadowRay>& out, Punctual punctual = Punctual::all) const;
   // sample() and its shadow rays traced at once: the irradiance estimate. Adds the rays to `rays`.
   glm::vec3 estimate(const Tracer& tracer, const SurfacePoint& sp, const VertexSamplers& samplers, std::uint32_t index,
                      RayCount& rays) const;
@@ -130,7 +142,19 @@ class LightSet {
   // for every sample, so it is computed once per point instead of once per path.
   bool punctual_is_deterministic() const { return sun_cos_max_ >= 1.0f; }
   void sample_punctual_all(const SurfacePoint& sp, const glm::vec3& weight, std::uint32_t slot,
-                           std::vector<ShadowRay>& out) const;
+                           std::vector<ShadowRay>& out, Punctual punctual = Punctual::all) const;
+
+  // The point, spot and directional lights: the scene's, then BakeOptions::punctual_lights.
+  std::size_t punctual_count() const { return punctual_.size(); }
+  const scene::Light& punctual(std::size_t k) const { return *punctual_[k]; }
+  // Light k's shadowmask channel, or -1 when it is baked into E.
+  int mixed_channel(std::size_t k) const { return k < mixed_channel_.size() ? mixed_channel_[k] : -1; }
+  bool has_mixed() const {
+    return std::any_of(mixed_channel_.begin(), mixed_channel_.end(), [](int c) { return c >= 0; });
+  }
+  // One sample of light k alone at (u1, u2) (the sun's cone; delta lights ignore them).
+  void sample_one(std::size_t k, const SurfacePoint& sp, float u1, float u2, std::vector<ShadowRay>& out) const;
+  float sun_sin_max() const { return sun_sin_max_; }
 
   // Radiance of the environment (map or constant sky) seen along a world direction.
   glm::vec3 environment(const glm::vec3& direction) const;
@@ -169,6 +193,8 @@ class LightSet {
 
   const SceneSurfaces& surfaces_;
   const BakeOptions& options_;
+  std::vector<const scene::Light*> punctual_;
+  std::vector<int> mixed_channel_;
   float sun_cos_max_ = 1.0f, sun_sin_max_ = 0.0f;
   std::vector<std::array<glm::vec3, 2>> sun_frames_;  // per punctual light (scene's, then options'): cone frame
 

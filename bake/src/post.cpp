@@ -34,14 +34,16 @@ std::vector<std::size_t> dilate_ring(Page& page, std::vector<char>& filled, std:
   std::vector<glm::vec3> new_direct, new_indirect;
   std::vector<float> new_ao;
   std::vector<glm::mat3> new_direction;
+  std::vector<glm::vec4> new_mask;
   std::vector<std::int32_t> new_chart;
-  const bool directional = !page.direction.empty();
+  const bool directional = !page.direction.empty(), masked = !page.shadowmask.empty();
   for (const std::size_t i : candidates) {
     if (filled[i] || !target(i)) continue;
     const int x = int(i % std::size_t(W)), y = int(i / std::size_t(W));
     std::int32_t chart = page.chart[i];
     glm::vec3 d(0.0f), ind(0.0f);
     glm::mat3 dir(0.0f);
+    glm::vec4 mask(0.0f);
     float ao = 0.0f;
     int n = 0;
     for (const auto& o : kNeighbours) {
@@ -55,6 +57,7 @@ std::vector<std::size_t> dilate_ring(Page& page, std::vector<char>& filled, std:
       ind += page.indirect[j];
       if (!page.ao.empty()) ao += page.ao[j];
       if (directional) dir += page.direction[j];
+      if (masked) mask += page.shadowmask[j];
       ++n;
     }
     if (n == 0) continue;
@@ -63,6 +66,7 @@ std::vector<std::size_t> dilate_ring(Page& page, std::vector<char>& filled, std:
     new_indirect.push_back(ind / float(n));
     new_ao.push_back(ao / float(n));
     if (directional) new_direction.push_back(dir * (1.0f / float(n)));
+    if (masked) new_mask.push_back(mask / float(n));
     new_chart.push_back(chart);
   }
   for (std::size_t k = 0; k < newly.size(); ++k) {
@@ -73,6 +77,7 @@ std::vector<std::size_t> dilate_ring(Page& page, std::vector<char>& filled, std:
     page.irradiance[i] = new_direct[k] + new_indirect[k];
     if (!page.ao.empty()) page.ao[i] = new_ao[k];
     if (directional) page.direction[i] = new_direction[k];
+    if (masked) page.shadowmask[i] = new_mask[k];
     page.chart[i] = new_chart[k];
     if (page.state[i] == TexelState::empty) page.state[i] = TexelState::dilated;
   }
@@ -169,6 +174,7 @@ void fill_from_nearest(std::span<Page> pages, std::vector<std::vector<char>>& fi
       page.irradiance[i] = src.irradiance[from.second];
       if (!page.ao.empty() && !src.ao.empty()) page.ao[i] = src.ao[from.second];
       if (!page.direction.empty() && !src.direction.empty()) page.direction[i] = src.direction[from.second];
+      if (!page.shadowmask.empty() && !src.shadowmask.empty()) page.shadowmask[i] = src.shadowmask[from.second];
       filled[p][i] = 1;
     }
   }

@@ -289,6 +289,37 @@ json stats_json(const Bake& b) {
   return j;
 }
 
+// What a runtime needs to light each mixed light per pixel: the glTF light's parameters, in world space,
+// and its shadowmask channel.
+json mixed_lights_json(const std::vector<bake::MixedLight>& mixed, float sun_angle_degrees) {
+  json list = json::array();
+  for (const bake::MixedLight& m : mixed) {
+    const scene::Light& l = m.light;
+    const char* type = l.type == scene::LightType::directional ? "directional"
+                       : l.type == scene::LightType::spot      ? "spot"
+                                                               : "point";
+    json j = {{"name", l.name},
+              {"type", type},
+              {"channel", m.channel},
+              {"color", {l.color.r, l.color.g, l.color.b}},
+              {"intensity", l.intensity}};
+    if (l.type == scene::LightType::directional) {
+      j["direction"] = {l.direction.x, l.direction.y, l.direction.z};
+      j["angle_degrees"] = sun_angle_degrees;
+    } else {
+      j["position"] = {l.position.x, l.position.y, l.position.z};
+      j["range"] = l.range;
+    }
+    if (l.type == scene::LightType::spot) {
+      j["direction"] = {l.direction.x, l.direction.y, l.direction.z};
+      j["inner_cone_angle"] = l.inner_cone_angle;
+      j["outer_cone_angle"] = l.outer_cone_angle;
+    }
+    list.push_back(std::move(j));
+  }
+  return list;
+}
+
 json manifest_json(const Bake& b) {
   const scene::Scene& s = *b.scene;
   json m;
@@ -304,8 +335,10 @@ json manifest_json(const Bake& b) {
   if (b.options.ao_distance > 0) layers.push_back("ao");
   if (b.options.directional == bake::Directional::sh) layers.insert(layers.end(), {"shR", "shG", "shB"});
   if (b.options.directional == bake::Directional::dominant) layers.push_back("dominant");
+  if (!b.lightmaps->mixed.empty()) layers.push_back("shadowmask");
   layers.push_back("state");
   m["layers"] = layers;
+  m["mixed_lights"] = mixed_lights_json(b.lightmaps->mixed, b.options.sun_angle_degrees);
   m["stats"] = stats_json(b);
   m["warnings"] = b.warnings;
   return m;

@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -178,6 +179,10 @@ Settings bake_settings(BakeSettings& s) {
              "Directional lightmaps: sh (each channel's light direction and directionality), dominant (the "
              "luminance's), or none; needs --indirect cache")
           .one_of({"none", "sh", "dominant"}),
+      option("mixed", "mixed_lights", &s.mixed,
+             "Mixed lights, comma-separated names (besides lights with extras.kiln.mixed): their direct light is "
+             "left out of E for the runtime to add per pixel, their shadows go to a shadowmask (4 channels: "
+             "lights that light a common texel take different ones); needs --indirect cache"),
       option("format", "", &s.format,
              "Lightmap encodings, comma-separated: exr (always written: kiln view reads its layers), rgbm, rgbd "
              "(8-bit PNG), ktx2; scene.glb names the first"),
@@ -272,6 +277,9 @@ Result<bake::BakeOptions> bake_options(const BakeSettings& s, ProgressFn progres
   o.directional = s.directional == "sh"         ? bake::Directional::sh
                   : s.directional == "dominant" ? bake::Directional::dominant
                                                 : bake::Directional::none;
+  std::stringstream names(s.mixed);
+  for (std::string name; std::getline(names, name, ',');)
+    if (!name.empty()) o.mixed_lights.push_back(name);
   o.samples = s.samples;
   o.min_samples = s.min_samples;
   o.noise = s.noise;

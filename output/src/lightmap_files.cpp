@@ -98,6 +98,15 @@ Result<Encoded> write_ktx2(const bake::Page& page, const std::vector<glm::vec3>&
   return out;
 }
 
+// The shadowmask as an 8-bit RGBA PNG, linear (channel c = Page::shadowmask's c), as engines load one.
+Result<void> write_shadowmask_png(const bake::Page& page, const std::string& name, const StagedDirectory& staged) {
+  std::vector<std::uint8_t> rgba(page.shadowmask.size() * 4);
+  for (std::size_t i = 0; i < page.shadowmask.size(); ++i)
+    for (int c = 0; c < 4; ++c)
+      rgba[4 * i + c] = std::uint8_t(std::lround(std::clamp(page.shadowmask[i][c], 0.0f, 1.0f) * 255.0f));
+  return image_io::write_png(staged.staged(name), page.width, page.height, 4, rgba.data());
+}
+
 }  // namespace
 
 Result<LightmapFormats> parse_formats(const std::string& format, const std::string& ktx2, bool mips, bool embed) {
@@ -123,6 +132,12 @@ Result<PageFiles> write_page_files(const bake::Page& page, int p, const Lightmap
   PageFiles out;
   out.entry = {{"page", p}, {"file", stem + ".exr"}, {"width", page.width}, {"height", page.height}};
   out.entry["encodings"] = json::object();
+  if (!page.shadowmask.empty()) {
+    const std::string name = "shadowmask-" + std::to_string(p) + ".png";
+    if (auto r = write_shadowmask_png(page, name, staged); !r) return r.error();
+    out.entry["shadowmask"] = name;
+    out.glb.shadowmask = name;
+  }
   const std::vector<glm::vec3> exr = baked_values(page);
   for (const std::string& name : formats.order) {
     Encoded e{stem + ".exr", "image/x-exr", {{"file", stem + ".exr"}}};

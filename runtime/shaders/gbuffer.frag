@@ -15,6 +15,10 @@ layout(binding = 1) uniform sampler2D u_emissive_texture;
 layout(binding = 2) uniform sampler2D u_lightmap;
 layout(binding = 3) uniform sampler2DArray u_direction;  // per channel the moment m = M / E (xyz)
 layout(binding = 4) uniform sampler2D u_normal_texture;
+layout(binding = 5) uniform sampler2D u_shadowmask;  // channel c: visibility of the mixed light of channel c
+// The bake's mixed lights, four vec4 each (renderer.cpp's mixed_light_records).
+layout(std430, binding = 2) readonly buffer MixedLights { vec4 mixed[]; };
+uniform int u_mixed_count;  // 0 where the instance has no shadowmask
 
 uniform vec4 u_base_color;
 uniform bool u_has_base_texture;
@@ -75,6 +79,33 @@ float directional_irradiance(float e, vec3 m, vec3 n, vec3 ns) {
   return at_n > 0.0 ? e * at_ns / at_n : e;
 }
 
+// The direct light of the bake's mixed lights at the pixel: each as kiln bakes a punctual light (I/d²,
+// glTF's range window and spot falloff, × cos) unshadowed, times the shadowmask's channel there.
+vec3 mixed_irradiance(vec3 p, vec3 n, vec4 mask) {
+  vec3 e = vec3(0.0);
+  for (int k = 0; k < u_mixed_count; ++k) {
+    vec4 a = mixed[4 * k], b = mixed[4 * k + 1], c = mixed[4 * k + 2], d = mixed[4 * k + 3];
+    vec3 wi = -c.xyz;
+    float scale = 1.0;
+    if (a.w > 0.5) {  // point or spot
+      vec3 to = b.xyz - p;
+      float d2 = max(dot(to, to), 1e-12);
+      wi = to * inversesqrt(d2);
+      scale = 1.0 / d2;
+      if (b.w > 0.0) {
+        float r = sqrt(d2) / b.w;
+        scale *= clamp(1.0 - r * r * r * r, 0.0, 1.0);
+      }
+      if (a.w > 1.5) {
+        float s = clamp((dot(c.xyz, -wi) - d.x) * d.y, 0.0, 1.0);
+        scale *= s * s;
+      }
+    }
+    e += a.rgb * scale * max(0.0, dot(n, wi)) * mask[int(c.w)];
+  }
+  return e;
+}
+
 void main() {
   vec4 base = u_base_color;
   if (u_has_base_texture) base *= texture(u_base_texture, u_base_texcoord == 1 ? v_uv1 : v_uv0);
@@ -96,6 +127,7 @@ void main() {
     E = texture(u_lightmap, v_uv1).rgb;
     if (u_directional)
       for (int c = 0; c < 3; ++c) E[c] = directional_irradiance(E[c], texture(u_direction, vec3(v_uv1, c)).xyz, surface_n, n);
+    if (u_mixed_count > 0) E += mixed_irradiance(v_position, n, texture(u_shadowmask, v_uv1));
     ivec2 t = clamp(ivec2(floor(v_uv1 * vec2(size))), ivec2(0), size - 1);
     invalid = abs(texelFetch(u_lightmap, t, 0).a - 2.0) < 0.5 ? 1.0 : 0.0;
   } else if (u_irradiance_source == 1) {

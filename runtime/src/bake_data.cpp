@@ -77,6 +77,54 @@ bool read_vec3(const json& j, glm::vec3& out) {
   return true;
 }
 
+// The shadowmask layers of a bake with mixed lights (bake.json's `layers` lists "shadowmask").
+Result<void> read_shadowmask(LightmapPage& page, const json& manifest) {
+  const json layers = manifest.value("layers", json::array());
+  if (std::find(layers.begin(), layers.end(), "shadowmask") == layers.end()) return {};
+  auto img = read_exr(page.file, {"shadowmask.R", "shadowmask.G", "shadowmask.B", "shadowmask.A"}, {});
+  if (!img) return img.error();
+  if (img->width != page.width || img->height != page.height)
+    return bad_input(page.file.string(), "shadowmask layers of another size");
+  page.shadowmask.resize(page.texels.size());
+  for (std::size_t i = 0; i < page.shadowmask.size(); ++i)
+    for (int c = 0; c < 4; ++c) page.shadowmask[i][c] = img->channels[std::size_t(c)].values[i];
+  return {};
+}
+
+// bake.json's mixed_lights (written by kiln::output: name, type, channel, color, intensity, and position,
+// range, direction and the spot's cone angles as the type has them).
+Result<std::vector<MixedLight>> read_mixed_lights(const json& manifest, const std::string& file) {
+  std::vector<MixedLight> out;
+  const json list = manifest.value("mixed_lights", json::array());
+  if (!list.is_array()) return bad_input(file, "\"mixed_lights\" is not an array");
+  for (const json& j : list) {
+    const std::string id = "mixed light " + std::to_string(out.size());
+    if (!j.is_object()) return bad_input(file, id + " is not an object");
+    MixedLight m;
+    scene::Light& l = m.light;
+    l.name = j.value("name", std::string());
+    const std::string type = j.value("type", std::string());
+    l.type = type == "directional" ? scene::LightType::directional
+             : type == "spot"      ? scene::LightType::spot
+                                   : scene::LightType::point;
+    m.channel = j.value("channel", -1);
+    l.intensity = j.value("intensity", -1.0f);
+    l.range = j.value("range", 0.0f);
+    l.inner_cone_angle = j.value("inner_cone_angle", 0.0f);
+    l.outer_cone_angle = j.value("outer_cone_angle", 0.785398f);
+    const bool needs_position = l.type != scene::LightType::directional;
+    const bool needs_direction = l.type != scene::LightType::point;
+    const bool ok = (type == "directional" || type == "spot" || type == "point") && m.channel >= 0 &&
+                    m.channel < 4 && std::isfinite(l.intensity) && l.intensity >= 0.0f &&
+                    read_vec3(j.value("color", json()), l.color) &&
+                    (!needs_position || read_vec3(j.value("position", json()), l.position)) &&
+                    (!needs_direction || read_vec3(j.value("direction", json()), l.direction));
+    if (!ok) return bad_input(file, id + " ('" + l.name + "') lacks a type, channel 0-3, colour, intensity, position or direction");
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 Result<CubeLevel> read_cube(const fs::path& path) {
   auto img = read_exr(path, {"R", "G", "B"}, {});
   if (!img) return img.error();
@@ -206,6 +254,7 @@ Result<BakeData> load_bake(const fs::path& dir) {
       page.texels[i] = {img->channels[0].values[i], img->channels[1].values[i], img->channels[2].values[i],
                         img->channels[3].values[i]};
     if (auto r = read_directional(page, *manifest); !r) return r.error();
+    if (auto r = read_shadowmask(page, *manifest); !r) return r.error();
     out.pages.push_back(std::move(page));
   }
   for (const auto& inst : out.scene.instances) {
@@ -218,6 +267,9 @@ Result<BakeData> load_bake(const fs::path& dir) {
       return bad_input(scene_file.string(), inst.name + " has a lightmap page but no TEXCOORD_1");
   }
 
+  auto mixed = read_mixed_lights(*manifest, mf);
+  if (!mixed) return mixed.error();
+  out.mixed_lights = std::move(*mixed);
   const json settings = manifest->value("settings", json::object());
   if (settings.contains("sky")) read_vec3(settings["sky"], out.sky);
   out.texel_density = settings.value("texel_density", 0.0);

@@ -81,6 +81,31 @@ gl::Texture direction_array(const LightmapPage& page) {
   return t;
 }
 
+// A page's shadowmask, bilinear like the page; none (0) when the page has none.
+gl::Texture shadowmask_texture(const LightmapPage& page) {
+  if (page.shadowmask.empty()) return gl::Texture{};
+  gl::Texture t = make_target(GL_RGBA16F, page.width, page.height, GL_LINEAR);
+  glTextureSubImage2D(t, 0, 0, 0, page.width, page.height, GL_RGBA, GL_FLOAT, page.shadowmask.data());
+  return t;
+}
+
+// The mixed lights as gbuffer.frag reads them: (colour × intensity, type), (position, range),
+// (direction, channel), (cos outer cone, 1 / (cos inner − cos outer), 0, 0).
+std::vector<glm::vec4> mixed_light_records(const std::vector<MixedLight>& lights) {
+  std::vector<glm::vec4> out;
+  for (const MixedLight& m : lights) {
+    const scene::Light& l = m.light;
+    const float type = l.type == scene::LightType::directional ? 0.0f : l.type == scene::LightType::point ? 1.0f : 2.0f;
+    const float cos_outer = std::cos(l.outer_cone_angle), cos_inner = std::cos(l.inner_cone_angle);
+    const glm::vec3 dir = glm::length(l.direction) > 0.0f ? glm::normalize(l.direction) : glm::vec3(0, 0, -1);
+    out.push_back(glm::vec4(l.color * l.intensity, type));
+    out.push_back(glm::vec4(l.position, l.range));
+    out.push_back(glm::vec4(dir, float(m.channel)));
+    out.push_back(glm::vec4(cos_outer, 1.0f / std::max(0.001f, cos_inner - cos_outer), 0.0f, 0.0f));
+  }
+  return out;
+}
+
 gl::Framebuffer make_fbo(std::initializer_list<GLuint> colours, GLuint depth = 0) {
   GLuint id = 0;
   glCreateFramebuffers(1, &id);
@@ -225,7 +250,12 @@ void Renderer::upload_scene(const BakeData& bake) {
     glTextureSubImage2D(t, 0, 0, 0, page.width, page.height, GL_RGBA, GL_FLOAT, page.texels.data());
     lightmaps_.push_back(std::move(t));
     directions_.push_back(direction_array(page));
+    shadowmasks_.push_back(shadowmask_texture(page));
   }
+  const std::vector<glm::vec4> mixed = mixed_light_records(bake.mixed_lights);
+  mixed_count_ = int(bake.mixed_lights.size());
+  mixed_buffer_ = gl::make_buffer(mixed.empty() ? nullptr : mixed.data(),
+                                  std::max<std::size_t>(1, mixed.size()) * sizeof(glm::vec4));
   no_direction_ = gl::make_texture(GL_TEXTURE_2D_ARRAY);
   glTextureStorage3D(no_direction_, 1, GL_RGBA16F, 1, 1, 3);
 
@@ -435,6 +465,7 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
   const float one = 1.0f;
   glClearNamedFramebufferfv(gbuffer_fbo_, GL_DEPTH, 0, &one);
   glUseProgram(gbuffer_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, mixed_buffer_);
   const GLuint g = gbuffer_;
   set(g, "u_view_proj", view_proj);
   set(g, "u_model", glm::mat4(1.0f));
@@ -466,6 +497,9 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
     set(g, "u_normal_texcoord", mat.normal_texcoord);
     set(g, "u_normal_scale", mat.normal_scale);
     glBindTextureUnit(4, mat.normal_texture >= 0 ? GLuint(images_[std::size_t(mat.normal_texture)]) : GLuint(black_));
+    const bool masked = m.page >= 0 && shadowmasks_[std::size_t(m.page)];
+    set(g, "u_mixed_count", masked ? mixed_count_ : 0);
+    glBindTextureUnit(5, masked ? GLuint(shadowmasks_[std::size_t(m.page)]) : GLuint(black_));
     if (m.has_sh) glProgramUniform3fv(g, loc(g, "u_sh"), 9, glm::value_ptr(m.sh[0]));
     glBindVertexArray(m.vao);
     glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);

@@ -70,6 +70,9 @@ class Renderer {
   std::vector<gl::Texture> lightmaps_;
   std::vector<gl::Texture> directions_;  // per page with directional layers: 3 layers (R, G, B), else empty
   gl::Texture no_direction_;             // a 1×1×3 array bound where a page has none
+  std::vector<gl::Texture> shadowmasks_;  // per page with a shadowmask (RGBA: channels 0–3), else empty
+  gl::Buffer mixed_buffer_;               // the mixed lights, 4 vec4 each (upload_scene)
+  int mixed_count_ = 0;
   gl::Texture black_;  // 1×1 stand-in for a missing texture
   gl::Texture specular_, dfg_;
   int specular_levels_ = 0;

@@ -430,6 +430,10 @@ Result<void> Builder::add_light(int index, const glm::dmat4& world) {
   light.range = float(gl.range);
   light.inner_cone_angle = float(gl.spot.innerConeAngle);
   light.outer_cone_angle = float(gl.spot.outerConeAngle);
+  if (gl.extras.IsObject() && gl.extras.Has("kiln")) {
+    const auto& k = gl.extras.Get("kiln");
+    if (k.IsObject() && k.Has("mixed") && k.Get("mixed").IsBool()) light.mixed = k.Get("mixed").Get<bool>();
+  }
   bool ok = std::isfinite(light.intensity) && light.intensity >= 0.0f && std::isfinite(light.range) &&
             light.range >= 0.0f && glm::all(glm::greaterThanEqual(light.color, glm::vec3(0.0f))) &&
             std::isfinite(light.color.x + light.color.y + light.color.z);

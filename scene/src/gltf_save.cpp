@@ -275,6 +275,7 @@ tinygltf::Value lightmap_value(tinygltf::Model& model, const PageLightmap& lm, i
                             {"texCoord", tinygltf::Value(1)},
                             {"files", tinygltf::Value(std::move(files))}};
   if (lm.range > 0.0) v["range"] = tinygltf::Value(lm.range);
+  if (!lm.shadowmask.empty()) v["shadowmask"] = tinygltf::Value(lm.shadowmask);
   if (lm.embedded.empty()) return tinygltf::Value(std::move(v));
   if (model.buffers.empty()) model.buffers.emplace_back();
   const int view = add_view(model, 0, model.buffers[0].data, lm.embedded.data(), lm.embedded.size(), 0);

@@ -179,6 +179,70 @@ TEST(CliDirectional, WritesTheDirectionalLayersAndRefusesThePathTracer) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// examples/mixed-light: the lamp (extras.kiln.mixed) and, from a config, the --sun light as mixed lights:
+// bake.json lists them with their channels and parameters, the EXR carries the shadowmask layers, an 8-bit
+// PNG holds the same, and scene.glb names it. A name that is no light of the scene is a usage error.
+TEST(CliMixed, ShadowmaskLayersFilesAndManifest) {
+  test::TempDir dir;
+  const auto out = dir.path() / "out", config = dir.path() / "mixed.json";
+  { std::ofstream(config) << R"({"mixed": "sun", "sun": [0.5, -1, 0.6, 3], "sun_angle": 3})"; }
+  const std::string scene = "'" + (test::source_dir() / "examples/mixed-light/mixed-light.gltf").string() + "'";
+  auto r = test::run_kiln("bake " + scene + " -o '" + out.string() + "' --texel-density 8 --samples 16 --config '" +
+                          config.string() + "' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(test::read_text(out / "bake.json"));
+  ASSERT_EQ(j["mixed_lights"].size(), 2u);
+  EXPECT_EQ(j["mixed_lights"][0]["name"], "lamp");
+  EXPECT_EQ(j["mixed_lights"][0]["type"], "point");
+  EXPECT_EQ(j["mixed_lights"][0]["position"].size(), 3u);
+  EXPECT_EQ(j["mixed_lights"][1]["name"], "sun");
+  EXPECT_EQ(j["mixed_lights"][1]["type"], "directional");
+  EXPECT_EQ(j["mixed_lights"][1]["angle_degrees"], 3.0);
+  EXPECT_NE(j["mixed_lights"][0]["channel"], j["mixed_lights"][1]["channel"]);
+  EXPECT_EQ(j["settings"]["mixed"], "sun");
+  const json layers = j["layers"];
+  EXPECT_NE(std::find(layers.begin(), layers.end(), "shadowmask"), layers.end());
+  const fs::path exr = out / "lightmap-0.exr";
+  int w = 0, h = 0;
+  std::vector<std::vector<float>> mask;
+  for (const char* c : {"shadowmask.R", "shadowmask.G", "shadowmask.B", "shadowmask.A"})
+    mask.push_back(test::read_exr_channel(exr, c, w, h));
+  const std::vector<float> state = test::read_exr_channel(exr, "state.Y", w, h);
+  ASSERT_EQ(j["pages"][0]["shadowmask"], "shadowmask-0.png");
+  const std::vector<std::uint8_t> png_bytes = read_bytes(out / "shadowmask-0.png");
+  // Unassociated: channel A is a light's mask, not a coverage to multiply R, G, B by.
+  auto png = image_io::read_memory(png_bytes.data(), png_bytes.size(), "shadowmask-0.png", true);
+  ASSERT_TRUE(png) << png.error().message;
+  ASSERT_EQ(png->channels, 4);
+  ASSERT_EQ(png->width, w);
+  int shadowed = 0, lit = 0;
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    if (state[i] != 1.0f) continue;
+    for (int c = 0; c < 4; ++c) {
+      const float v = mask[std::size_t(c)][i];
+      ASSERT_TRUE(v >= 0.0f && v <= 1.0f) << v;
+      EXPECT_NEAR(png->pixels[4 * i + std::size_t(c)], v, 0.5f / 255.0f + 1e-3f);  // 8 bits, from the half
+    }
+    const float sun = mask[std::size_t(j["mixed_lights"][1]["channel"].get<int>())][i];
+    shadowed += sun < 0.05f;
+    lit += sun > 0.95f;
+  }
+  EXPECT_GT(shadowed, 5);  // the box's shadow
+  EXPECT_GT(lit, 100);
+  const json g = glb_json(out / "scene.glb");
+  bool named = false;
+  for (const auto& m : g["meshes"])
+    for (const auto& p : m["primitives"]) named = named || p["extras"]["kiln"]["lightmap"].value("shadowmask", "") == "shadowmask-0.png";
+  EXPECT_TRUE(named);
+
+  const auto bad = dir.path() / "bad";
+  r = test::run_kiln("bake " + scene + " -o '" + bad.string() + "' --mixed moon --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'moon'"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST(CliEncodings, AnUnknownEncodingIsAUsageErrorAndWritesNothing) {
   test::TempDir dir;
   const auto out = dir.path() / "baked";

@@ -86,12 +86,13 @@ TEST(CliOptions, EveryBakeOptionComesFromTheConfigAndGoesToTheManifest) {
   output::BakeSettings defaults;
   const json default_json = output::to_json(output::bake_settings(defaults));
   for (const auto& row : output::bake_settings(defaults)) {
-    // --directional needs the cache, and the config sets the path tracer: CliDirectional reads it back.
-    if (row.key() == "directional") continue;
+    // --directional and --mixed need the cache, and the config sets the path tracer: CliDirectional and
+    // CliMixed read them back.
+    if (row.key() == "directional" || row.key() == "mixed") continue;
     ASSERT_TRUE(config.contains(row.key())) << "the test gives no value for --" << row.name;
     EXPECT_NE(config[row.key()], default_json[row.key()]) << row.key() << " is given its default";
   }
-  EXPECT_EQ(config.size() + 1, default_json.size());
+  EXPECT_EQ(config.size() + 2, default_json.size());
   config["area_lights"] = {{{"type", "tube"},
                             {"name", "neon"},
                             {"radiance", {1, 2, 3}},

@@ -1,6 +1,7 @@
 # The bakes the runtime tests render (a ctest fixture): the example Cornell box with a 2×2×2 probe grid,
 # the same on three small pages, the same with its tall block lit by the probes instead of the lightmap,
-# examples/normal-wall with and without directional layers, and, where ../shared/scenes is present, the
+# examples/normal-wall with and without directional layers, examples/mixed-light with mixed lights and
+# without, and, where ../shared/scenes is present, the
 # living room under a sun and sky. Small settings: the
 # golden images compare renders of these exact bakes (kiln bake is deterministic for a seed).
 #   cmake -DKILN=path/to/kiln -DSOURCE_DIR=... -DOUT=... -DSHARED=... -P runtime_bakes.cmake
@@ -35,6 +36,17 @@ run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${O
 run("${KILN}" bake "${SOURCE_DIR}/examples/normal-wall/normal-wall.gltf" -o "${OUT}/normal-wall-below"
     --texel-density 16 --samples 64 --bounces 0 --seed 1 --sun=0,0.7,-1,5 --sky 0.05,0.05,0.05 --directional sh
     --quiet)
+
+# examples/mixed-light with its lamp (extras.kiln.mixed) and a soft sun baked as mixed lights, and the same
+# scene with both baked into the lightmap: the runtime lights the first per pixel through the shadowmask.
+set(mixed_settings --texel-density 16 --samples 64 --seed 1 --sun=0.5,-1,0.6,3 --sun-angle 3 --sky 0.1,0.12,0.15
+    --quiet)
+run("${KILN}" bake "${SOURCE_DIR}/examples/mixed-light/mixed-light.gltf" -o "${OUT}/mixed-light" --mixed sun
+    ${mixed_settings})
+file(READ "${SOURCE_DIR}/examples/mixed-light/mixed-light.gltf" doc)
+string(JSON doc REMOVE "${doc}" extensions KHR_lights_punctual lights 0 extras)
+file(WRITE "${OUT}/mixed-light-baked.gltf" "${doc}")
+run("${KILN}" bake "${OUT}/mixed-light-baked.gltf" -o "${OUT}/mixed-light-baked" ${mixed_settings})
 
 set(living_room "${SHARED}/living-room-godot/living_room.glb")
 if(EXISTS "${living_room}")

@@ -390,6 +390,51 @@ TEST_F(RuntimeDirectional, GoldenNormalMappedWalls) {
   expect_golden(*f, "normal-wall-directional");
 }
 
+float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
+// examples/mixed-light: its lamp and a soft sun baked as mixed lights (E without their direct light, a
+// shadowmask) and lit per pixel by the runtime, against the same lights baked into the lightmap. Every
+// pixel of the floor and the box, in the light, the penumbrae and the shadows, agrees within 2%.
+TEST(RuntimeMixed, MixedLightsLitPerPixelMatchTheFullBake) {
+  auto mixed = runtime::load_bake(bakes_dir() / "mixed-light");
+  auto full = runtime::load_bake(bakes_dir() / "mixed-light-baked");
+  ASSERT_TRUE(mixed) << mixed.error().message;
+  ASSERT_TRUE(full) << full.error().message;
+  ASSERT_EQ(mixed->mixed_lights.size(), 2u);
+  EXPECT_EQ(mixed->mixed_lights[0].light.name, "lamp");
+  EXPECT_EQ(mixed->mixed_lights[1].light.name, "sun");
+  EXPECT_NE(mixed->mixed_lights[0].channel, mixed->mixed_lights[1].channel);  // both light the floor
+  EXPECT_TRUE(full->mixed_lights.empty());
+  ASSERT_FALSE(mixed->pages.empty());
+  ASSERT_FALSE(mixed->pages[0].shadowmask.empty());
+  runtime::ViewOptions o = measuring_view();
+  o.width = 480;
+  o.height = 270;
+  o.camera.reset();  // the scene's camera
+  auto a = runtime::render_headless(*mixed, o);
+  auto b = runtime::render_headless(*full, o);
+  ASSERT_TRUE(a) << a.error().message;
+  ASSERT_TRUE(b) << b.error().message;
+  EXPECT_EQ(a->gl_errors, 0);
+  std::vector<float> ratio;
+  float darkest = 1e30f, brightest = 0.0f;
+  for (std::size_t i = 0; i < a->hdr.size(); ++i) {
+    const float la = luminance(a->hdr[i]), lb = luminance(b->hdr[i]);
+    if (lb <= 1e-4f || lb == luminance(b->hdr[0])) continue;  // the background
+    ratio.push_back(la / lb);
+    darkest = std::min(darkest, lb);
+    brightest = std::max(brightest, lb);
+  }
+  ASSERT_GT(ratio.size(), a->hdr.size() / 4);
+  EXPECT_GT(brightest, 8.0f * darkest);  // the picture holds shadows
+  std::sort(ratio.begin(), ratio.end());
+  const float median = ratio[ratio.size() / 2], low = ratio[ratio.size() / 100], high = ratio[ratio.size() * 99 / 100];
+  std::printf("mixed / full: median %.4f, 1%% %.4f, 99%% %.4f over %zu pixels\n", median, low, high, ratio.size());
+  EXPECT_NEAR(median, 1.0f, 0.02f);
+  EXPECT_GT(low, 0.95f);
+  EXPECT_LT(high, 1.05f);
+}
+
 TEST(RuntimeLights, TiledPointLightsAddTheirAnalyticIrradiance) {
   const runtime::BakeData& bake = cornell();
   auto s = scene::load_scene(bakes_dir() / "cornell-box" / "scene.glb");

@@ -111,6 +111,9 @@ struct BakeOptions {
   float environment_rotation_degrees = 0.0f;  // about +Y
   std::vector<AreaLight> area_lights;
   std::vector<scene::Light> punctual_lights;  // more point/spot/directional lights besides the scene's (a sun)
+  // Names of punctual lights to bake as mixed lights, besides those the scene marks (scene::Light::mixed):
+  // their direct light is left out of E and their shadows go to Page::shadowmask (cache only).
+  std::vector<std::string> mixed_lights;
   bool dilate = true;
   bool stitch_seams = true;
   int seam_iterations = 32;
@@ -144,6 +147,10 @@ struct Page {
   // channel's light arrives from weighted by its cosine-weighted radiance, its length the directionality
   // (0 for light from all around, 1 for one direction); measured before denoising. Empty otherwise.
   std::vector<glm::mat3> direction;
+  // Mixed lights: channel c (0–3) holds the visibility of the light given that channel (MixedLight), from 0
+  // (shadowed) to 1: the share of its unshadowed direct light that reaches the texel's points, soft under a
+  // sun's cone. 0 where no light of the channel reaches the texel. Empty without mixed lights.
+  std::vector<glm::vec4> shadowmask;
   std::vector<TexelState> state;
   std::vector<std::int32_t> chart;  // the chart of each texel (-1: none), for debugging and the runtime
   std::vector<glm::vec3> position;  // mean world position of the surface points baked (valid texels)
@@ -183,9 +190,19 @@ struct BakeStats {
   double rays_per_second() const { return trace_seconds > 0 ? double(trace_rays) / trace_seconds : 0.0; }
 };
 
+// A light baked as mixed: E holds its bounce light only, and Page::shadowmask channel `channel` its
+// visibility; a runtime adds its direct light per pixel, unshadowed × the shadowmask. Lights that reach a
+// common texel take different channels (a greedy colouring in light order); one that finds all four taken
+// is baked into E instead, with a warning, and has channel -1.
+struct MixedLight {
+  scene::Light light;
+  int channel = -1;
+};
+
 struct Lightmaps {
   std::vector<Page> pages;
   BakeStats stats;
+  std::vector<MixedLight> mixed;  // in the order of the scene's lights, then BakeOptions::punctual_lights
   std::vector<std::string> warnings;
 };
 
@@ -196,7 +213,8 @@ Result<Lightmaps> bake_lightmaps(const scene::Scene& scene, const atlas::Atlas& 
                                  std::span<const std::size_t> instance_of_mesh, const BakeOptions& options);
 
 // Writes a page as OpenEXR, half float, ZIP: R, G, B = E and the layers direct.R/G/B, indirect.R/G/B and,
-// when baked, ao.Y; with `directional`, its layers (shR/shG/shB.X/Y/Z or dominant.X/Y/Z, directional.h).
+// when baked, ao.Y and shadowmask.R/G/B/A; with `directional`, its layers (shR/shG/shB.X/Y/Z or
+// dominant.X/Y/Z, directional.h).
 // Non-finite values (there should be none) are written as 0 and counted in the error.
 Result<void> write_lightmap_exr(const Page& page, const std::filesystem::path& path,
                                 Directional directional = Directional::none);

@@ -61,6 +61,7 @@ struct BakeSettings {
   bool no_dilate = !bake::BakeOptions{}.dilate;
   bool preview = false;                      // preview-<page>.png beside each lightmap
   std::string directional = std::string(bake::to_string(bake::BakeOptions{}.directional));
+  std::string mixed;                         // comma-separated names of lights to bake as mixed (shadowmask)
   std::string format = "exr";                // comma-separated: exr, rgbm, rgbd, ktx2 (lightmap_files.h)
   std::string ktx2_format = "rgba16f";       // or e5b9g9r9
   bool mips = false;                         // KTX2 pages with every mip level

@@ -29,6 +29,16 @@ struct LightmapPage {
   // A bake with --directional: per texel, each channel's moment m = M / E (sh: R, G, B; dominant: the
   // luminance's for all three), world space (docs/bake.md "Directional lightmaps"). Empty otherwise.
   std::vector<glm::mat3> direction;
+  // A bake with mixed lights: per texel, channel c = the visibility of the mixed light of channel c (the
+  // EXR's shadowmask.R/G/B/A). Empty otherwise.
+  std::vector<glm::vec4> shadowmask;
+};
+
+// A light the bake left out of the lightmaps' E (bake.json's mixed_lights): the runtime adds its direct
+// light per pixel, unshadowed × the shadowmask's `channel`.
+struct MixedLight {
+  scene::Light light;  // world space; spot and point lights use position, directional and spot direction
+  int channel = 0;
 };
 
 // A cube map level: six faces stacked vertically (+X, −X, +Y, −Y, +Z, −Z), each size × size, row 0 of a
@@ -58,6 +68,7 @@ struct BakeData {
   std::vector<LightmapPage> pages;
   std::vector<Probe> probes;   // empty when the bake has none
   DfgTable dfg;                // empty when the bake has no probes
+  std::vector<MixedLight> mixed_lights;
   glm::vec3 sky{0.0f};         // the bake's --sky radiance, for the background
   double texel_density = 0.0;  // texels per metre, from the manifest
 };

@@ -48,6 +48,7 @@ struct PageLightmap {
   std::string encoding;  // of `file`: "exr", "rgbm", "rgbd", "ktx2"
   double range = 0.0;    // rgbm and rgbd: the largest value they hold (0: not written)
   std::vector<std::pair<std::string, std::string>> files;  // every encoding written: (encoding, file)
+  std::string shadowmask;  // the mixed lights' shadowmask PNG, relative to the .glb; empty: none
   // Embedded in the .glb: a PNG becomes a glTF image and texture (extras.kiln.lightmap.texture), anything
   // else a buffer view (extras.kiln.lightmap.bufferView, with mimeType).
   std::vector<std::uint8_t> embedded;

@@ -74,6 +74,7 @@ struct Light {
   glm::vec3 position{0.0f};                // point and spot
   glm::vec3 direction{0.0f, 0.0f, -1.0f};  // unit, the way the light travels (the node's −Z)
   int node = -1;
+  bool mixed = false;  // extras.kiln.mixed: its direct light goes to a shadowmask, not into E (kiln::bake)
 };
 
 struct Instance {
