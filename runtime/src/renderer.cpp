@@ -434,6 +434,43 @@ void Renderer::draw_probe_spheres() {
   }
 }
 
+// One instance into the G-buffer: its material's uniforms and textures, its lightmap page's layers.
+void Renderer::draw_gbuffer(const Mesh& m) {
+  const GLuint g = gbuffer_;
+  const MaterialGpu& mat = materials_[std::size_t(m.material)];
+  set(g, "u_base_color", mat.base_color);
+  set(g, "u_has_base_texture", mat.base_texture >= 0);
+  set(g, "u_base_texcoord", mat.base_texcoord);
+  glBindTextureUnit(0, mat.base_texture >= 0 ? GLuint(images_[std::size_t(mat.base_texture)]) : GLuint(black_));
+  set(g, "u_emissive", mat.emissive);
+  set(g, "u_has_emissive_texture", mat.emissive_texture >= 0);
+  set(g, "u_emissive_texcoord", mat.emissive_texcoord);
+  glBindTextureUnit(1,
+                    mat.emissive_texture >= 0 ? GLuint(images_[std::size_t(mat.emissive_texture)]) : GLuint(black_));
+  set(g, "u_metallic", mat.metallic);
+  set(g, "u_roughness", mat.roughness);
+  set(g, "u_mask", mat.mask);
+  set(g, "u_cutoff", mat.cutoff);
+  set(g, "u_has_normals", m.has_normals);
+  set(g, "u_instance", m.instance);
+  const int source = m.page >= 0 ? 0 : (m.has_sh ? 1 : 2);
+  set(g, "u_irradiance_source", source);
+  glBindTextureUnit(2, m.page >= 0 ? GLuint(lightmaps_[std::size_t(m.page)]) : GLuint(black_));
+  const bool directional = m.page >= 0 && directions_[std::size_t(m.page)];
+  set(g, "u_directional", directional);
+  glBindTextureUnit(3, directional ? GLuint(directions_[std::size_t(m.page)]) : GLuint(no_direction_));
+  set(g, "u_has_normal_texture", mat.normal_texture >= 0);
+  set(g, "u_normal_texcoord", mat.normal_texcoord);
+  set(g, "u_normal_scale", mat.normal_scale);
+  glBindTextureUnit(4, mat.normal_texture >= 0 ? GLuint(images_[std::size_t(mat.normal_texture)]) : GLuint(black_));
+  const bool masked = m.page >= 0 && shadowmasks_[std::size_t(m.page)];
+  set(g, "u_mixed_count", masked ? mixed_count_ : 0);
+  glBindTextureUnit(5, masked ? GLuint(shadowmasks_[std::size_t(m.page)]) : GLuint(black_));
+  if (m.has_sh) glProgramUniform3fv(g, loc(g, "u_sh"), 9, glm::value_ptr(m.sh[0]));
+  glBindVertexArray(m.vao);
+  glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
+}
+
 void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
   resize(std::max(1, o.width), std::max(1, o.height));
   const int mode = int(o.mode);
@@ -470,40 +507,7 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
   set(g, "u_view_proj", view_proj);
   set(g, "u_model", glm::mat4(1.0f));
   set(g, "u_mode", mode);
-  for (const Mesh& m : meshes_) {
-    const MaterialGpu& mat = materials_[std::size_t(m.material)];
-    set(g, "u_base_color", mat.base_color);
-    set(g, "u_has_base_texture", mat.base_texture >= 0);
-    set(g, "u_base_texcoord", mat.base_texcoord);
-    glBindTextureUnit(0, mat.base_texture >= 0 ? GLuint(images_[std::size_t(mat.base_texture)]) : GLuint(black_));
-    set(g, "u_emissive", mat.emissive);
-    set(g, "u_has_emissive_texture", mat.emissive_texture >= 0);
-    set(g, "u_emissive_texcoord", mat.emissive_texcoord);
-    glBindTextureUnit(1,
-                      mat.emissive_texture >= 0 ? GLuint(images_[std::size_t(mat.emissive_texture)]) : GLuint(black_));
-    set(g, "u_metallic", mat.metallic);
-    set(g, "u_roughness", mat.roughness);
-    set(g, "u_mask", mat.mask);
-    set(g, "u_cutoff", mat.cutoff);
-    set(g, "u_has_normals", m.has_normals);
-    set(g, "u_instance", m.instance);
-    const int source = m.page >= 0 ? 0 : (m.has_sh ? 1 : 2);
-    set(g, "u_irradiance_source", source);
-    glBindTextureUnit(2, m.page >= 0 ? GLuint(lightmaps_[std::size_t(m.page)]) : GLuint(black_));
-    const bool directional = m.page >= 0 && directions_[std::size_t(m.page)];
-    set(g, "u_directional", directional);
-    glBindTextureUnit(3, directional ? GLuint(directions_[std::size_t(m.page)]) : GLuint(no_direction_));
-    set(g, "u_has_normal_texture", mat.normal_texture >= 0);
-    set(g, "u_normal_texcoord", mat.normal_texcoord);
-    set(g, "u_normal_scale", mat.normal_scale);
-    glBindTextureUnit(4, mat.normal_texture >= 0 ? GLuint(images_[std::size_t(mat.normal_texture)]) : GLuint(black_));
-    const bool masked = m.page >= 0 && shadowmasks_[std::size_t(m.page)];
-    set(g, "u_mixed_count", masked ? mixed_count_ : 0);
-    glBindTextureUnit(5, masked ? GLuint(shadowmasks_[std::size_t(m.page)]) : GLuint(black_));
-    if (m.has_sh) glProgramUniform3fv(g, loc(g, "u_sh"), 9, glm::value_ptr(m.sh[0]));
-    glBindVertexArray(m.vao);
-    glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
-  }
+  for (const Mesh& m : meshes_) draw_gbuffer(m);
   if (o.mode == ViewMode::probes && !sphere_probes_.empty()) draw_probe_spheres();
   glDisable(GL_FRAMEBUFFER_SRGB);
   glDisable(GL_DEPTH_TEST);

@@ -62,6 +62,7 @@ class Renderer {
     std::array<glm::vec3, 9> sh;
     bool reflection;
   };
+  void draw_gbuffer(const Mesh& m);
 
   gl::Program gbuffer_, lighting_, luminance_, bright_, blur_, tonemap_;
   std::vector<Mesh> meshes_;
