@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """bench/probes: error against time for SH irradiance (1–3 bands, windowed or not), Monte Carlo irradiance
 maps (64 … 4096 samples) and the GGX specular prefilter (16 … 4096 samples, with and without filtered
-importance sampling), each against its brute-force reference, on every HDRI in ../shared/scenes/hdri.
+importance sampling), each against its brute-force reference, on every HDRI in ../shared/scenes/hdri;
+and every level of the default specular chain on each map and on a sky with a 1.5° sun of 5000.
 
     python3 bench/probes/bench_probes.py [--out bench/probes/results]
 
@@ -43,7 +44,7 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    names = sorted({r["map"] for r in rows})
+    names = sorted({r["map"] for r in rows if r["method"] == "sh"})  # the HDRIs (not the synthetic sun sky)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5))
     for i, m in enumerate(names):
         c = plt.cm.tab10(i)
@@ -93,6 +94,16 @@ def main():
         plain = [get(m, "specular-plain", "samples-%d" % n) for n in (16, 256, 1024, 4096)]
         out.append("| %s | %s | %s |" % (m, " | ".join("%.1f%%" % (100 * c["relative_error"]) for c in fis),
                                         " | ".join("%.1f%%" % (100 * c["relative_error"]) for c in plain)))
+    level_maps = ["sun-1.5deg-5000"] + names
+    for size in (32, 128):
+        out += ["", "## Every level of the default chain (1024 samples, FIS), %d² source: mean relative error" % size, "",
+                "| map | roughness 0.25 | 0.5 | 0.75 | 1 | seconds (whole chain) |", "|---|---|---|---|---|---|"]
+        for m in level_maps:
+            cells = [get(m, "specular-level-%d" % size, "roughness-%.2f" % r) for r in (0.25, 0.5, 0.75, 1.0)]
+            if None in cells:
+                continue
+            out.append("| %s | %s | %.3f |" % (m, " | ".join("%.1f%%" % (100 * c["relative_error"]) for c in cells),
+                                              cells[0]["seconds"]))
     with open(os.path.join(a.out, "table.md"), "w") as f:
         f.write("\n".join(out) + "\n")
     print("\n".join(out))

@@ -9,9 +9,11 @@
 // Specular (roughness 0.5, against the brute-force GGX convolution of the 32² source cube at 24 texel
 // directions of the level): prefilter with N = 16 … 4096 samples, with and without filtered importance
 // sampling. Errors are mean absolute errors relative to the mean reference, luminance.
-// Also the ringing figure (minimum SH irradiance luminance) of each map, with and without the window.
+// Also the ringing figure (minimum SH irradiance luminance) of each map, with and without the window, and
+// (specular-level) every level of the default chain, on each map and on a sky with a small bright sun.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -34,6 +36,53 @@ SH9 truncate(const SH9& sh, int bands) {
   return out;
 }
 
+// A constant sky of 1 with a sun of radiance 5000 and 1.5° angular diameter, 40° above the horizon: the
+// small bright source that a GGX lobe sampled alone misses.
+EquirectMap sun_sky() {
+  EquirectMap map = constant_equirect(2048, 1024, glm::vec3(1.0f));
+  const glm::vec3 sun = glm::normalize(glm::vec3(0.6f, std::tan(0.698f), 0.3f));
+  const float cos_radius = std::cos(0.75f * 3.14159265f / 180.0f);
+  for (int y = 0; y < map.height; ++y)
+    for (int x = 0; x < map.width; ++x) {
+      const float phi = (float(x) + 0.5f) / float(map.width) * 6.2831853f - 3.14159265f;
+      const float theta = (float(y) + 0.5f) / float(map.height) * 3.14159265f;
+      const glm::vec3 d(std::sin(theta) * std::sin(phi), std::cos(theta), -std::sin(theta) * std::cos(phi));
+      if (glm::dot(d, sun) > cos_radius) map.radiance[std::size_t(y) * map.width + x] = glm::vec3(5000.0f);
+    }
+  return map;
+}
+
+// Every level of a 5-level chain at the default 1024 samples with filtered importance sampling, on a
+// source cube of `size`: the mean absolute luminance error of each level's texels (every `stride`-th row
+// and column) against the brute-force convolution, relative to the level's mean reference.
+void specular_levels(const std::string& name, const EquirectMap& map, int size, int stride) {
+  const CubeMap source = equirect_to_cube(map, size);
+  SpecularOptions o;
+  o.levels = 5;
+  std::vector<CubeMap> chain;
+  double secs = 1e30;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t = Clock::now();
+    chain = prefilter_specular(source, o);
+    secs = std::min(secs, seconds_since(t));
+  }
+  for (int k = 1; k < o.levels; ++k) {
+    const double roughness = double(k) / (o.levels - 1);
+    double e = 0, mean = 0;
+    std::size_t n = 0;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < chain[k].size; y += stride)
+        for (int x = 0; x < chain[k].size; x += stride) {
+          const glm::dvec3 d(texel_direction(chain[k], f, x, y));
+          const double ref = lum(specular_brute_force(source, d, roughness));
+          e += std::fabs(lum(glm::dvec3(chain[k].at(f, x, y))) - ref);
+          mean += ref;
+          ++n;
+        }
+    std::printf("%s,specular-level-%d,roughness-%.2f,%.6f,%.6g\n", name.c_str(), size, roughness, secs, e / mean);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,6 +91,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("map,method,setting,seconds,relative_error\n");
+  const EquirectMap sun = sun_sky();
+  specular_levels("sun-1.5deg-5000", sun, 32, 1);
+  specular_levels("sun-1.5deg-5000", sun, 128, 4);
   for (int a = 1; a < argc; ++a) {
     auto loaded = load_equirect(argv[a]);
     if (!loaded) {
@@ -128,6 +180,8 @@ int main(int argc, char** argv) {
         std::printf("%s,%s,samples-%d,%.6f,%.6g\n", name.c_str(), filtered ? "specular-fis" : "specular-plain", n, secs,
                     e / double(spec_dirs.size()) / spec_mean);
       }
+    specular_levels(name, map, 32, 1);
+    specular_levels(name, map, 128, 4);
     std::fflush(stdout);
   }
   return 0;

@@ -41,6 +41,51 @@ glm::vec3 bilinear_face(const CubeMap& cube, int face, glm::vec2 st) {
          fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }
 
+// A texel brighter than the threshold: what it holds above it, times its solid angle.
+struct BrightTexel {
+  glm::dvec3 direction;
+  glm::dvec3 excess;  // (L − L clamped to the threshold) × Ω
+};
+
+// Splits the cube into what the lobe's samples handle well (every texel clamped to a threshold, in
+// luminance) and the few bright texels above it (a small sun), which each level sums exactly. The
+// threshold is kBrightFactor × the map's mean luminance, raised so that at most kMaxBright texels pass it.
+constexpr double kBrightFactor = 16.0;
+constexpr std::size_t kMaxBright = 256;
+
+double luminance(const glm::vec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+std::vector<BrightTexel> split_bright(CubeMap& cube) {
+  double mean = 0.0, omega = 0.0;
+  std::vector<double> lum;
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < cube.size; ++y)
+      for (int x = 0; x < cube.size; ++x) {
+        const double w = texel_solid_angle(cube, x, y);
+        lum.push_back(luminance(cube.at(f, x, y)));
+        mean += lum.back() * w;
+        omega += w;
+      }
+  double threshold = kBrightFactor * mean / omega;
+  if (lum.size() > kMaxBright) {
+    std::nth_element(lum.begin(), lum.end() - kMaxBright - 1, lum.end());
+    threshold = std::max(threshold, *(lum.end() - kMaxBright - 1));
+  }
+  std::vector<BrightTexel> bright;
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < cube.size; ++y)
+      for (int x = 0; x < cube.size; ++x) {
+        glm::vec3& texel = cube.at(f, x, y);
+        const double l = luminance(texel);
+        if (!(l > threshold)) continue;
+        const glm::dvec3 kept = glm::dvec3(texel) * (threshold / l);
+        bright.push_back({glm::dvec3(texel_direction(cube, f, x, y)),
+                          (glm::dvec3(texel) - kept) * texel_solid_angle(cube, x, y)});
+        texel = glm::vec3(kept);
+      }
+  return bright;
+}
+
 }  // namespace
 
 int default_specular_levels(int base_size) {
@@ -81,7 +126,9 @@ glm::vec3 sample_mips(const std::vector<CubeMap>& mips, const glm::vec3& d, floa
 std::vector<CubeMap> prefilter_specular(const CubeMap& radiance, const SpecularOptions& options) {
   const int levels = options.levels >= 2 ? options.levels : default_specular_levels(radiance.size);
   const int samples = std::max(1, options.samples);
-  const std::vector<CubeMap> mips = cube_mips(radiance);
+  CubeMap soft = radiance;
+  const std::vector<BrightTexel> bright = split_bright(soft);
+  const std::vector<CubeMap> mips = cube_mips(soft);
   // Solid angle of one base texel (mean over the cube).
   const double texel_omega = 4.0 * kPi / (6.0 * double(radiance.size) * double(radiance.size));
 
@@ -111,6 +158,11 @@ std::vector<CubeMap> prefilter_specular(const CubeMap& radiance, const SpecularO
       const float lod = options.filtered ? float(std::max(0.0, 0.5 * std::log2(omega_s / texel_omega) + 1.0)) : 0.0f;
       taps.push_back({h, lod});
     }
+    // ∫ D(h) (n·l)⁺ dl = 4 E[(n·l)⁺] under the taps' pdf D/4: the normalization of the bright texels'
+    // exact sum, the same the taps' own weights give the rest.
+    double lobe = 0.0;
+    for (const Tap& tap : taps) lobe += std::max(0.0, 2.0 * tap.h.z * tap.h.z - 1.0);
+    lobe *= 4.0 / double(samples);
     tbb::parallel_for(0, 6 * size, [&](int row) {
       const int f = row / size, y = row % size;
       for (int x = 0; x < size; ++x) {
@@ -127,7 +179,14 @@ std::vector<CubeMap> prefilter_specular(const CubeMap& radiance, const SpecularO
           sum += glm::dvec3(sample_mips(mips, glm::vec3(l), tap.lod)) * n_dot_l;
           weight += n_dot_l;
         }
-        level.at(f, x, y) = weight > 0 ? glm::vec3(sum / weight) : glm::vec3(0.0f);
+        glm::dvec3 exact(0.0);
+        for (const BrightTexel& b : bright) {
+          const double n_dot_l = glm::dot(n, b.direction);
+          if (n_dot_l <= 0.0) continue;
+          exact += b.excess * (ggx_d(glm::dot(n, glm::normalize(n + b.direction)), alpha) * n_dot_l);
+        }
+        const glm::dvec3 value = (weight > 0 ? sum / weight : glm::dvec3(0.0)) + (lobe > 0 ? exact / lobe : exact);
+        level.at(f, x, y) = glm::vec3(value);
       }
     });
     out.push_back(std::move(level));

@@ -66,6 +66,30 @@ TEST(Specular, LevelsMatchABruteForceConvolution) {
   }
 }
 
+// A sky of 1 with one texel of 20000 (a small sun): sampling the GGX lobe alone blurs it over the mip its
+// samples read, so every level is summed exactly over the bright texels besides the lobe's samples. Each
+// level's mean error against the brute force, over all its texels, stays under 1.5%.
+TEST(Specular, ASmallBrightSunIsSummedExactlyAtEveryLevel) {
+  CubeMap cube = make_cube(32, glm::vec3(1.0f));
+  cube.at(2, 11, 20) = glm::vec3(20000.0f);  // on +Y, off-centre
+  SpecularOptions o;
+  o.levels = 5;
+  const auto levels = prefilter_specular(cube, o);
+  for (int k = 1; k < 5; ++k) {
+    const double roughness = k / 4.0;
+    double error = 0.0, mean = 0.0;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < levels[k].size; ++y)
+        for (int x = 0; x < levels[k].size; ++x) {
+          const glm::vec3 d = texel_direction(levels[k], f, x, y);
+          const double want = specular_brute_force(cube, glm::dvec3(d), roughness).g;
+          error += std::fabs(double(levels[k].at(f, x, y).g) - want);
+          mean += want;
+        }
+    EXPECT_LT(error / mean, 0.015) << "level " << k << " (roughness " << roughness << ")";
+  }
+}
+
 TEST(Specular, FilteredImportanceSamplingNeedsFewerSamples) {
   // At 32 samples, reading the source mip that matches each sample's footprint is much closer to the
   // converged result than reading the full-resolution source (the sun turns into a few bright spots).

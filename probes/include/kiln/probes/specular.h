@@ -7,7 +7,10 @@
 // image (the source itself). With filtered importance sampling (Křivánek & Colbert 2008) each sample reads
 // the source mip whose texels cover the sample's solid angle, Ω_s = 1/(N·pdf), pdf = D(h)/4 at n = v:
 //   lod = ½ log2(Ω_s / Ω_texel) + 1,
-// so few samples give a smooth result (no fireflies from a small bright sun).
+// so few samples give a smooth result. That blur would spread a small bright sun over the mip its samples
+// read, so the samples see the map clamped to a threshold (16× its mean luminance, raised so that at most
+// 256 texels exceed it) and the texels above it are summed exactly, each with its own D(h) (n·l) Ω,
+// normalized by the lobe's ∫ D (n·l) dl.
 #pragma once
 
 #include <vector>
