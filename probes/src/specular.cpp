@@ -180,10 +180,10 @@ std::vector<CubeMap> prefilter_specular(const CubeMap& radiance, const SpecularO
           weight += n_dot_l;
         }
         glm::dvec3 exact(0.0);
-        for (const BrightTexel& b : bright) {
-          const double n_dot_l = glm::dot(n, b.direction);
+        for (const BrightTexel& bt : bright) {
+          const double n_dot_l = glm::dot(n, bt.direction);
           if (n_dot_l <= 0.0) continue;
-          exact += b.excess * (ggx_d(glm::dot(n, glm::normalize(n + b.direction)), alpha) * n_dot_l);
+          exact += bt.excess * (ggx_d(glm::dot(n, glm::normalize(n + bt.direction)), alpha) * n_dot_l);
         }
         const glm::dvec3 value = (weight > 0 ? sum / weight : glm::dvec3(0.0)) + (lobe > 0 ? exact / lobe : exact);
         level.at(f, x, y) = glm::vec3(value);
