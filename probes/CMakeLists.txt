@@ -8,5 +8,6 @@ kiln_add_module(probes
     src/irradiance.cpp
     src/sh.cpp
     src/specular.cpp
+    src/volume.cpp
   PUBLIC kiln::core glm::glm
   PRIVATE TBB::tbb)

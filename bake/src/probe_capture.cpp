@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "kiln/core/sampling.h"
+#include "kiln/probes/volume.h"
 #include "lights.h"
 #include "post.h"
 #include "surface.h"
@@ -55,6 +56,8 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
                                                   const ProbeCaptureOptions& capture) {
   if (capture.cube_size < 1 || capture.samples_per_texel < 1)
     return Error{ErrorCode::usage, "cube_size and samples_per_texel must be > 0"};
+  if (capture.visibility_distance > 0.0f && (capture.visibility_size < 1 || capture.visibility_size > 64))
+    return Error{ErrorCode::usage, "visibility_size must be between 1 and 64"};
   const detail::SceneSurfaces surfaces(scene);
   auto tracer_or = detail::Tracer::build(surfaces, options.threads);
   if (!tracer_or) return tracer_or.error();
@@ -112,6 +115,26 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
     return hits > 0 && float(back) > capture.backface_fraction * float(hits);
   };
 
+  // The distance moments of each octahedral texel (probe_capture.h).
+  auto visibility = [&](const glm::vec3& p, std::uint32_t stream) {
+    const int size = capture.visibility_size, rays = std::max(1, capture.visibility_rays);
+    const float far = capture.visibility_distance;
+    std::vector<glm::vec2> moments(std::size_t(size) * size);
+    tbb::parallel_for(0, size * size, [&](int texel) {
+      const sampling::Sampler2D jitter(options.seed, stream ^ std::uint32_t(texel), 0x0C7Au);
+      glm::dvec2 sum(0.0);
+      for (int k = 0; k < rays; ++k) {
+        const auto u = jitter(std::uint32_t(k));
+        const glm::vec2 uv((float(texel % size) + u.x) / float(size), (float(texel / size) + u.y) / float(size));
+        detail::Hit hit;
+        const double d = tracer.intersect(p, probes::octahedral_decode(uv), far, hit) ? std::min(hit.t, far) : far;
+        sum += glm::dvec2(d, d * d);
+      }
+      moments[std::size_t(texel)] = glm::vec2(sum / double(rays));
+    });
+    return moments;
+  };
+
   std::vector<CapturedProbe> out(points.size());
   const int n = capture.cube_size;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -148,6 +171,8 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
         probe.radiance.at(f, x, y) = sum / float(capture.samples_per_texel);
       }
     });
+    if (capture.visibility_distance > 0.0f && capture.visibility_size > 0)
+      probe.moments = visibility(probe.position, stream ^ 0x7669u);
   }
   report(options.progress, "probes: capture", 1.0);
   if (auto e = tracer.take_error(); !e.empty()) return Error{ErrorCode::internal, e};

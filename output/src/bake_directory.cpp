@@ -219,6 +219,11 @@ Result<void> write_probes(Bake& b, const StagedDirectory& staged) {
   if (points.empty()) return {};
   bake::ProbeCaptureOptions capture;
   capture.cube_size = set.probe_size;
+  // The grid's cell centres (bake::probe_grid) and, for its probes' visibility, 1.5 cell diagonals.
+  const scene::Bounds bounds = b.scene->bounds();
+  const glm::vec3 spacing = grid->x > 0 && !bounds.empty() ? glm::vec3(bounds.size()) / glm::vec3(*grid) : glm::vec3(0.0f);
+  const glm::vec3 origin = bounds.empty() ? glm::vec3(0.0f) : glm::vec3(bounds.min) + 0.5f * spacing;
+  capture.visibility_distance = 1.5f * glm::length(spacing);
   const auto& built = *b.built;
   auto captured =
       bake::capture_probes(*b.scene, built.atlas, built.instance_of_mesh, *b.lightmaps, b.options, points, capture);
@@ -243,12 +248,25 @@ Result<void> write_probes(Bake& b, const StagedDirectory& staged) {
       ++invalid;
     }
     moved += cp.moved;
+    if (!cp.moments.empty()) {
+      json mean = json::array(), mean2 = json::array();
+      for (const glm::vec2& m : cp.moments) mean.push_back(m.x), mean2.push_back(m.y);
+      entry["visibility"] = {{"mean", mean}, {"mean2", mean2}};
+    }
     list.push_back(probe_entry(cp, entry));
   }
   json pm;
   pm["probes"] = list;
   if (auto r = write_dfg(staged, "probes/", 128, pm); !r) return r;
   pm["grid"] = json::array({grid->x, grid->y, grid->z});
+  if (capture.visibility_distance > 0.0f) {
+    pm["grid_origin"] = {origin.x, origin.y, origin.z};
+    pm["grid_spacing"] = {spacing.x, spacing.y, spacing.z};
+    pm["visibility"] = {{"size", capture.visibility_size},
+                        {"max_distance", capture.visibility_distance},
+                        {"rays_per_texel", capture.visibility_rays},
+                        {"mapping", "octahedral"}};
+  }
   pm["capture"] = {{"cube_size", set.probe_size},
                    {"samples_per_texel", capture.samples_per_texel},
                    {"specular_samples", set.probe_samples},

@@ -4,8 +4,9 @@
 // lightmap's irradiance × albedo/π (so probes see the light the lightmaps hold; instances without a
 // lightmap get the direct light estimated there), the environment at a miss. A probe whose rays see
 // mostly back faces lies inside geometry: it moves to just in front of the nearest back face it saw, or
-// is marked invalid when that does not free it. kiln::probes turns the cubes into SH9, irradiance and
-// specular files.
+// is marked invalid when that does not free it. With a visibility distance each probe also keeps the
+// moments of the distance to the first surface (kiln/probes/volume.h), which stop probe light leaking
+// through walls. kiln::probes turns the cubes into SH9, irradiance and specular files.
 #pragma once
 
 #include <span>
@@ -38,6 +39,11 @@ struct ProbeCaptureOptions {
   int samples_per_texel = 4;  // jittered rays per cube texel
   int validity_rays = 128;    // uniform over the sphere
   float backface_fraction = 0.5f;
+  // Visibility (kiln/probes/volume.h): distance moments over an octahedral map of this many texels a side,
+  // from jittered rays per texel; misses and farther hits count visibility_distance. 0: none.
+  float visibility_distance = 0.0f;
+  int visibility_size = 16;
+  int visibility_rays = 16;
 };
 
 struct CapturedProbe {
@@ -46,6 +52,9 @@ struct CapturedProbe {
   bool valid = true;
   bool moved = false;
   probes::CubeMap radiance;  // empty for an invalid probe
+  // With ProbeCaptureOptions::visibility_distance: (mean, mean²) of the distance to the first surface per
+  // octahedral texel (visibility_size², row-major in u, v); empty otherwise and for an invalid probe.
+  std::vector<glm::vec2> moments;
 };
 
 // `lightmaps` must be the bake of `atlas` (mesh m = scene instance instance_of_mesh[m]); `options` the
