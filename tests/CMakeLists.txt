@@ -34,7 +34,7 @@ kiln_add_test(atlas_test SOURCES atlas/atlas_test.cpp atlas/shared_atlas_test.cp
   atlas/page_check_test.cpp atlas/horizon_packer_test.cpp
   LIBS kiln::atlas kiln::scene TBB::tbb)
 target_include_directories(atlas_test PRIVATE ${PROJECT_SOURCE_DIR}/atlas/src)  # footprint, page_check, horizon packer: white-box
-kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp probes/irradiance_test.cpp probes/specular_test.cpp LIBS kiln::probes)
+kiln_add_test(probes_test SOURCES probes/sh_test.cpp probes/dfg_test.cpp probes/cubemap_test.cpp probes/irradiance_test.cpp probes/specular_test.cpp probes/volume_test.cpp LIBS kiln::probes)
 kiln_add_test(bake_test SOURCES bake/analytic_test.cpp bake/cache_test.cpp bake/leak_seam_test.cpp bake/lights_test.cpp bake/post_test.cpp bake/probe_test.cpp bake/directional_test.cpp bake/shadowmask_test.cpp bake/probe_volume_test.cpp LIBS kiln::bake)
 kiln_add_test(encode_test SOURCES encode/encode_test.cpp LIBS kiln::encode)
 kiln_add_test(cli_test SOURCES cli/cli_test.cpp cli/bake_cli_test.cpp cli/encodings_cli_test.cpp cli/probes_cli_test.cpp cli/options_test.cpp
@@ -59,7 +59,7 @@ add_test(NAME runtime_bakes
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/runtime_bakes.cmake)
 set_tests_properties(runtime_bakes PROPERTIES FIXTURES_SETUP runtime_bakes TIMEOUT 300)
 kiln_add_test(runtime_test SOURCES runtime/view_test.cpp
-  LIBS kiln::runtime kiln::scene
+  LIBS kiln::runtime kiln::scene kiln::probes
   PROPERTIES FIXTURES_REQUIRED runtime_bakes)
 add_dependencies(runtime_test kiln)
 

@@ -66,9 +66,9 @@ glm::dvec3 volume_irradiance(const ProbeVolume& volume, const glm::vec3& x, cons
     const glm::ivec3 at = glm::min(base + o, c - 1);
     const VolumeProbe& p = volume.probes[std::size_t(at.x) + std::size_t(c.x) * (std::size_t(at.y) + std::size_t(c.y) * at.z)];
     if (!p.valid) continue;
+    // Floored, so that the cell's other valid probes still answer at the spot of an invalid one.
     const glm::vec3 t = glm::mix(glm::vec3(1.0f) - f, f, glm::vec3(o));
-    const double trilinear = double(t.x) * t.y * t.z;
-    if (!(trilinear > 0.0)) continue;
+    const double trilinear = std::max(1e-4, double(t.x) * t.y * t.z);
     const glm::dvec3 e = irradiance(p.sh, glm::dvec3(n));
     fallback += trilinear * e;
     fallback_total += trilinear;
@@ -84,7 +84,7 @@ glm::dvec3 volume_irradiance(const ProbeVolume& volume, const glm::vec3& x, cons
     sum += w * e;
     total += w;
   }
-  if (total > 1e-9) return sum / total;
+  if (total > 1e-12) return sum / total;
   return fallback_total > 0.0 ? fallback / fallback_total : glm::dvec3(0.0);
 }
 

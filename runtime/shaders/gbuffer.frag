@@ -19,6 +19,12 @@ layout(binding = 5) uniform sampler2D u_shadowmask;  // channel c: visibility of
 // The bake's mixed lights, four vec4 each (renderer.cpp's mixed_light_records).
 layout(std430, binding = 2) readonly buffer MixedLights { vec4 mixed[]; };
 uniform int u_mixed_count;  // 0 where the instance has no shadowmask
+// The probe grid with visibility (kiln/probes/volume.h), for instances without a lightmap.
+layout(std430, binding = 3) readonly buffer VolumeProbes { vec4 volume[]; };  // per probe: 9 SH, (position, valid)
+layout(binding = 6) uniform sampler2DArray u_moments;  // per probe a layer: (mean, mean²) distance, octahedral
+uniform ivec3 u_grid_counts;
+uniform vec3 u_grid_origin;
+uniform vec3 u_grid_spacing;
 
 uniform vec4 u_base_color;
 uniform bool u_has_base_texture;
@@ -35,7 +41,7 @@ uniform bool u_has_normal_texture;
 uniform int u_normal_texcoord;
 uniform float u_normal_scale;
 uniform bool u_directional;
-uniform int u_irradiance_source;  // 0: lightmap through TEXCOORD_1, 1: u_sh, 2: none
+uniform int u_irradiance_source;  // 0: lightmap through TEXCOORD_1, 1: u_sh, 2: none, 3: the probe grid
 uniform vec3 u_sh[9];
 uniform int u_mode;
 uniform int u_instance;
@@ -106,6 +112,60 @@ vec3 mixed_irradiance(vec3 p, vec3 n, vec4 mask) {
   return e;
 }
 
+// A probe's moments towards d, bilinear with clamped texels (as kiln::probes::visibility_moments).
+vec2 probe_moments(int probe, vec3 d) {
+  int n = textureSize(u_moments, 0).x;
+  vec2 uv = (oct_encode(d) * 0.5 + 0.5) * float(n) - 0.5;
+  ivec2 i0 = ivec2(floor(uv));
+  vec2 f = uv - vec2(i0);
+  vec2 m[4];
+  for (int k = 0; k < 4; ++k)
+    m[k] = texelFetch(u_moments, ivec3(clamp(i0 + ivec2(k & 1, k >> 1), ivec2(0), ivec2(n - 1)), probe), 0).xy;
+  return mix(mix(m[0], m[1], f.x), mix(m[2], m[3], f.x), f.y);
+}
+
+// Irradiance from the probe grid at x for the normal n, as kiln::probes::volume_irradiance: the cell's
+// eight probes by trilinear weight × the side they are on × Chebyshev's bound from their moments.
+vec3 volume_irradiance(vec3 x, vec3 n) {
+  vec3 g = clamp((x - u_grid_origin) / u_grid_spacing, vec3(0.0), vec3(u_grid_counts - 1));
+  ivec3 base = min(ivec3(floor(g)), max(u_grid_counts - 2, ivec3(0)));
+  vec3 f = g - vec3(base);
+  vec3 seen = x + n * 0.1 * min(u_grid_spacing.x, min(u_grid_spacing.y, u_grid_spacing.z));
+  vec3 sum = vec3(0.0), fallback = vec3(0.0);
+  float total = 0.0, fallback_total = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    ivec3 o = ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+    ivec3 at = min(base + o, u_grid_counts - 1);
+    int i = at.x + u_grid_counts.x * (at.y + u_grid_counts.y * at.z);
+    vec4 probe = volume[10 * i + 9];
+    vec3 t = mix(vec3(1.0) - f, f, vec3(o));
+    float trilinear = max(1e-4, t.x * t.y * t.z);
+    if (probe.w < 0.5) continue;
+    vec3 c[9];
+    for (int j = 0; j < 9; ++j) c[j] = volume[10 * i + j].xyz;
+    vec3 e = sh_irradiance(c, n);
+    fallback += trilinear * e;
+    fallback_total += trilinear;
+    vec3 to_probe = probe.xyz - x;
+    float facing = length(to_probe) > 0.0 ? 0.5 * (1.0 + dot(n, normalize(to_probe))) : 1.0;
+    float w = trilinear * (facing * facing + 0.2);
+    vec3 from_probe = seen - probe.xyz;
+    float r = length(from_probe);
+    if (r > 0.0) {
+      vec2 m = probe_moments(i, from_probe / r);
+      if (r > m.x) {
+        float variance = max(1e-6, m.y - m.x * m.x), d = r - m.x;
+        float p = variance / (variance + d * d);
+        w *= p * p * p;
+      }
+    }
+    sum += w * e;
+    total += w;
+  }
+  if (total > 1e-12) return sum / total;
+  return fallback_total > 0.0 ? fallback / fallback_total : vec3(0.0);
+}
+
 void main() {
   vec4 base = u_base_color;
   if (u_has_base_texture) base *= texture(u_base_texture, u_base_texcoord == 1 ? v_uv1 : v_uv0);
@@ -132,6 +192,8 @@ void main() {
     invalid = abs(texelFetch(u_lightmap, t, 0).a - 2.0) < 0.5 ? 1.0 : 0.0;
   } else if (u_irradiance_source == 1) {
     E = max(sh_irradiance(u_sh, n), vec3(0.0));
+  } else if (u_irradiance_source == 3) {
+    E = max(volume_irradiance(v_position, n), vec3(0.0));
   }
 
   vec3 emission = u_emissive;

@@ -139,6 +139,31 @@ Result<CubeLevel> read_cube(const fs::path& path) {
   return level;
 }
 
+// probes.json's grid with visibility: every grid probe that is valid must carry size² moments.
+Result<void> read_grid(const json& pj, const std::string& where, BakeData& out) {
+  if (!pj.contains("visibility")) return {};
+  ProbeGrid g;
+  const json counts = pj.value("grid", json::array());
+  if (!counts.is_array() || counts.size() != 3 || !read_vec3(pj.value("grid_origin", json()), g.origin) ||
+      !read_vec3(pj.value("grid_spacing", json()), g.spacing))
+    return bad_input(where, "has visibility but no grid, grid_origin and grid_spacing");
+  for (int a = 0; a < 3; ++a) g.counts[a] = counts[std::size_t(a)].is_number_integer() ? counts[std::size_t(a)].get<int>() : -1;
+  g.visibility_size = pj["visibility"].value("size", 0);
+  g.max_distance = pj["visibility"].value("max_distance", 0.0f);
+  const long long n = (long long)g.counts.x * g.counts.y * g.counts.z;
+  if (g.counts.x < 1 || g.counts.y < 1 || g.counts.z < 1 || n > (long long)out.probes.size() ||
+      g.visibility_size < 1 || g.visibility_size > 64)
+    return bad_input(where, "its grid and visibility do not fit its probes");
+  for (long long i = 0; i < n; ++i) {
+    const Probe& p = out.probes[std::size_t(i)];
+    if (p.valid && p.moments.size() != std::size_t(g.visibility_size) * std::size_t(g.visibility_size))
+      return bad_input(where, "probe " + std::to_string(i) + "'s visibility is not " +
+                                  std::to_string(g.visibility_size) + "² texels");
+  }
+  out.grid = g;
+  return {};
+}
+
 Result<void> load_probes(const fs::path& dir, const json& manifest, BakeData& out) {
   const fs::path file = dir / manifest.value("file", std::string("probes/probes.json"));
   auto pj = read_json(file);
@@ -183,8 +208,18 @@ Result<void> load_probes(const fs::path& dir, const json& manifest, BakeData& ou
         }
       }
     }
+    if (p.valid && e.contains("visibility")) {
+      const json mean = e["visibility"].value("mean", json::array()), mean2 = e["visibility"].value("mean2", json::array());
+      if (!mean.is_array() || mean.size() != mean2.size())
+        return bad_input(where, id + ": visibility has no mean and mean2 of one length");
+      for (std::size_t k = 0; k < mean.size(); ++k) {
+        if (!mean[k].is_number() || !mean2[k].is_number()) return bad_input(where, id + ": visibility holds a non-number");
+        p.moments.push_back({mean[k].get<float>(), mean2[k].get<float>()});
+      }
+    }
     out.probes.push_back(std::move(p));
   }
+  if (auto r = read_grid(*pj, where, out); !r) return r;
   if (pj->contains("dfg")) {
     const fs::path dfg_file = pdir / (*pj)["dfg"].value("file", std::string("dfg.exr"));
     auto img = read_exr(dfg_file, {"R", "G"}, {});

@@ -39,6 +39,7 @@ void set(GLuint p, const char* n, bool v) { glProgramUniform1i(p, loc(p, n), v ?
 void set(GLuint p, const char* n, float v) { glProgramUniform1f(p, loc(p, n), v); }
 void set(GLuint p, const char* n, const glm::vec2& v) { glProgramUniform2fv(p, loc(p, n), 1, glm::value_ptr(v)); }
 void set(GLuint p, const char* n, const glm::ivec2& v) { glProgramUniform2iv(p, loc(p, n), 1, glm::value_ptr(v)); }
+void set(GLuint p, const char* n, const glm::ivec3& v) { glProgramUniform3iv(p, loc(p, n), 1, glm::value_ptr(v)); }
 void set(GLuint p, const char* n, const glm::vec3& v) { glProgramUniform3fv(p, loc(p, n), 1, glm::value_ptr(v)); }
 void set(GLuint p, const char* n, const glm::vec4& v) { glProgramUniform4fv(p, loc(p, n), 1, glm::value_ptr(v)); }
 void set(GLuint p, const char* n, const glm::mat4& v) {
@@ -157,6 +158,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const BakeData& bake) {
   glTextureSubImage2D(r->black_, 0, 0, 0, 1, 1, GL_RGBA, GL_FLOAT, zero);
   r->upload_scene(bake);
   r->upload_probes(bake);
+  r->upload_volume(bake);
   r->light_buffer_ = gl::make_buffer(nullptr, 32, GL_DYNAMIC_STORAGE_BIT);
   r->light_capacity_ = 1;
   return r;
@@ -259,8 +261,9 @@ void Renderer::upload_scene(const BakeData& bake) {
   no_direction_ = gl::make_texture(GL_TEXTURE_2D_ARRAY);
   glTextureStorage3D(no_direction_, 1, GL_RGBA16F, 1, 1, 3);
 
-  // Probes that light the instances the lightmaps leave out: the nearest four valid ones, blended by
-  // inverse squared distance from the instance's centre (SH is linear, so blending coefficients is exact).
+  // Without a probe grid, the probes that light the instances the lightmaps leave out: the nearest four
+  // valid ones, blended by inverse squared distance from the instance's centre (SH is linear, so blending
+  // coefficients is exact).
   std::vector<const Probe*> valid;
   for (const auto& p : bake.probes)
     if (p.valid) valid.push_back(&p);
@@ -320,6 +323,25 @@ void Renderer::upload_scene(const BakeData& bake) {
     }
   upload_mesh(sv, si, sphere_.vao, sphere_.vertices, sphere_.indices);
   sphere_.count = GLsizei(si.size());
+}
+
+void Renderer::upload_volume(const BakeData& bake) {
+  const ProbeGrid& g = bake.grid;
+  if (g.visibility_size < 1) return;
+  const int n = g.counts.x * g.counts.y * g.counts.z, size = g.visibility_size;
+  std::vector<glm::vec4> records;
+  std::vector<glm::vec2> moments(std::size_t(size) * size * std::size_t(n), glm::vec2(0.0f));
+  for (int i = 0; i < n; ++i) {
+    const Probe& p = bake.probes[std::size_t(i)];
+    for (int k = 0; k < 9; ++k) records.push_back(glm::vec4(p.sh[std::size_t(k)], 0.0f));
+    records.push_back(glm::vec4(p.position, p.valid ? 1.0f : 0.0f));
+    if (p.valid) std::copy(p.moments.begin(), p.moments.end(), moments.begin() + std::ptrdiff_t(i) * size * size);
+  }
+  volume_buffer_ = gl::make_buffer(records.data(), records.size() * sizeof(glm::vec4));
+  moments_ = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+  glTextureStorage3D(moments_, 1, GL_RG32F, size, size, n);
+  glTextureSubImage3D(moments_, 0, 0, 0, 0, size, size, n, GL_RG, GL_FLOAT, moments.data());
+  grid_ = g;
 }
 
 void Renderer::upload_probes(const BakeData& bake) {
@@ -453,7 +475,7 @@ void Renderer::draw_gbuffer(const Mesh& m) {
   set(g, "u_cutoff", mat.cutoff);
   set(g, "u_has_normals", m.has_normals);
   set(g, "u_instance", m.instance);
-  const int source = m.page >= 0 ? 0 : (m.has_sh ? 1 : 2);
+  const int source = m.page >= 0 ? 0 : grid_.visibility_size > 0 ? 3 : (m.has_sh ? 1 : 2);
   set(g, "u_irradiance_source", source);
   glBindTextureUnit(2, m.page >= 0 ? GLuint(lightmaps_[std::size_t(m.page)]) : GLuint(black_));
   const bool directional = m.page >= 0 && directions_[std::size_t(m.page)];
@@ -504,6 +526,13 @@ void Renderer::render(const ViewOptions& o, const ViewCamera& cam) {
   glUseProgram(gbuffer_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, mixed_buffer_);
   const GLuint g = gbuffer_;
+  if (grid_.visibility_size > 0) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, volume_buffer_);
+    glBindTextureUnit(6, moments_);
+    set(g, "u_grid_counts", grid_.counts);
+    set(g, "u_grid_origin", grid_.origin);
+    set(g, "u_grid_spacing", grid_.spacing);
+  }
   set(g, "u_view_proj", view_proj);
   set(g, "u_model", glm::mat4(1.0f));
   set(g, "u_mode", mode);

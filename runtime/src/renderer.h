@@ -32,6 +32,8 @@ class Renderer {
   Result<void> build_programs();
   void upload_scene(const BakeData& bake);
   void upload_probes(const BakeData& bake);
+  // The probe grid with visibility, for the instances without a lightmap: their pixels read it.
+  void upload_volume(const BakeData& bake);
   void resize(int width, int height);
   void draw_probe_spheres();
 
@@ -79,6 +81,9 @@ class Renderer {
   int specular_levels_ = 0;
   bool has_specular_ = false, has_dfg_ = false;
   gl::Buffer probe_buffer_;
+  ProbeGrid grid_;            // visibility_size 0: no volume (the nearest probes' SH per instance instead)
+  gl::Buffer volume_buffer_;  // per grid probe: nine SH coefficients (rgb), then (position, valid)
+  gl::Texture moments_;       // per grid probe a layer: (mean, mean²) distance, octahedral
   int probe_count_ = 0;
   std::vector<SphereProbe> sphere_probes_;
   Mesh sphere_;

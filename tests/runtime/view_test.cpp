@@ -15,6 +15,7 @@
 
 #include "cli/exr_util.h"
 #include "kiln/core/image_io.h"
+#include "kiln/probes/volume.h"
 #include "kiln/runtime/view.h"
 #include "kiln/scene/load.h"
 #include "test_util.h"
@@ -505,9 +506,9 @@ TEST(RuntimeLights, TiledPointLightsAddTheirAnalyticIrradiance) {
   EXPECT_GT(lit, 200) << "the lights should reach a good part of the walls";
 }
 
-// A node with extras.kiln.lightmap = false is lit by the probes: E(n) from the SH9 of the four nearest
-// valid probes (to the instance's centre), blended by inverse squared distance.
-TEST(RuntimeProbes, ExcludedNodeIsLitByTheNearestProbesSh) {
+// A node with extras.kiln.lightmap = false is lit per pixel by the probe grid: E at the pixel's point and
+// normal as kiln::probes::volume_irradiance blends the cell's probes (trilinear, side, visibility).
+TEST(RuntimeProbes, ExcludedNodeIsLitPerPixelByTheProbeVolume) {
   auto bake = runtime::load_bake(bakes_dir() / "cornell-probe-lit");
   ASSERT_TRUE(bake) << bake.error().message;
   const scene::Scene& s = bake->scene;
@@ -519,23 +520,23 @@ TEST(RuntimeProbes, ExcludedNodeIsLitByTheNearestProbesSh) {
   ASSERT_EQ(inst.lightmap_page, -1);
   ASSERT_FALSE(inst.lightmapped);
 
-  // The blend, from probes.json as the bake wrote it.
-  glm::vec3 lo(1e30f), hi(-1e30f);
-  for (const auto& p : inst.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  const glm::vec3 centre = 0.5f * (lo + hi);
-  std::vector<std::pair<float, const runtime::Probe*>> near;
-  for (const auto& p : bake->probes)
-    if (p.valid) near.push_back({glm::length(p.position - centre), &p});
-  ASSERT_GE(near.size(), 4u);
-  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::array<glm::vec3, 9> sh{};
-  float total = 0.0f;
-  for (int k = 0; k < 4; ++k) {
-    const float w = 1.0f / (near[k].first * near[k].first);
-    for (int c = 0; c < 9; ++c) sh[c] += w * near[k].second->sh[c];
-    total += w;
+  // The volume as kiln::probes evaluates it, from probes.json as the bake wrote it.
+  ASSERT_GT(bake->grid.visibility_size, 0);
+  probes::ProbeVolume volume;
+  volume.counts = bake->grid.counts;
+  volume.origin = bake->grid.origin;
+  volume.spacing = bake->grid.spacing;
+  volume.visibility_size = bake->grid.visibility_size;
+  volume.max_distance = bake->grid.max_distance;
+  for (int i = 0; i < volume.counts.x * volume.counts.y * volume.counts.z; ++i) {
+    const runtime::Probe& rp = bake->probes[std::size_t(i)];
+    probes::VolumeProbe p;
+    p.position = rp.position;
+    p.valid = rp.valid;
+    for (int k = 0; k < 9; ++k) p.sh.c[std::size_t(k)] = glm::dvec3(rp.sh[std::size_t(k)]);
+    p.moments = rp.moments;
+    volume.probes.push_back(std::move(p));
   }
-  for (auto& c : sh) c /= total;
 
   const runtime::ViewOptions o = measuring_view();
   auto f = runtime::render_headless(*bake, o);
@@ -552,7 +553,10 @@ TEST(RuntimeProbes, ExcludedNodeIsLitByTheNearestProbesSh) {
       for (int k = 0; k < 3; ++k)
         n += h.bary[k] * inst.normals[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
       n = glm::normalize(n);
-      const glm::vec3 E = glm::max(runtime::sh_irradiance(sh, n), glm::vec3(0.0f));
+      glm::vec3 at(0.0f);
+      for (int k = 0; k < 3; ++k)
+        at += h.bary[k] * inst.positions[inst.indices[3 * std::size_t(h.triangle) + std::size_t(k)]];
+      const glm::vec3 E = glm::max(glm::vec3(probes::volume_irradiance(volume, at, n)), glm::vec3(0.0f));
       const glm::vec3 got = f->hdr[std::size_t(y) * o.width + std::size_t(x)];
       for (int c = 0; c < 3; ++c) {
         const double min = srgb8_code_step(albedo[c], -1) / 3.14159265 * E[c] * 0.99 - 1e-6;

@@ -11,7 +11,8 @@
 //                probe to x (moved along n by a tenth of the smallest spacing, so the surface x lies on does
 //                not hide it), μ and σ² = mean² − μ² the probe's moments in the direction of x
 // as DDGI weighs its probes at run time (Majercik et al. 2019), but from moments baked with the probe.
-// Invalid probes weigh 0; where every weight vanishes, the trilinear weights of the valid probes alone.
+// The trilinear weight is floored at 10⁻⁴, so the cell's other valid probes answer at the spot of an
+// invalid one (invalid probes weigh 0); where every weight vanishes, the trilinear weights alone.
 #pragma once
 
 #include <vector>

@@ -55,6 +55,18 @@ struct Probe {
   bool reflection = false;          // placed by a node with extras.kiln.reflection_probe
   std::array<glm::vec3, 9> sh{};    // SH9 of incident radiance (as windowed by the bake)
   std::vector<CubeLevel> specular;  // level k: GGX perceptual roughness k / (levels − 1); may be empty
+  // Grid probes with visibility: (mean, mean²) distance to the first surface per octahedral texel,
+  // ProbeGrid::visibility_size² row-major (docs/formats.md); empty otherwise.
+  std::vector<glm::vec2> moments;
+};
+
+// The probe grid of a bake (probes.json's grid, grid_origin, grid_spacing, visibility): probe (i, j, k) is
+// BakeData::probes[i + counts.x (j + counts.y k)]. visibility_size 0: no grid with visibility.
+struct ProbeGrid {
+  glm::ivec3 counts{0};
+  glm::vec3 origin{0.0f}, spacing{0.0f};
+  int visibility_size = 0;
+  float max_distance = 0.0f;
 };
 
 struct DfgTable {
@@ -67,6 +79,7 @@ struct BakeData {
   scene::Scene scene;
   std::vector<LightmapPage> pages;
   std::vector<Probe> probes;   // empty when the bake has none
+  ProbeGrid grid;
   DfgTable dfg;                // empty when the bake has no probes
   std::vector<MixedLight> mixed_lights;
   glm::vec3 sky{0.0f};         // the bake's --sky radiance, for the background

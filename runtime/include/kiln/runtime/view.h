@@ -1,8 +1,8 @@
 // kiln/runtime/view.h — the deferred preview of a bake (`kiln view`), headless or in a window.
 //
 // Per frame: a geometry pass draws every instance once into a G-buffer (albedo + metallic, octahedral
-// normal, roughness and flags, baked irradiance from the lightmap through TEXCOORD_1 or from the nearest
-// probes' SH, emission, depth); one compute pass over 16×16 screen tiles culls the dynamic point lights
+// normal, roughness and flags, baked irradiance from the lightmap through TEXCOORD_1 or, per pixel, from
+// the probe grid weighted by the probes' visibility (or the nearest probes' SH), emission, depth); one compute pass over 16×16 screen tiles culls the dynamic point lights
 // against each tile's bounds and shades: albedo/π × E, the split-sum specular from the nearest probe's
 // pre-convolved cube at the mip of the roughness × the DFG LUT, and the tile's lights (tiled deferred);
 // the HDR result (RGBA16F) is tone mapped from its log-average luminance (a mip-chain reduction), a key
