@@ -10,3 +10,7 @@ kiln_target_defaults(probes_bench)
 add_executable(runtime_bench runtime/runtime_bench.cpp)
 target_link_libraries(runtime_bench PRIVATE kiln::runtime)
 kiln_target_defaults(runtime_bench)
+
+add_executable(volume_bench probes/volume_bench.cpp)
+target_link_libraries(volume_bench PRIVATE kiln::bake kiln::probes kiln::scene)
+kiln_target_defaults(volume_bench)
