@@ -6,7 +6,7 @@ in vec2 v_uv1;
 
 layout(location = 0) out vec4 o_albedo;      // SRGB8_A8: base colour, metallic
 layout(location = 1) out vec2 o_normal;      // RG16F: octahedral world normal
-layout(location = 2) out vec4 o_material;    // RGBA8: roughness, invalid texel, lightmapped, 0
+layout(location = 2) out vec4 o_material;    // RGBA8: roughness, invalid texel, lightmapped, marker / 2
 layout(location = 3) out vec4 o_irradiance;  // RGBA16F: baked irradiance E
 layout(location = 4) out vec4 o_emission;    // RGBA16F: emitted radiance
 
@@ -45,6 +45,7 @@ uniform int u_irradiance_source;  // 0: lightmap through TEXCOORD_1, 1: u_sh, 2:
 uniform vec3 u_sh[9];
 uniform int u_mode;
 uniform int u_instance;
+uniform int u_marker;  // probes view: 1 where a probe was moved from, 2 a dropped probe (0 otherwise)
 
 vec3 chart_tint(int i) {
   // A hue per instance (golden-ratio steps), for the chart checkerboard.
@@ -211,7 +212,7 @@ void main() {
 
   o_albedo = vec4(base.rgb, u_metallic);
   o_normal = oct_encode(n);
-  o_material = vec4(u_roughness, invalid, u_irradiance_source == 0 ? 1.0 : 0.0, 0.0);
+  o_material = vec4(u_roughness, invalid, u_irradiance_source == 0 ? 1.0 : 0.0, 0.5 * float(u_marker));
   o_irradiance = vec4(E, 1.0);
   o_emission = vec4(emission, 1.0);
 }

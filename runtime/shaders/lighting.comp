@@ -1,7 +1,8 @@
 // Lighting pass, tiled deferred (Andersson 2011): each 16×16 workgroup finds the world-space bounds of
 // its pixels, culls the dynamic point lights against them into shared memory, then shades its pixels:
 // diffuse albedo/π × E (baked), split-sum specular from the nearest probes' pre-convolved cubes × DFG,
-// emission, and the tile's lights. Writes linear HDR; alpha = 1 marks an invalid lightmap texel.
+// emission, and the tile's lights. Writes linear HDR; alpha = 1 marks an invalid lightmap texel, 2 and 3
+// the probes view's markers of moved and dropped probes.
 layout(local_size_x = 16, local_size_y = 16) in;
 
 layout(binding = 0) uniform sampler2D g_albedo;
@@ -196,5 +197,7 @@ void main() {
       color += Ei * brdf;
     }
   }
-  imageStore(o_hdr, px, vec4(color, invalid));
+  // Alpha: 1 for an invalid lightmap texel, 2 + marker - 1 for the probes view's markers (2 moved, 3 dropped).
+  float marker = floor(material.a * 2.0 + 0.5);
+  imageStore(o_hdr, px, vec4(color, marker > 0.0 ? 1.0 + marker : invalid));
 }

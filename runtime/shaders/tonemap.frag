@@ -20,7 +20,8 @@ void main() {
       float L = luminance(c);
       if (L > 0.0) c *= (1.0 + L / (u_white * u_white)) / (1.0 + L);
     }
-    if (u_mode == MODE_INVALID && h.a > 0.5) c = vec3(1.0, 0.0, 0.0);
+    if (u_mode == MODE_INVALID && h.a > 0.5 && h.a < 1.5) c = vec3(1.0, 0.0, 0.0);
+    if (u_mode == MODE_PROBES && h.a > 1.5) c = h.a > 2.5 ? vec3(1.0, 0.0, 0.0) : vec3(1.0, 0.85, 0.0);
   }
   o_color = vec4(srgb_encode(c), 1.0);
 }

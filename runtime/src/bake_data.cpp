@@ -179,6 +179,8 @@ Result<void> load_probes(const fs::path& dir, const json& manifest, BakeData& ou
     if (!e.is_object() || !read_vec3(e.value("position", json()), p.position))
       return bad_input(where, id + " has no valid position");
     p.valid = e.value("valid", false);
+    p.moved = e.value("moved", false);
+    if (!read_vec3(e.value("requested_position", json()), p.requested_position)) p.requested_position = p.position;
     p.reflection = e.value("reflection", false);
     p.name = e.value("name", std::string());
     if (p.valid) {

@@ -396,6 +396,8 @@ void Renderer::upload_probes(const BakeData& bake) {
   float spacing = std::numeric_limits<float>::max();
   for (std::size_t i = 0; i < bake.probes.size(); ++i) {
     const auto& p = bake.probes[i];
+    if (!p.valid || p.moved)
+      sphere_probes_.push_back({p.requested_position, {}, false, p.valid ? Marker::moved : Marker::dropped});
     if (!p.valid) continue;
     sphere_probes_.push_back({p.position, p.sh, p.reflection && !p.specular.empty()});
     for (std::size_t j = 0; j < i; ++j)
@@ -440,7 +442,16 @@ void Renderer::draw_probe_spheres() {
   set(p, "u_mask", false);
   set(p, "u_has_normals", true);
   glBindVertexArray(sphere_.vao);
-  for (const auto& sp : sphere_probes_) {
+  // The markers last and through everything: where a probe was moved from or dropped is inside geometry.
+  std::vector<const SphereProbe*> order;
+  for (const auto& sp : sphere_probes_)
+    if (sp.marker == Marker::none) order.push_back(&sp);
+  const std::size_t probes = order.size();
+  for (const auto& sp : sphere_probes_)
+    if (sp.marker != Marker::none) order.push_back(&sp);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (i == probes) glDisable(GL_DEPTH_TEST);
+    const SphereProbe& sp = *order[i];
     glm::mat4 model =
         glm::translate(glm::mat4(1.0f), sp.position) * glm::scale(glm::mat4(1.0f), glm::vec3(sphere_radius_));
     set(p, "u_model", model);
@@ -452,8 +463,11 @@ void Renderer::draw_probe_spheres() {
     set(p, "u_irradiance_source", sp.reflection ? 2 : 1);
     glProgramUniform3fv(p, loc(p, "u_sh"), 9, glm::value_ptr(sp.sh[0]));
     set(p, "u_instance", -1);
+    set(p, "u_marker", int(sp.marker));
     glDrawElements(GL_TRIANGLES, sphere_.count, GL_UNSIGNED_INT, nullptr);
   }
+  glEnable(GL_DEPTH_TEST);
+  set(p, "u_marker", 0);
 }
 
 // One instance into the G-buffer: its material's uniforms and textures, its lightmap page's layers.

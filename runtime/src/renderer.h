@@ -59,10 +59,14 @@ class Renderer {
     bool mask = false;
     float cutoff = 0.5f;
   };
+  // A sphere of the probes view: a probe lit by its SH (or a mirror ball), or a marker where a probe was
+  // moved from (yellow) or dropped (red).
+  enum class Marker { none = 0, moved = 1, dropped = 2 };
   struct SphereProbe {
     glm::vec3 position;
     std::array<glm::vec3, 9> sh;
     bool reflection;
+    Marker marker = Marker::none;
   };
   void draw_gbuffer(const Mesh& m);
 

@@ -23,6 +23,10 @@ file(WRITE "${OUT}/cornell-probe-lit.gltf" "${doc}")
 run("${KILN}" bake "${OUT}/cornell-probe-lit.gltf" -o "${OUT}/cornell-probe-lit"
     --texel-density 64 --samples 64 --bounces 2 --seed 1 --probes 2,2,2 --probe-size 16 --probe-samples 64 --quiet)
 
+# A dense probe grid whose probes inside the two blocks are moved out: the probes view marks them.
+run("${KILN}" bake "${SOURCE_DIR}/examples/cornell-box/cornell-box.gltf" -o "${OUT}/cornell-dense-probes"
+    --texel-density 20 --samples 16 --seed 1 --probes 5,5,5 --probe-size 8 --probe-samples 16 --quiet)
+
 # Two normal-mapped walls under a sun and a dim sky, with and without the directional layers; and with
 # them under two more suns (from the left and low, from below).
 foreach(mode sh none)

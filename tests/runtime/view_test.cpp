@@ -569,6 +569,33 @@ TEST(RuntimeProbes, ExcludedNodeIsLitPerPixelByTheProbeVolume) {
   EXPECT_GT(checked, 100) << "too few pixels of the tall block were checked";
 }
 
+// The probes view marks where probes inside geometry were moved from (yellow, drawn through what hides
+// them): the dense grid moves 8 probes out of the Cornell box's blocks, and only that view shows them.
+TEST(RuntimeProbes, TheProbesViewMarksMovedProbes) {
+  auto bake = runtime::load_bake(bakes_dir() / "cornell-dense-probes");
+  ASSERT_TRUE(bake) << bake.error().message;
+  const auto moved = std::count_if(bake->probes.begin(), bake->probes.end(), [](const auto& p) { return p.moved; });
+  ASSERT_GE(moved, 1);
+  auto yellow_pixels = [&](runtime::ViewMode mode) {
+    runtime::ViewOptions o;
+    o.width = 320;
+    o.height = 180;
+    o.mode = mode;
+    auto f = runtime::render_headless(*bake, o);
+    EXPECT_TRUE(f) << f.error().message;
+    if (!f) return 0;
+    EXPECT_EQ(f->gl_errors, 0);
+    int n = 0;
+    for (std::size_t i = 0; i < f->srgb.size(); i += 4)
+      n += f->srgb[i] == 255 && std::abs(int(f->srgb[i + 1]) - 237) <= 2 && f->srgb[i + 2] == 0;
+    return n;
+  };
+  const int marked = yellow_pixels(runtime::ViewMode::probes);
+  std::printf("%d moved probes, %d marker pixels\n", int(moved), marked);
+  EXPECT_GT(marked, 20 * int(moved));
+  EXPECT_EQ(yellow_pixels(runtime::ViewMode::lit), 0);
+}
+
 // With tone mapping off and a fixed exposure, the output is sRGB(HDR × exposure); with automatic
 // exposure the log-average luminance is that of the frame's lit pixels (reduced on the GPU from a 256²
 // downsample, so within a few percent of the exact figure computed here from the HDR readback).

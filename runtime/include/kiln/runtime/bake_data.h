@@ -51,7 +51,9 @@ struct CubeLevel {
 struct Probe {
   std::string name;
   glm::vec3 position{0.0f};
+  glm::vec3 requested_position{0.0f};  // where the grid or node put it (position differs when moved)
   bool valid = false;
+  bool moved = false;                  // it was inside geometry and was moved out to `position`
   bool reflection = false;          // placed by a node with extras.kiln.reflection_probe
   std::array<glm::vec3, 9> sh{};    // SH9 of incident radiance (as windowed by the bake)
   std::vector<CubeLevel> specular;  // level k: GGX perceptual roughness k / (levels − 1); may be empty
