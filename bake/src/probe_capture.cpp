@@ -26,6 +26,28 @@ glm::vec3 uniform_sphere(float u1, float u2) {
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
+// The distance moments of each octahedral texel seen from p (probe_capture.h): jittered rays per texel,
+// misses and farther hits counting the visibility distance.
+std::vector<glm::vec2> visibility_moments(const detail::Tracer& tracer, const glm::vec3& p, std::uint32_t seed,
+                                          std::uint32_t stream, const ProbeCaptureOptions& capture) {
+  const int size = capture.visibility_size, rays = std::max(1, capture.visibility_rays);
+  const float far = capture.visibility_distance;
+  std::vector<glm::vec2> moments(std::size_t(size) * size);
+  tbb::parallel_for(0, size * size, [&](int texel) {
+    const sampling::Sampler2D jitter(seed, stream ^ std::uint32_t(texel), 0x0C7Au);
+    glm::dvec2 sum(0.0);
+    for (int k = 0; k < rays; ++k) {
+      const auto u = jitter(std::uint32_t(k));
+      const glm::vec2 uv((float(texel % size) + u.x) / float(size), (float(texel / size) + u.y) / float(size));
+      detail::Hit hit;
+      const double d = tracer.intersect(p, probes::octahedral_decode(uv), far, hit) ? std::min(hit.t, far) : far;
+      sum += glm::dvec2(d, d * d);
+    }
+    moments[std::size_t(texel)] = glm::vec2(sum / double(rays));
+  });
+  return moments;
+}
+
 }  // namespace
 
 std::vector<ProbePoint> probe_grid(const scene::Scene& scene, glm::ivec3 n) {
@@ -115,26 +137,6 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
     return hits > 0 && float(back) > capture.backface_fraction * float(hits);
   };
 
-  // The distance moments of each octahedral texel (probe_capture.h).
-  auto visibility = [&](const glm::vec3& p, std::uint32_t stream) {
-    const int size = capture.visibility_size, rays = std::max(1, capture.visibility_rays);
-    const float far = capture.visibility_distance;
-    std::vector<glm::vec2> moments(std::size_t(size) * size);
-    tbb::parallel_for(0, size * size, [&](int texel) {
-      const sampling::Sampler2D jitter(options.seed, stream ^ std::uint32_t(texel), 0x0C7Au);
-      glm::dvec2 sum(0.0);
-      for (int k = 0; k < rays; ++k) {
-        const auto u = jitter(std::uint32_t(k));
-        const glm::vec2 uv((float(texel % size) + u.x) / float(size), (float(texel / size) + u.y) / float(size));
-        detail::Hit hit;
-        const double d = tracer.intersect(p, probes::octahedral_decode(uv), far, hit) ? std::min(hit.t, far) : far;
-        sum += glm::dvec2(d, d * d);
-      }
-      moments[std::size_t(texel)] = glm::vec2(sum / double(rays));
-    });
-    return moments;
-  };
-
   std::vector<CapturedProbe> out(points.size());
   const int n = capture.cube_size;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -172,7 +174,7 @@ Result<std::vector<CapturedProbe>> capture_probes(const scene::Scene& scene, con
       }
     });
     if (capture.visibility_distance > 0.0f && capture.visibility_size > 0)
-      probe.moments = visibility(probe.position, stream ^ 0x7669u);
+      probe.moments = visibility_moments(tracer, probe.position, options.seed, stream ^ 0x7669u, capture);
   }
   report(options.progress, "probes: capture", 1.0);
   if (auto e = tracer.take_error(); !e.empty()) return Error{ErrorCode::internal, e};

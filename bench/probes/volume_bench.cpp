@@ -33,19 +33,6 @@ probes::SH9 sh_of(const bake::CapturedProbe& p) {
   return probes::project(probes::cube_to_equirect(p.radiance, 4 * p.radiance.size, 2 * p.radiance.size));
 }
 
-double nearest_blend(const probes::ProbeVolume& v, const glm::vec3& x, const glm::vec3& n) {
-  std::vector<std::pair<float, const probes::VolumeProbe*>> near;
-  for (const auto& p : v.probes)
-    if (p.valid) near.push_back({glm::distance(p.position, x), &p});
-  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  double sum = 0.0, total = 0.0;
-  for (std::size_t k = 0; k < std::min<std::size_t>(4, near.size()); ++k) {
-    const double w = 1.0 / std::max(1e-6, double(near[k].first) * near[k].first);
-    sum += w * lum(probes::irradiance(near[k].second->sh, glm::dvec3(n)));
-    total += w;
-  }
-  return total > 0.0 ? sum / total : 0.0;
-}
 
 std::pair<double, double> median_p90(std::vector<double> e) {
   if (e.empty()) return {0.0, 0.0};
@@ -111,7 +98,8 @@ int run(const std::string& file, glm::ivec3 counts, int n_points, float density,
     const probes::SH9 sh = sh_of(r);
     for (const glm::vec3& n : axes)
       samples.push_back({lum(probes::irradiance(sh, glm::dvec3(n))), lum(probes::volume_irradiance(v, r.position, n)),
-                         lum(probes::volume_irradiance(v, r.position, n, false)), nearest_blend(v, r.position, n)});
+                         lum(probes::volume_irradiance(v, r.position, n, false)),
+                         lum(probes::nearest_probes_irradiance(v, r.position, n))});
   }
   std::vector<double> refs_e;
   for (const Sample& x : samples) refs_e.push_back(x.ref);

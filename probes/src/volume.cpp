@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace kiln::probes {
 
@@ -86,6 +88,23 @@ glm::dvec3 volume_irradiance(const ProbeVolume& volume, const glm::vec3& x, cons
   }
   if (total > 1e-12) return sum / total;
   return fallback_total > 0.0 ? fallback / fallback_total : glm::dvec3(0.0);
+}
+
+glm::dvec3 nearest_probes_irradiance(const ProbeVolume& volume, const glm::vec3& x, const glm::vec3& n, int count) {
+  std::vector<std::pair<float, const VolumeProbe*>> near;
+  for (const auto& p : volume.probes)
+    if (p.valid) near.push_back({glm::distance(p.position, x), &p});
+  const std::size_t k = std::min(near.size(), std::size_t(std::max(0, count)));
+  std::partial_sort(near.begin(), near.begin() + std::ptrdiff_t(k), near.end(),
+                    [](const auto& a, const auto& b) { return a.first < b.first; });
+  glm::dvec3 sum(0.0);
+  double total = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const double w = 1.0 / std::max(1e-6, double(near[i].first) * near[i].first);
+    sum += w * irradiance(near[i].second->sh, glm::dvec3(n));
+    total += w;
+  }
+  return total > 0.0 ? sum / total : glm::dvec3(0.0);
 }
 
 }  // namespace kiln::probes

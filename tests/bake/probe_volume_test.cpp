@@ -56,20 +56,6 @@ probes::ProbeVolume captured_volume(const scene::Scene& s, const BakeOptions& o,
   return v;
 }
 
-// The runtime's former blend: the four nearest valid probes by inverse squared distance.
-double nearest_blend(const probes::ProbeVolume& v, const glm::vec3& x, const glm::vec3& n) {
-  std::vector<std::pair<float, const probes::VolumeProbe*>> near;
-  for (const auto& p : v.probes)
-    if (p.valid) near.push_back({glm::distance(p.position, x), &p});
-  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  double sum = 0.0, total = 0.0;
-  for (std::size_t k = 0; k < std::min<std::size_t>(4, near.size()); ++k) {
-    const double w = 1.0 / std::max(1e-6, double(near[k].first) * near[k].first);
-    sum += w * probes::irradiance(near[k].second->sh, glm::dvec3(n)).y;
-    total += w;
-  }
-  return total > 0.0 ? sum / total : 0.0;
-}
 
 TEST(ProbeVolume, NoLightLeaksThroughAWallIntoTheDarkRoom) {
   BakeOptions o;
@@ -89,7 +75,8 @@ TEST(ProbeVolume, NoLightLeaksThroughAWallIntoTheDarkRoom) {
     const double dark = probes::volume_irradiance(v, in_dark, to_wall_dark).y;
     const double lit = probes::volume_irradiance(v, in_lit, to_wall_lit).y;
     const double dark_plain = probes::volume_irradiance(v, in_dark, to_wall_dark, false).y;
-    const double dark_nearest = nearest_blend(v, in_dark, to_wall_dark), lit_nearest = nearest_blend(v, in_lit, to_wall_lit);
+    const double dark_nearest = probes::nearest_probes_irradiance(v, in_dark, to_wall_dark).y;
+    const double lit_nearest = probes::nearest_probes_irradiance(v, in_lit, to_wall_lit).y;
     std::printf("wall %.0f cm: dark / lit room %.2f%% with visibility, %.1f%% trilinear without, %.1f%% by the "
                 "nearest-probe blend (lit E %.3f)\n",
                 200.0 * h, 100.0 * dark / lit, 100.0 * dark_plain / lit, 100.0 * dark_nearest / lit_nearest, lit);

@@ -52,4 +52,8 @@ glm::vec2 visibility_moments(const ProbeVolume& volume, const VolumeProbe& probe
 glm::dvec3 volume_irradiance(const ProbeVolume& volume, const glm::vec3& x, const glm::vec3& n,
                              bool use_visibility = true);
 
+// The blend of probes without visibility that kiln view uses for node-only bakes: the `count` nearest valid
+// probes of the volume by inverse squared distance to x (for comparison with volume_irradiance).
+glm::dvec3 nearest_probes_irradiance(const ProbeVolume& volume, const glm::vec3& x, const glm::vec3& n, int count = 4);
+
 }  // namespace kiln::probes
