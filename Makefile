@@ -6,6 +6,10 @@ BUILD_DIR ?= build
 ifeq ($(SANITIZE),1)
   BUILD_DIR := build-sanitize
   CMAKE_FLAGS += -DKILN_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  # LeakSanitizer's exit-time check crashes now and then in its own tracer thread ("Tracer caught signal
+  # 11", the same pc each time, in a different test each time, about one run in six): address and
+  # undefined-behaviour checks stay on, the leak check is off until that is understood.
+  export ASAN_OPTIONS := detect_leaks=0
 endif
 ifeq ($(WERROR),1)
   CMAKE_FLAGS += -DKILN_WERROR=ON
